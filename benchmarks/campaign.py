@@ -3,11 +3,21 @@
 Flies the paper's line with longer hovers (60 s of reference) for the white airframe in
 the ``moderate`` scenario (Dryden MIL-F-8785C, W20 = 30 kt, at 10 m: sigma_u = 2.9 m/s),
 seeds 0..199, on local worker processes (one per core) through the same runner as
-``twin campaign``, and reports simulated vehicle-seconds per wall second: overall
-(including worker start-up and JIT cache load) and steady state (excluding the first
-result's latency). Flights that crash end early and count only their flown seconds.
-RotorPy's torch batch mode peaks near 400 vehicle-seconds per wall second (field notes,
-hover-only quadrotor, much simpler model).
+``twin campaign``, and reports simulated vehicle-seconds per wall second:
+
+- ``overall``: everything from a cold start (forkserver and worker start-up, imports, JIT
+  cache load, the flights, the aggregate, the worst runs' replay and the plots);
+- ``flights``: from the start of the campaign to its last row (what ``twin campaign``
+  prints);
+- ``steady``: between the first and the last row (no start-up, no report).
+
+Flights that crash end early and count only their flown seconds. The machine is shared, so
+the single-core closed loop of :mod:`benchmarks.closed_loop` (the paper's line, calm air)
+is measured in this process right before and right after the campaign, and the campaign's
+figures are also given as a fraction of ``workers x`` that single-core figure: on a loaded
+machine the absolute numbers drop, that fraction much less. RotorPy's torch batch mode
+peaks near 400 vehicle-seconds per wall second (field notes, hover-only quadrotor, much
+simpler model); the target of issue 3 is 1000.
 
 Usage: ``python -m benchmarks.campaign [--seeds N] [--workers K]``; the last line of output
 is a JSON object with the numbers and the machine.
@@ -17,15 +27,19 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
+import statistics
 import tempfile
 import time
 from pathlib import Path
+
+import numpy as np
 
 from benchmarks.machine import machine_description
 from missions.compile import compile_mission
 from missions.scenarios import load_scenario
 from missions.schema import LineMission, load_mission
-from server.campaign.backends import default_workers
+from server.campaign.backends import default_workers, start_forkserver
 from server.campaign.runner import run_campaign
 from server.campaign.spec import CampaignSpec, Variant
 from sim.annular.params import white
@@ -43,24 +57,41 @@ def sixty_second_line() -> LineMission:
     return m
 
 
+def single_core_rtf(repeats: int = 3) -> float:
+    """Median real-time factor of :mod:`benchmarks.closed_loop`'s flight, in this process."""
+    from sim.annular.simulate import FlightOptions, simulate
+
+    p = white()
+    ref = compile_mission(load_mission("missions/line.json"), p.envelope)
+    simulate(p, ref, FlightOptions(), np.random.default_rng(0))  # JIT cache load
+    rtfs = []
+    for i in range(repeats):
+        r = simulate(p, ref, FlightOptions(), np.random.default_rng(i + 1))
+        rtfs.append(r.sim_time_s / r.wall_time_s)
+    return statistics.median(rtfs)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--seeds", type=int, default=200)
     ap.add_argument("--workers", type=int, default=default_workers())
     args = ap.parse_args()
-    mission = sixty_second_line()
-    ref_s = len(compile_mission(mission, white().envelope)) / 500.0
-    spec = CampaignSpec(
-        mission=mission.model_dump(mode="json"),
-        mission_file="benchmarks/campaign.py (line-60s)",
-        wind=load_scenario("moderate").model_dump(mode="json"),
-        variants=(Variant("white"),),
-        seeds=tuple(range(args.seeds)),
-        software_version="benchmark",
-    )
+    load_before = os.getloadavg()
+    rtf_before = single_core_rtf()
     marks: list[float] = []
     with tempfile.TemporaryDirectory() as tmp:
-        t0 = time.perf_counter()
+        t0 = time.perf_counter()  # cold start: the workers' forkserver is not running yet
+        start_forkserver()
+        mission = sixty_second_line()
+        ref_s = len(compile_mission(mission, white().envelope)) / 500.0
+        spec = CampaignSpec(
+            mission=mission.model_dump(mode="json"),
+            mission_file="benchmarks/campaign.py (line-60s)",
+            wind=load_scenario("moderate").model_dump(mode="json"),
+            variants=(Variant("white"),),
+            seeds=tuple(range(args.seeds)),
+            software_version="benchmark",
+        )
         s = run_campaign(
             spec,
             Path(tmp),
@@ -70,24 +101,41 @@ def main() -> None:
         )
         wall = time.perf_counter() - t0
         rows = [json.loads(ln) for ln in (Path(tmp) / "runs.jsonl").read_text().splitlines()]
+    rtf_after = single_core_rtf()
+    load_after = os.getloadavg()
+    rtf = 0.5 * (rtf_before + rtf_after)
     sim_s = sum(r["flight_time_s"] for r in rows)
     first = marks[1] - t0 if len(marks) > 1 else wall
+    flights_wall = marks[-1] - t0
     steady = (sim_s - rows[0]["flight_time_s"]) / (marks[-1] - marks[1]) if len(marks) > 2 else 0
     per_flight = sum(r["wall_s"] for r in rows) / len(rows)
     overall = sim_s / wall
+    flights = sim_s / flights_wall
+    ideal = args.workers * rtf
+    print(f"machine: {machine_description()}")
+    print(
+        f"load average {load_before[0]:.2f} before, {load_after[0]:.2f} after; single-core "
+        f"closed loop {rtf_before:.0f}x before, {rtf_after:.0f}x after "
+        f"(x {args.workers} workers = {ideal:.0f})"
+    )
     print(
         f"{len(rows)} flights of {ref_s:.1f} s reference, {s['crashes']} crashed "
         f"(mean flown {sim_s / len(rows):.1f} s)"
     )
     print(f"simulated {sim_s:.0f} vehicle-seconds in {wall:.1f} s wall ({args.workers} workers)")
-    print(f"overall {overall:.0f} vehicle-s per wall-s (incl. start-up {first:.1f} s to 1st row)")
     print(
-        f"steady state {steady:.0f} vehicle-s per wall-s; one flight {per_flight:.3f} s in a worker"
+        f"overall {overall:.0f} vehicle-s per wall-s ({overall / ideal:.0%} of {ideal:.0f}): "
+        f"start-up {first:.1f} s to the 1st row, report {wall - flights_wall:.1f} s"
+    )
+    print(f"flights {flights:.0f} vehicle-s per wall-s ({flights / ideal:.0%})")
+    print(
+        f"steady state {steady:.0f} vehicle-s per wall-s ({steady / ideal:.0%}); "
+        f"one flight {per_flight:.3f} s in a worker"
     )
     print(
-        f"ratio to RotorPy batch peak ({ROTORPY_BATCH_PEAK:.0f}): "
-        f"{overall / ROTORPY_BATCH_PEAK:.2f} overall, "
-        f"{steady / ROTORPY_BATCH_PEAK:.2f} steady; target {TARGET:.0f}"
+        f"overall / target {TARGET:.0f}: {overall / TARGET:.2f}; "
+        f"overall / RotorPy batch peak {ROTORPY_BATCH_PEAK:.0f}: "
+        f"{overall / ROTORPY_BATCH_PEAK:.2f} (steady {steady / ROTORPY_BATCH_PEAK:.2f})"
     )
     print(
         json.dumps(
@@ -99,9 +147,18 @@ def main() -> None:
                 "wall_s": wall,
                 "workers": args.workers,
                 "vehicle_seconds_per_wall_second": overall,
+                "flights_vehicle_seconds_per_wall_second": flights,
                 "steady_vehicle_seconds_per_wall_second": steady,
                 "startup_to_first_row_s": first,
+                "report_s": wall - flights_wall,
                 "mean_flight_wall_s_in_worker": per_flight,
+                "single_core_rtf_before": rtf_before,
+                "single_core_rtf_after": rtf_after,
+                "fraction_of_workers_x_single_core": overall / ideal,
+                "steady_fraction_of_workers_x_single_core": steady / ideal,
+                "load_average_before": load_before[0],
+                "load_average_after": load_after[0],
+                "ratio_to_target": overall / TARGET,
                 "ratio_to_rotorpy_batch_peak": overall / ROTORPY_BATCH_PEAK,
                 "machine": machine_description(),
             }

@@ -12,6 +12,9 @@ position, velocity, acceleration, jerk and snap everywhere:
    - ``line``: out ``length_m`` along ``heading_deg``, hover, back to the start, hover;
    - ``circle``: start at ``center + (r, 0)`` (polar angle 0), speed up along the circle,
      ``laps`` full laps at ``speed_mps`` (laps are counted at cruise only), brake, hover;
+   - ``waypoints``: the legs in order (:mod:`missions.waypoints_plan`,
+     :mod:`sim.trajectory.waypoints`): stop-and-go straight moves, loiter circles entered
+     at rest at their nearest point, a level move to the landing point, hover;
 
 5. vertical landing to ``rest_height_m`` at ``descent_rate_mps`` (PHASE_LANDING);
 6. :data:`LANDED_S` on the ground (PHASE_LANDED).
@@ -22,11 +25,18 @@ Take-off and landing use the mission's ``max_accel_mps2`` and ``jerk_pulse_s`` t
 from __future__ import annotations
 
 import math
+from pathlib import Path
 from typing import Final
 
-from missions.envelope import CENTRIPETAL_ACCEL_LIMIT_MPS2, check_envelope
+from missions.envelope import CENTRIPETAL_ACCEL_LIMIT_MPS2
+from missions.envelope import check_envelope as _check_kind_envelope
 from missions.errors import MissionError
-from missions.schema import CircleMission, LineMission, TurbineInspectionMission
+from missions.schema import (
+    CircleMission,
+    LineMission,
+    TurbineInspectionMission,
+    WaypointsMission,
+)
 from sim.airframe import FlightEnvelope
 from sim.trajectory.reference import (
     PHASE_GROUND,
@@ -89,14 +99,33 @@ def _circle_manoeuvre(m: CircleMission, center: Vec3, psi_rad: float) -> list[Se
     return [arc, hold(arc.end_W_m, m.hover_s, PHASE_HOVER, psi_rad)]
 
 
+def check_envelope(
+    mission: LineMission | CircleMission | TurbineInspectionMission | WaypointsMission,
+    envelope: FlightEnvelope,
+    source: str | Path | None = None,
+) -> None:
+    """Raise if the mission asks for more than the airframe can fly.
+
+    :func:`missions.envelope.check_envelope` for ``line``, ``circle`` and
+    ``turbine_inspection``; :func:`missions.waypoints_plan.check_waypoints_envelope` for
+    ``waypoints``. The :class:`MissionError` names the field, the value and the limit.
+    """
+    if isinstance(mission, WaypointsMission):
+        from missions.waypoints_plan import check_waypoints_envelope
+
+        check_waypoints_envelope(mission, envelope, source)
+        return
+    _check_kind_envelope(mission, envelope, source)
+
+
 def mission_segments(
-    mission: LineMission | CircleMission, envelope: FlightEnvelope
+    mission: LineMission | CircleMission | WaypointsMission, envelope: FlightEnvelope
 ) -> list[Segment]:
     """Building blocks of a mission in flight order (not checked against the envelope).
 
     Parameters
     ----------
-    mission : LineMission or CircleMission
+    mission : LineMission, CircleMission or WaypointsMission
         A validated mission.
     envelope : FlightEnvelope
         Supplies ``rest_height_m``, the height of the first and last samples.
@@ -106,6 +135,10 @@ def mission_segments(
     list of Segment
         Ground idle, take-off, hover, manoeuvre, landing, landed.
     """
+    if isinstance(mission, WaypointsMission):
+        from missions.waypoints_plan import waypoints_plan
+
+        return waypoints_plan(mission, envelope)[0]
     psi = math.radians(mission.psi_deg)
     z0, alt = envelope.rest_height_m, mission.altitude_m
     if isinstance(mission, LineMission):
@@ -138,7 +171,7 @@ def mission_segments(
 
 
 def compile_mission(
-    mission: LineMission | CircleMission | TurbineInspectionMission,
+    mission: LineMission | CircleMission | TurbineInspectionMission | WaypointsMission,
     envelope: FlightEnvelope,
     rate_hz: float = 500.0,
 ) -> ReferenceTrajectory:
@@ -146,7 +179,7 @@ def compile_mission(
 
     Parameters
     ----------
-    mission : LineMission or CircleMission
+    mission : LineMission, CircleMission, TurbineInspectionMission or WaypointsMission
         A validated mission (see :func:`missions.schema.load_mission`).
     envelope : FlightEnvelope
         Limits and rest height of the airframe.

@@ -16,11 +16,20 @@ rejection is a one-line :class:`~missions.errors.MissionError`.
 from __future__ import annotations
 
 import difflib
+import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Annotated, Any, Final, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, Strict, TypeAdapter, ValidationError
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    Strict,
+    TypeAdapter,
+    ValidationError,
+    model_validator,
+)
 
 from missions.errors import MissionError, format_value
 from missions.files import read_document
@@ -161,6 +170,116 @@ class TurbineInspectionMission(_MissionBase):
     turbines: tuple[TurbineSpec, ...] = Field(description="Turbines in inspection order.")
 
 
+Point3 = tuple[Num, Num, Num]
+"""A point ``[x, y, z]`` in the world frame (z: height above ground), m."""
+LEG_TYPES: Final = ("waypoint", "loiter", "speed", "land")
+"""Leg types of a ``waypoints`` mission, selected by each leg's ``type`` field."""
+
+
+class _LegBase(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+
+class WaypointLeg(_LegBase):
+    """Fly straight to a point, arrive at rest, hover ``hold_s`` (stop-and-go corner)."""
+
+    type: Literal["waypoint"] = "waypoint"
+    position_W_m: Point3 = Field(description="Waypoint [x, y, z] in W (z above ground), m.")
+    speed_mps: Num | None = Field(
+        default=None, gt=0.0, description="Speed of the leg to this point (default: current), m/s."
+    )
+    hold_s: Num = Field(default=0.0, ge=0.0, le=3600.0, description="Hover at the point, s.")
+    acceptance_m: Num = Field(
+        default=1.0, gt=0.0, le=50.0, description="Radius within which it counts as reached, m."
+    )
+
+
+class LoiterLeg(_LegBase):
+    """Fly to the nearest point of a horizontal circle, arrive at rest, speed up along the
+    tangent, fly ``turns`` laps at ``speed_mps``, brake to rest on the circle."""
+
+    type: Literal["loiter"] = "loiter"
+    center_W_m: Point3 = Field(description="Centre [x, y, z] in W (z: circle height), m.")
+    radius_m: Num = Field(gt=0.0, description="Radius, m.")
+    turns: Annotated[int, Strict()] = Field(
+        default=1, ge=1, le=1000, description="Full laps at cruise speed."
+    )
+    speed_mps: Num | None = Field(
+        default=None, gt=0.0, description="Speed along the circle (default: current), m/s."
+    )
+    direction: Literal["ccw", "cw"] = Field(default="ccw", description="Seen from above.")
+
+
+class SpeedLeg(_LegBase):
+    """Change the current speed for the legs that follow (MAVLink DO_CHANGE_SPEED)."""
+
+    type: Literal["speed"] = "speed"
+    speed_mps: Num = Field(gt=0.0, description="New current speed, m/s.")
+
+
+class LandLeg(_LegBase):
+    """The last leg: fly level to ``position_W_m`` (if given), hover ``hover_s``, land."""
+
+    type: Literal["land"] = "land"
+    position_W_m: Point2 | None = Field(
+        default=None, description="Landing point [x, y] (default: where the vehicle is), m."
+    )
+
+
+Leg = Annotated[WaypointLeg | LoiterLeg | SpeedLeg | LandLeg, Field(discriminator="type")]
+"""One leg of a ``waypoints`` mission, selected by its ``type`` field."""
+
+
+class WaypointsMission(_MissionBase):
+    """Take off to ``altitude_m``, hover, fly the ``legs`` in order, land (docs/missions.md).
+
+    Straight legs are rest-to-rest moves (stop-and-go at every waypoint); a loiter is
+    entered at rest at its nearest point and left at rest where its braking ends.
+    """
+
+    kind: Literal["waypoints"] = "waypoints"
+    name: str = Field(
+        default="waypoints", min_length=1, max_length=200, description="Human-readable name."
+    )
+    start_W_m: Point2 = Field(default=(0.0, 0.0), description="Ground point of take-off [x, y], m.")
+    cruise_speed_mps: Num = Field(
+        default=5.0, gt=0.0, description="Speed of legs before any speed change, m/s."
+    )
+    legs: tuple[Leg, ...] = Field(min_length=1, description="Legs in flight order; last: land.")
+
+    @model_validator(mode="after")
+    def _check_legs(self) -> WaypointsMission:
+        """Structure: exactly one ``land`` leg, last; no waypoint within its own
+        ``acceptance_m`` of the previous point unless it is that point (a hold)."""
+        for i, leg in enumerate(self.legs):
+            if isinstance(leg, LandLeg) and i != len(self.legs) - 1:
+                raise MissionError(
+                    "is only allowed as the last leg", field=f"legs[{i}].type", value="land"
+                )
+        if not isinstance(self.legs[-1], LandLeg):
+            raise MissionError(
+                f"must end with a 'land' leg (the last one is a '{self.legs[-1].type}' leg)",
+                field="legs",
+            )
+        prev: tuple[float, ...] | None = (*self.start_W_m, self.altitude_m)
+        for i, leg in enumerate(self.legs):
+            if isinstance(leg, WaypointLeg):
+                d = math.inf if prev is None else math.dist(prev, leg.position_W_m)
+                if 1e-6 < d < leg.acceptance_m:
+                    raise MissionError(
+                        f"is {d:.3g} m from the previous point, within its acceptance_m "
+                        f"{format_value(float(leg.acceptance_m))} m: it would count as reached "
+                        "before the vehicle moves (repeat the previous point exactly to hover "
+                        "there)",
+                        field=f"legs[{i}].position_W_m",
+                        value=list(leg.position_W_m),
+                    )
+                prev = leg.position_W_m
+            elif isinstance(leg, LoiterLeg):
+                prev = None  # the circle ends where its braking does (compiler)
+        return self
+
+
 class _ScenarioBase(BaseModel):
     """Fields shared by the seed-001 Chapter 5 scenarios (delta wing only).
 
@@ -210,13 +329,14 @@ class LevelSpeedChangeMission(_ScenarioBase):
 
 
 ThesisScenario = HoverClimbMission | HoverRollMission | LevelSpeedChangeMission
-FlightMission = LineMission | CircleMission | TurbineInspectionMission
+FlightMission = LineMission | CircleMission | TurbineInspectionMission | WaypointsMission
 """Missions every airframe flies from the ground (take-off to landing)."""
 """Chapter 5 scenarios of seed 001 (delta wing)."""
 THESIS_KINDS: Final = ("hover_climb", "hover_roll", "level_speed_change")
 
 Mission = Annotated[
-    LineMission | CircleMission | TurbineInspectionMission, Field(discriminator="kind")
+    LineMission | CircleMission | TurbineInspectionMission | WaypointsMission,
+    Field(discriminator="kind"),
 ]
 """Any mission, selected by its ``kind`` field."""
 
@@ -224,6 +344,7 @@ AnyMission = Annotated[
     LineMission
     | CircleMission
     | TurbineInspectionMission
+    | WaypointsMission
     | HoverClimbMission
     | HoverRollMission
     | LevelSpeedChangeMission,
@@ -239,9 +360,17 @@ _MODELS: Final[dict[str, type[BaseModel]]] = {
     "line": LineMission,
     "circle": CircleMission,
     "turbine_inspection": TurbineInspectionMission,
+    "waypoints": WaypointsMission,
     "hover_climb": HoverClimbMission,
     "hover_roll": HoverRollMission,
     "level_speed_change": LevelSpeedChangeMission,
+}
+
+_LEG_MODELS: Final[dict[str, type[BaseModel]]] = {
+    "waypoint": WaypointLeg,
+    "loiter": LoiterLeg,
+    "speed": SpeedLeg,
+    "land": LandLeg,
 }
 
 
@@ -256,6 +385,7 @@ def _field_path(loc: Sequence[int | str]) -> str:
 
 
 _NO_VALUE: Final = object()
+_POINT2: Final = "must be a list of 2 numbers [x, y]"
 _BOUNDS: Final = {
     "greater_than": ("gt", ">"),
     "greater_than_equal": ("ge", ">="),
@@ -277,19 +407,41 @@ def _translate(err: Mapping[str, Any], data: Mapping[str, Any]) -> tuple[str, st
     typ: str = err["type"]
     ctx: Mapping[str, Any] = err.get("ctx") or {}
     value: object = err.get("input", _NO_VALUE)
+    leg_type: str | None = None
+    if len(loc) >= 3 and loc[0] == "legs" and isinstance(loc[1], int) and loc[2] in LEG_TYPES:
+        leg_type = str(loc[2])
+        loc = [*loc[:2], *loc[3:]]  # the legs' discriminated union prefixes their tag too
+    if typ in ("union_tag_not_found", "union_tag_invalid") and loc:
+        types = ", ".join(f"'{t}'" for t in LEG_TYPES)
+        if typ == "union_tag_not_found":
+            return _field_path([*loc, "type"]), f"missing (required; one of {types})", _NO_VALUE
+        reason = f"is not a known leg type (expected one of {types})"
+        return _field_path([*loc, "type"]), reason, ctx.get("tag", _NO_VALUE)
     if typ == "union_tag_not_found":
         return "kind", f"missing (required; one of {_kinds()})", _NO_VALUE
     if typ == "union_tag_invalid":
         return "kind", f"is not a known mission kind (expected one of {_kinds()})", kind
+    if typ == "value_error" and isinstance(ctx.get("error"), MissionError):
+        e: MissionError = ctx["error"]  # raised by a model validator (cross-field check)
+        return e.field or _field_path(loc), e.reason, e.value if e.has_value else _NO_VALUE
+    in_3d_leg = leg_type in ("waypoint", "loiter")  # their points are [x, y, z]
+    point = "must be a list of 3 numbers [x, y, z]" if in_3d_leg else _POINT2
     if loc and isinstance(loc[-1], int) and typ in ("missing", "too_long", "too_short"):
-        return _field_path(loc[:-1]), "must be a list of 2 numbers [x, y]", value
+        return _field_path(loc[:-1]), point, value
     path = _field_path(loc)
     if typ in ("tuple_type", "too_long", "too_short"):
-        return path, "must be a list of 2 numbers [x, y]", value
+        if loc == ["legs"]:
+            return path, "must be a list of at least one leg", value
+        return path, point, value
     if typ == "missing":
         return path, "missing (required)", _NO_VALUE
     if typ == "extra_forbidden":
         model = _MODELS.get(kind) if isinstance(kind, str) else None
+        if leg_type is not None:
+            leg_model = _LEG_MODELS[leg_type]
+            close = difflib.get_close_matches(str(loc[-1]), list(leg_model.model_fields), n=1)
+            hint = f"; did you mean '{close[0]}'?" if close else ""
+            return path, f"unknown field for a '{leg_type}' leg{hint}", _NO_VALUE
         if model is None:
             return path, "unknown field", _NO_VALUE
         close = difflib.get_close_matches(str(loc[-1]), list(model.model_fields), n=1)

@@ -80,10 +80,16 @@ def _cmd_fly(args: argparse.Namespace) -> int:
         else:
             mission = load_mission(args.mission)
         from missions.compile import check_envelope
-        from missions.schema import CircleMission, LineMission, TurbineInspectionMission
+        from missions.schema import (
+            CircleMission,
+            LineMission,
+            TurbineInspectionMission,
+            WaypointsMission,
+        )
 
         # a turbine inspection is planned here, so an unsafe plan is refused before flight
-        if isinstance(mission, LineMission | CircleMission | TurbineInspectionMission):
+        kinds = LineMission | CircleMission | TurbineInspectionMission | WaypointsMission
+        if isinstance(mission, kinds):
             check_envelope(mission, get_airframe(args.airframe).envelope)
     except MissionError as e:
         _bad_input(str(e.with_source(args.mission)) if e.source is None else str(e))
@@ -113,6 +119,7 @@ def _cmd_fly(args: argparse.Namespace) -> int:
             wind=wind,
             estimator=args.estimator,
             feedback=args.feedback == "on",
+            wind_observer=args.wind_observer == "on",
         )
     except MissionError as e:  # e.g. no feasible delta-wing feedforward for the mission
         _bad_input(str(e.with_source(args.mission)) if e.source is None else str(e))
@@ -229,6 +236,13 @@ def build_parser() -> argparse.ArgumentParser:
         default="on",
         choices=("on", "off"),
         help="delta wing: 'off' flies the flatness feedforward alone (seed 001 Ch. 4-5)",
+    )
+    f.add_argument(
+        "--wind-observer",
+        default="on",
+        choices=("on", "off"),
+        help="annular wing: estimate the wind for the allocation (sim.annular.wind_observer); "
+        "'off' flies the paper's still-air allocation (Sec. 3.3)",
     )
     f.add_argument(
         "--estimator",

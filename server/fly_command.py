@@ -11,13 +11,20 @@ from rich.table import Table
 
 import sim
 from missions.scenarios.schema import WindScenario
-from missions.schema import CircleMission, LineMission, ThesisScenario, TurbineInspectionMission
+from missions.schema import (
+    CircleMission,
+    LineMission,
+    ThesisScenario,
+    TurbineInspectionMission,
+    WaypointsMission,
+)
 from sim.annular.params import AnnularParams
 from sim.annular.table1 import table1_check
 from sim.flight import Flight, fly
 from sim.recording import make_metadata, read_recording, write_recording
 from sim.report.flight_report import write_flight_report
 from sim.report.html import TextSection
+from sim.sensors.scenario import fault_records
 
 OTHER_ALLOCATION = {"algorithm1": "hover", "hover": "algorithm1"}
 
@@ -49,6 +56,12 @@ def write_flight_recording(flight: Flight, path: Path) -> Path:
             "crash_reason": res.crash_reason,
             "estimator": flight.options.estimator,
             **({"wind": flight.wind_info} if flight.wind_info else {}),
+            # a configured suite (scenario sensors block): switches and fault windows
+            **(
+                {"sensors": fault_records(flight.options.sensors)}
+                if flight.options.sensors is not None and flight.options.estimator == "ekf"
+                else {}
+            ),
         },
     )
     return write_recording(path, meta, res.columns)
@@ -57,7 +70,11 @@ def write_flight_recording(flight: Flight, path: Path) -> Path:
 def run_fly(
     *,
     mission_path: Path,
-    mission: LineMission | CircleMission | TurbineInspectionMission | ThesisScenario,
+    mission: LineMission
+    | CircleMission
+    | TurbineInspectionMission
+    | WaypointsMission
+    | ThesisScenario,
     airframe: str,
     allocation: str,
     seed: int,
@@ -68,6 +85,7 @@ def run_fly(
     wind: WindScenario | None = None,
     estimator: str = "truth",
     feedback: bool = True,
+    wind_observer: bool = True,
 ) -> dict[str, Any]:
     """Fly, write ``recording.csv``, ``report.html`` and ``summary.json``; return the summary."""
     if airframe == "delta":
@@ -91,6 +109,7 @@ def run_fly(
             aeroelastic_noise=aeroelastic_noise,
             wind=wind,
             estimator=estimator,
+            wind_observer=wind_observer,
         )
     ]
     if compare_allocation:
@@ -104,6 +123,7 @@ def run_fly(
                 aeroelastic_noise=aeroelastic_noise,
                 wind=wind,
                 estimator=estimator,
+                wind_observer=wind_observer,
             )
         )
     primary = flights[0]
@@ -120,6 +140,7 @@ def run_fly(
         "wind": wind.name if wind is not None else "calm",
         "aeroelastic_noise": aeroelastic_noise,
         "estimator": estimator,
+        "wind_observer": wind_observer,
         **primary.metrics,
     }
     assert isinstance(primary.airframe, AnnularParams)  # delta: server.fly_delta

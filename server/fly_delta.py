@@ -13,7 +13,7 @@ import sim
 from missions.scenarios.schema import WindScenario
 from server.fly_command import _print_summary, default_out_dir
 from sim.delta.params import DeltaParams
-from sim.delta.report import thesis_comparison_figure
+from sim.delta.report import thesis_comparison_figure, transition_figure
 from sim.flight import Flight, Mission, fly
 from sim.recording import make_metadata, read_recording, write_recording
 from sim.report.flight_report import BuiltFigure, write_flight_report
@@ -118,6 +118,16 @@ def run_fly_delta(
                 "controlled variable with its reference (dashed), its error, and the attitude "
                 "in vertical Euler angles (hover) or Euler angles (forward flight).",
                 thesis_comparison_figure(runs, kind),
+            )
+        )
+    if kind == "line":
+        extra.append(
+            BuiltFigure(
+                "transition",
+                "Transitions (hover -> forward flight -> hover): angle of attack and pitch of "
+                "the nose, airspeed and altitude, elevon and propeller commands (feedforward "
+                "dashed).",
+                transition_figure(runs[0][1]),
             )
         )
     report = write_flight_report(

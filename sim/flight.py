@@ -18,14 +18,22 @@ import numpy as np
 from missions.compile import compile_mission
 from missions.errors import MissionError
 from missions.scenarios.schema import WindScenario
-from missions.schema import CircleMission, LineMission, ThesisScenario, TurbineInspectionMission
+from missions.schema import (
+    CircleMission,
+    LineMission,
+    ThesisScenario,
+    TurbineInspectionMission,
+    WaypointsMission,
+)
 from sim.annular import params as annular_params
 from sim.annular.simulate import ALLOCATIONS, FlightOptions, FlightResult, simulate
 from sim.delta import params as delta_params
 from sim.delta.params import DeltaParams
+from sim.estimation.fault_metrics import sensor_fault_metrics
 from sim.estimation.metrics import estimation_metrics
 from sim.rotations import body_k_axis_W, tilt_angle_rad
 from sim.sensors.params import SensorSuite
+from sim.sensors.scenario import suite_from_scenario
 from sim.trajectory.reference import (
     PHASE_CRUISE,
     PHASE_GROUND,
@@ -36,7 +44,9 @@ from sim.trajectory.reference import (
 )
 from sim.wind.flight_wind import flight_wind
 
-Mission = LineMission | CircleMission | TurbineInspectionMission | ThesisScenario
+Mission = (
+    LineMission | CircleMission | TurbineInspectionMission | WaypointsMission | ThesisScenario
+)
 
 AirframeParams = annular_params.AnnularParams | DeltaParams
 
@@ -83,6 +93,25 @@ class Flight:
     wind_info: dict[str, Any] = field(default_factory=dict)
 
 
+@dataclass(frozen=True)
+class PreparedMission:
+    """An airframe's parameters and a mission compiled for it, see :func:`prepare`."""
+
+    params: AirframeParams
+    reference: ReferenceTrajectory | None  # None: compiled per flight (the delta wing)
+
+
+def prepare(mission: Mission, airframe: str) -> PreparedMission:
+    """Resolve ``airframe`` and compile ``mission`` for it once, for the many :func:`fly`
+    calls of one (mission, airframe) in a campaign worker; ``fly(..., prepared=...)`` then
+    skips both (a pure cache: the flight is bit-identical). Pass it only with the same
+    ``mission`` and ``airframe``."""
+    params = get_airframe(airframe)
+    if isinstance(params, DeltaParams) or isinstance(mission, ThesisScenario):
+        return PreparedMission(params, None)
+    return PreparedMission(params, compile_mission(mission, params.envelope))
+
+
 def fly(
     mission: Mission,
     airframe: str,
@@ -95,26 +124,38 @@ def fly(
     estimator: str = "truth",
     sensors: SensorSuite | None = None,
     feedback: bool = True,
+    prepared: PreparedMission | None = None,
+    wind_observer: bool = True,
 ) -> Flight:
     """Compile ``mission`` for ``airframe`` and fly it; see module docstring.
 
     ``wind``: a wind scenario (:mod:`missions.scenarios`), generated for this flight from
-    ``seed`` (:mod:`sim.wind.flight_wind`); None is still air."""
-    params = get_airframe(airframe)
+    ``seed`` (:mod:`sim.wind.flight_wind`); None is still air. ``sensors``: the sensor suite
+    of an ``estimator="ekf"`` flight; None takes the scenario's ``sensors`` block
+    (:mod:`sim.sensors.scenario`), else the datasheet suite. ``prepared``: the
+    :func:`prepare` of this ``mission`` and ``airframe`` (None: done here)."""
+    params = get_airframe(airframe) if prepared is None else prepared.params
     check_allocation(allocation)
     if isinstance(params, DeltaParams):
         return _fly_delta(params, mission, seed, record_rate_hz, wind, allocation, feedback)
-    if not isinstance(mission, LineMission | CircleMission | TurbineInspectionMission):
+    if not isinstance(
+        mission, LineMission | CircleMission | TurbineInspectionMission | WaypointsMission
+    ):
         raise MissionError(
             f"kind '{mission.kind}' is a seed-001 Chapter 5 scenario; fly it with airframe "
             "'delta'",
             field="kind",
             value=mission.kind,
         )
-    ref = compile_mission(mission, params.envelope)
+    if prepared is not None and prepared.reference is not None:
+        ref = prepared.reference
+    else:
+        ref = compile_mission(mission, params.envelope)
     wind_input, wind_info = flight_wind(
         wind, ref, mission.altitude_m, params, FlightOptions().physics_rate_hz, seed
     )
+    if sensors is None:
+        sensors = suite_from_scenario(wind)
     opts = FlightOptions(
         allocation=allocation,
         aeroelastic_noise=aeroelastic_noise,
@@ -122,10 +163,12 @@ def fly(
         wind=wind_input,
         estimator=estimator,
         sensors=sensors,
+        wind_observer=wind_observer,
     )
     rng = np.random.default_rng(seed)
     result = simulate(params, ref, opts, rng)
     metrics = flight_metrics(result, params.mass_kg, mission)
+    metrics.update(sensor_fault_metrics(result.columns, sensors))
     if isinstance(mission, TurbineInspectionMission):  # clearance, coverage, transit energy
         from missions.turbine_plan import inspection_flight_metrics
 

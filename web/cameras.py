@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 MODES = ("chase", "top", "free", "follow reference")
+DEFAULT_MODE = "chase"
 CHASE_BACK_M = 10.0
 CHASE_UP_M = 4.0
 TOP_HEIGHT_M = 45.0

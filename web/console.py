@@ -24,7 +24,7 @@ import viser
 
 from server.service.errors import ServiceError
 from sim.recording import read_recording
-from web import cameras, derived, runinfo
+from web import cameras, derived, runinfo, turbines
 from web.gui import ConsolePanel
 from web.history import RunHistory
 from web.vehicles import AnnularModel, DeltaModel, make_vehicle
@@ -64,6 +64,8 @@ class Console:
         self.history: RunHistory | None = None
         self._scrub: tuple[str, float] | None = None
         self._mean_wind: np.ndarray | None = None
+        self.footprint: turbines.Footprint | None = None
+        self.footprint_patches = 0
         self._scrub_cache: tuple[str, list[dict[str, Any]]] | None = None
         self._stop = threading.Event()
         self.frames_published = 0
@@ -97,7 +99,10 @@ class Console:
                 self._airframe = airframe
             self.world.set_reference(runinfo.reference_path(self.svc, st))
             self.world.set_trail(np.zeros((0, 9)))
-            self.world.set_mission(runinfo.mission_content(self.svc, st))
+            mission = runinfo.mission_content(self.svc, st)
+            self.world.set_mission(mission)
+        self.footprint = turbines.Footprint.for_mission(mission, airframe) if (
+            self.world.n_turbines) else None  # fmt: skip
         self._mean_wind = runinfo.mean_wind_W_mps(st.get("wind_scenario"))
         self.history = RunHistory(run_id, self.vehicle.n_rotors)
 
@@ -175,17 +180,28 @@ class Console:
             p = snap.get("p_W_m")
             if p is not None and None not in p:
                 self.world.set_wind(p, derived.wind_mps(snap), self._mean_wind)
-            zoom = cameras.TURBINE_ZOOM_OUT if self.world.n_turbines else 1.0
-            pose = cameras.camera_pose(self.panel.camera.value, snap, zoom)
-            if pose is not None:
-                for client in self.server.get_clients().values():
-                    with client.atomic():
-                        client.camera.position = tuple(pose[0])
-                        client.camera.look_at = tuple(pose[1])
+            self._cameras(snap)
+        if self.footprint is not None and self._scrub is None:
+            inspecting = self.run_status.get("state") in ("flying", "replaying")
+            self.footprint_patches = self.footprint.draw(self.server, snap if inspecting else None)
         self.panel.status.content = self.status_text(snap)
 
+    def _cameras(self, snap: dict[str, Any]) -> None:
+        """Each browser's camera in its own mode (the View tab's Camera is per browser)."""
+        zoom = cameras.TURBINE_ZOOM_OUT if self.world.n_turbines else 1.0
+        poses: dict[str, tuple[np.ndarray, np.ndarray] | None] = {}
+        for cid, client in self.server.get_clients().items():
+            mode = self.panel.camera_mode(cid)
+            if mode not in poses:
+                poses[mode] = cameras.camera_pose(mode, snap, zoom)
+            pose = poses[mode]
+            if pose is not None:
+                with client.atomic():
+                    client.camera.position = tuple(pose[0])
+                    client.camera.look_at = tuple(pose[1])
+
     def status_text(self, snap: dict[str, Any] | None) -> str:
-        """Status line and warnings (saturation, clearance, estimator)."""
+        """Status line and warnings (saturation, clearance, crash, estimator health)."""
         st = self.run_status
         if self._scrub is not None:
             t = snap.get("t_s") if snap else None
@@ -205,9 +221,7 @@ class Console:
         warn = self.warnings(snap)
         if warn:
             lines.append("⚠ " + "; ".join(warn))
-        est = st.get("estimator", "truth")
-        lines.append(f"estimator: {est}" + (" (flying on the EKF estimate)" if est == "ekf" else
-                                            " (true state)"))  # fmt: skip
+        lines.append(estimator_line(st.get("estimator", "truth"), snap))
         return "  \n".join(lines)
 
     def warnings(self, snap: dict[str, Any] | None) -> list[str]:
@@ -226,7 +240,29 @@ class Console:
             out.append(f"low clearance: {p[2]:.1f} m above ground")  # fmt: skip
         if self.run_status.get("crashed"):
             out.append(f"crashed: {self.run_status.get('crash_reason') or 'unknown'}")
+        out.extend((snap.get("estimator") or {}).get("warnings") or [])
         return out
+
+
+def estimator_line(kind: str, snap: dict[str, Any] | None) -> str:
+    """Status line of the estimator: the true state, or the EKF's health from the snapshot
+    (``snapshot["estimator"]``, :mod:`server.service.estimator_health`)."""
+    if kind != "ekf":
+        return f"estimator: {kind} (true state)"
+    h = (snap or {}).get("estimator")
+    if not h:
+        return "estimator: EKF (no estimate yet)"
+    label = {"ok": "EKF ok", "inconsistent": "EKF inconsistent", "gps_lost": "EKF on IMU only"}
+    parts = [label.get(h["status"], f"EKF {h['status']}")]
+    if h.get("est_error_m") is not None:
+        parts.append(f"est. error {h['est_error_m']:.2f} m")
+    if h.get("nees_nav") is not None and h.get("nees_in_bounds_fraction") is not None:
+        parts.append(f"NEES {h['nees_nav']:.1f} ({100 * h['nees_in_bounds_fraction']:.0f} % "
+                     f"in bounds, {h['nees_window_s']:g} s)")  # fmt: skip
+    if h.get("gps") is not None:
+        age = h.get("gps_fix_age_s")
+        parts.append(f"GPS {h['gps']}" + (f" (fix {age:.1f} s old)" if age is not None else ""))
+    return ", ".join(parts)
 
 
 def start_console(svc: Any, host: str, port: int) -> Console:

@@ -4,7 +4,8 @@ Every action calls the same :class:`server.service.TwinService` method a REST ro
 calls (``start_flight``, ``pause_flight``, ``resume_flight``, ``abort_flight``,
 ``land_now``, ``set_flight_speed``, ``add_mission``, ``start_replay``, ...), from viser's
 callback thread pool (plain ``def`` callbacks), so a flight started here is the same
-flight REST lists, and vice versa. The GUI is server-wide: every open browser shares it.
+flight REST lists, and vice versa. The GUI is server-wide: every open browser shares it,
+except the View tab's Camera, which each browser chooses for itself.
 Refusals (:class:`~server.service.errors.ServiceError`) are shown to the clicking browser
 as a notification and in the status line.
 """
@@ -22,6 +23,7 @@ import viser
 from server.service.errors import ServiceError
 from web import cameras
 from web.plots import Plots
+from web.results import ResultsPanel, api_base
 
 log = logging.getLogger("twin.web")
 TRAIL_COLOURS = ("tracking error", "speed")
@@ -84,9 +86,11 @@ class ConsolePanel:
             self.resume = gui.add_button("Resume")
             self.land = gui.add_button("Land now", color="yellow")
             self.abort = gui.add_button("Abort", color="red")
-        with tabs.add_tab("View"):
-            self.camera = gui.add_dropdown("Camera", cameras.MODES, initial_value="chase")
+        with tabs.add_tab("View") as self.view_tab:
             self.trail_colour = gui.add_dropdown("Trail colour", TRAIL_COLOURS)
+        self._cameras: dict[int, viser.GuiDropdownHandle[str]] = {}
+        server.on_client_connect(self._add_camera_choice)
+        server.on_client_disconnect(self._drop_camera_choice)
         with tabs.add_tab("Plots"):
             self.plots = Plots(server)
         with tabs.add_tab("Records"):
@@ -95,12 +99,27 @@ class ConsolePanel:
             self.scrub = gui.add_slider("Time scrubber", 0.0, 1.0, 0.001, 0.0)
             self.export = gui.add_button("Export HTML")
             self.export_info = gui.add_markdown("")
-            self.campaigns = gui.add_markdown("**Campaigns**: none")
-            self.diagnosis = gui.add_markdown(
-                "**Diagnosis**: reports appear here when the diagnosis tool lands."
-            )
+            self.results = ResultsPanel(server, svc, api_base(svc.settings))
         self._wire()
         self.refresh_lists()
+
+    # ------------------------------------------------------------------ cameras
+    def _add_camera_choice(self, client: viser.ClientHandle) -> None:
+        """Each browser gets its own Camera dropdown (a client-scope element inside the
+        shared View tab), so each browser's camera is independent."""
+        with self._lock, self.view_tab:
+            self._cameras[client.client_id] = client.gui.add_dropdown(
+                "Camera", cameras.MODES, initial_value=cameras.DEFAULT_MODE, order=-1.0
+            )
+
+    def _drop_camera_choice(self, client: viser.ClientHandle) -> None:
+        with self._lock:
+            self._cameras.pop(client.client_id, None)
+
+    def camera_mode(self, client_id: int) -> str:
+        """The camera mode browser ``client_id`` chose (chase until it has a dropdown)."""
+        h = self._cameras.get(client_id)
+        return cameras.DEFAULT_MODE if h is None else str(h.value)
 
     # ------------------------------------------------------------------ helpers
     def _do(self, event: viser.GuiEvent, what: str, fn: Callable[[], Any]) -> Any:
@@ -177,6 +196,17 @@ class ConsolePanel:
             if rid is not None and event.client is not None:
                 self.on_scrub(rid, float(self.scrub.value))
 
+        @self.results.diagnose.on_click
+        def _(event: viser.GuiEvent) -> None:
+            rid = self._recording_ids.get(self.recording.value)
+            if rid is None:
+                self.export_info.content = "Pick a recording first."
+                return
+            d = self._do(event, "Diagnose", lambda: svc.start_diagnosis(rid))
+            if d is not None:
+                self.export_info.content = f"Diagnosing {rid}: listed below when done"
+                self.results.refresh_diagnoses()
+
         @self.export.on_click
         def _(event: viser.GuiEvent) -> None:
             rid = self._recording_ids.get(self.recording.value)
@@ -196,7 +226,7 @@ class ConsolePanel:
         return f"{m['name']} ({m['kind']}, {m['id']})"
 
     def refresh_lists(self) -> None:
-        """Missions, recordings and campaigns from the service (called periodically)."""
+        """Missions, recordings, campaigns and diagnoses from the service (periodically)."""
         with self._lock:
             ms = self.svc.list_missions()
             ids: dict[str, str | None] = {"(default)": None}
@@ -211,28 +241,8 @@ class ConsolePanel:
             ropts = tuple(self._recording_ids) or ("(none)",)
             if tuple(self.recording.options) != ropts:
                 self.recording.options = ropts
-            self._refresh_campaigns()
-
-    def _refresh_campaigns(self) -> None:
-        cs = self.svc.list_campaigns()
-        if not cs:
-            return
-        lines = ["**Campaigns**", "", "| id | state | runs | RMS error p50 / p95 (m) |",
-                 "|---|---|---|---|"]  # fmt: skip
-        for c in cs[-5:]:
-            cell = ""
-            if c["state"] == "done":
-                try:
-                    s = self.svc.campaign_results(c["id"])["summary"]
-                    rms = s.get("rms_error_m") or {}
-                    nan = float("nan")
-                    cell = f"{rms.get('median', nan):.3f} / {rms.get('p95', nan):.3f}"
-                except (ServiceError, AttributeError, TypeError, ValueError):
-                    cell = "-"
-            lines.append(f"| {c['id']} | {c['state']} | {c['runs_done']}/{c['n_runs']} | {cell} |")
-        text = "\n".join(lines)
-        if self.campaigns.content != text:
-            self.campaigns.content = text
+        self.results.refresh_campaigns()
+        self.results.refresh_diagnoses()
 
     def export_recording(self, recording_id: str) -> Path:
         """Write the HTML playback file of a recording; returns its path."""

@@ -46,7 +46,13 @@ def recording_reference(rec: Recording) -> np.ndarray | None:
 
 
 def mission_content(svc: Any, status: dict[str, Any]) -> dict[str, Any] | None:
+    """The mission a run flies: the stored one of a flight, the one in a replayed
+    recording's metadata (``mission.content``) of a replay; ``None`` if unknown."""
     try:
+        if status.get("kind") == "replay" and status.get("replay_of"):
+            meta = svc.recording_metadata(status["replay_of"]).get("metadata") or {}
+            content = (meta.get("mission") or {}).get("content")
+            return dict(content) if content else None
         mid = status.get("mission_id")
         return dict(svc.get_mission(mid)["content"]) if mid else None
     except Exception:

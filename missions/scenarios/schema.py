@@ -16,6 +16,17 @@ A scenario is a JSON/YAML mapping; the named ones live beside this module
   time, optionally counted from the first sample of a mission phase such as ``move``).
 - ``random_gusts``: ``count`` gusts whose parameters are drawn uniformly from the given
   ``[low, high]`` ranges with the flight's seed.
+- ``sensors``: the flight computer's sensors (:class:`SensorSection`): per-sensor
+  ``enabled`` switches (``gyro``, ``accel``, ``baro``, ``mag``, ``gps``, ``esc``, the
+  names of :mod:`sim.sensors.params`), the GPS ``gps_mode`` (``rtk`` / ``standard``) and
+  timed ``faults`` (``dropout``, ``frozen``, ``bias_step``). Applied when the flight runs on
+  the EKF (``--estimator ekf``); absent means the default suite.
+
+Version rule: :data:`SCENARIO_FILE_VERSION` changes when a file that an older twin accepts
+would mean something different, or when a field is removed or becomes required. An
+optional block whose absence keeps the old behaviour exactly (as ``sensors``) keeps the
+version: every version-1 file reads, dumps and hashes (:meth:`WindScenario.content_sha256`)
+as before; an older twin rejects a file using the new block as an unknown field.
 
 Every rejection is a one-line :class:`~missions.errors.MissionError` naming the field.
 """
@@ -28,7 +39,16 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Annotated, Any, Final, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, Strict, ValidationError, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    SerializerFunctionWrapHandler,
+    Strict,
+    ValidationError,
+    model_serializer,
+    model_validator,
+)
 
 from missions.errors import MissionError, format_value
 from missions.files import read_document
@@ -143,6 +163,113 @@ class RandomGusts(_Strict):
         return self
 
 
+SensorName = Literal["gyro", "accel", "baro", "mag", "gps", "esc"]
+SENSOR_NAMES: Final = ("gyro", "accel", "baro", "mag", "gps", "esc")
+FaultKind = Literal["dropout", "frozen", "bias_step"]
+Bool = Annotated[bool, Strict()]
+
+# the key that carries a bias step's magnitude, by sensor (unit in the key name)
+BIAS_KEY: Final[dict[str, str]] = {
+    "gyro": "bias_radps",
+    "accel": "bias_mps2",
+    "baro": "bias_m",
+    "mag": "bias_uT",
+    "gps": "bias_m",
+    "esc": "bias_radps",
+}
+_BIAS_KEYS: Final = ("bias_radps", "bias_mps2", "bias_m", "bias_uT")
+
+
+class SensorSwitches(_Strict):
+    """Which sensors deliver samples (all on by default)."""
+
+    gyro: Bool = True
+    accel: Bool = True
+    baro: Bool = True
+    mag: Bool = True
+    gps: Bool = True
+    esc: Bool = True
+
+
+class SensorFaultSpec(_Strict):
+    """One timed sensor fault, active for flight time ``start_s <= t < end``.
+
+    ``dropout``: the sensor delivers no samples (the IMU and ESC hold their last output and
+    flag it); ``frozen``: the last sample repeats; ``bias_step``: a constant offset added to
+    every axis, given in the sensor's unit by the key :data:`BIAS_KEY` names (``bias_m`` for
+    gps and baro, ``bias_uT`` for mag, ``bias_radps`` for gyro and esc, ``bias_mps2`` for
+    accel). Give exactly one of ``duration_s`` and ``end_s``.
+    """
+
+    sensor: SensorName
+    kind: FaultKind
+    start_s: Num = Field(ge=0.0, le=36000.0, description="Start, flight time s.")
+    duration_s: Num | None = Field(default=None, gt=0.0, le=36000.0, description="Length, s.")
+    end_s: Num | None = Field(default=None, gt=0.0, le=72000.0, description="End, flight s.")
+    bias_radps: Num | None = Field(default=None, ge=-35.0, le=35.0, description="rad/s.")
+    bias_mps2: Num | None = Field(default=None, ge=-240.0, le=240.0, description="m/s^2.")
+    bias_m: Num | None = Field(default=None, ge=-1000.0, le=1000.0, description="m.")
+    bias_uT: Num | None = Field(default=None, ge=-1000.0, le=1000.0, description="uT.")
+
+    @model_validator(mode="after")
+    def _window_and_magnitude(self) -> SensorFaultSpec:
+        if (self.duration_s is None) == (self.end_s is None):
+            raise ValueError("give exactly one of duration_s or end_s")
+        if self.end_s is not None and self.end_s <= self.start_s:
+            raise ValueError(
+                f"end_s {format_value(self.end_s)} must be after start_s "
+                f"{format_value(self.start_s)}"
+            )
+        given = [k for k in _BIAS_KEYS if getattr(self, k) is not None]
+        if self.kind != "bias_step":
+            if given:
+                raise ValueError(f"{given[0]} applies to a bias_step fault only, not {self.kind}")
+            return self
+        key = BIAS_KEY[self.sensor]
+        wrong = [k for k in given if k != key]
+        if wrong:
+            raise ValueError(f"a bias_step of {self.sensor} takes {key}, not {wrong[0]}")
+        value = getattr(self, key)
+        if value is None:
+            raise ValueError(f"a bias_step of {self.sensor} needs its magnitude {key}")
+        if value == 0.0:
+            raise ValueError(f"{key} of a bias_step must be nonzero")
+        return self
+
+    @property
+    def end_time_s(self) -> float:
+        """End of the fault, flight time s."""
+        return self.end_s if self.end_s is not None else self.start_s + (self.duration_s or 0.0)
+
+    @property
+    def magnitude(self) -> float:
+        """The bias step in the sensor's unit (0 for dropout and frozen)."""
+        if self.kind != "bias_step":
+            return 0.0
+        value = getattr(self, BIAS_KEY[self.sensor])
+        return float(value)
+
+
+class SensorSection(_Strict):
+    """The ``sensors`` block: switches, GPS mode and faults (see module docstring)."""
+
+    enabled: SensorSwitches = SensorSwitches()
+    gps_mode: Literal["rtk", "standard"] = "rtk"
+    faults: tuple[SensorFaultSpec, ...] = Field(default=(), max_length=100)
+
+    @model_validator(mode="after")
+    def _no_overlap(self) -> SensorSection:
+        for i, a in enumerate(self.faults):
+            for j in range(i):
+                b = self.faults[j]
+                if a.sensor == b.sensor and a.start_s < b.end_time_s and b.start_s < a.end_time_s:
+                    raise ValueError(
+                        f"faults[{i}] overlaps faults[{j}] on sensor {a.sensor} "
+                        "(one fault per sensor at a time)"
+                    )
+        return self
+
+
 class WindScenario(_Strict):
     """A versioned wind scenario (see module docstring)."""
 
@@ -153,6 +280,16 @@ class WindScenario(_Strict):
     turbulence: Turbulence | None = None
     gusts: tuple[GustSpec, ...] = ()
     random_gusts: RandomGusts | None = None
+    sensors: SensorSection | None = None
+
+    @model_serializer(mode="wrap")
+    def _dump_without_absent_sensors(self, handler: SerializerFunctionWrapHandler) -> Any:
+        # a scenario without a sensors block dumps (and hashes) exactly as before the block
+        # existed, so version-1 recordings keep pointing at the same content
+        out = handler(self)
+        if self.sensors is None and isinstance(out, dict):
+            out.pop("sensors", None)
+        return out
 
     def content_sha256(self) -> str:
         """Hash of the validated content (what a recording's metadata points back to)."""
@@ -182,6 +319,10 @@ def _from_validation_error(exc: ValidationError, source: str) -> MissionError:
     if typ == "missing":
         return MissionError("missing (required)", source=source, field=path)
     if typ == "extra_forbidden":
+        if tuple(loc[:2]) == ("sensors", "enabled"):
+            return MissionError(
+                f"unknown sensor (known: {', '.join(SENSOR_NAMES)})", source=source, field=path
+            )
         return MissionError("unknown field", source=source, field=path)
     value = err.get("input")
     if typ in bounds:

@@ -17,7 +17,13 @@ from fastapi.middleware.cors import CORSMiddleware
 from fastapi.openapi.utils import get_openapi
 
 import sim
-from server.app import routes_flights, routes_missions, routes_recordings, routes_system
+from server.app import (
+    routes_diagnoses,
+    routes_flights,
+    routes_missions,
+    routes_recordings,
+    routes_system,
+)
 from server.app.errors import install_error_handlers
 from server.app.security import GuardMiddleware
 from server.service import TwinService
@@ -75,6 +81,7 @@ def create_app(settings: TwinSettings, service: TwinService | None = None) -> Fa
         routes_missions.router,
         routes_flights.router,
         routes_recordings.router,
+        routes_diagnoses.router,
     ):
         app.include_router(r, prefix=API)
     from web.viewer_page import router as viewer_router

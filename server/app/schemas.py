@@ -96,6 +96,24 @@ class FlightStatus(BaseModel):
     ended_unix_s: float | None
 
 
+class EstimatorHealth(BaseModel):
+    """Health of the EKF over the last ``nees_window_s`` (server/service/estimator_health.py)."""
+
+    status: Literal["ok", "inconsistent", "gps_lost"]
+    warnings: list[str]
+    est_error_m: float | None = Field(description="|true - estimated position|, m")
+    est_p_std_m: list[float | None] | None = Field(description="1-sigma position, m (x, y, z)")
+    nees_nav: float | None = Field(description="9-state navigation NEES of the latest row")
+    nees_dof: int
+    nees_bounds: list[float] = Field(description="two-sided 95 % chi-square bounds of one NEES")
+    nees_window_s: float
+    nees_in_bounds_fraction: float | None
+    nees_above_fraction: float | None = Field(description="fraction above the upper bound")
+    nees_mean: float | None
+    gps: Literal["ok", "lost"] | None
+    gps_fix_age_s: float | None = Field(description="age of the newest GPS fix's epoch, s")
+
+
 class Telemetry(BaseModel):
     """Latest state of a flight or replay (world frame W: ENU, z up; SI units)."""
 
@@ -117,6 +135,24 @@ class Telemetry(BaseModel):
     phase_code: int | None = None
     phase: str | None = None
     contact: bool | None = None
+    estimator: EstimatorHealth | None = Field(
+        default=None, description="EKF health; null when the flight flies on the true state"
+    )
+
+
+class DiagnosisInfo(BaseModel):
+    """A diagnosis of a recording (``<data dir>/diagnoses/<id>/``, twin diagnose's outputs)."""
+
+    id: str
+    recording_id: str | None
+    state: Literal["running", "done", "failed", "interrupted"]
+    created_unix_s: float
+    ended_unix_s: float | None
+    summary: str | None = Field(description="one-line result of the diagnosis")
+    findings: list[str | None] = Field(description="effects named, strongest first")
+    unexplained: int = Field(description="residual axes the catalogue cannot explain")
+    report_available: bool
+    error: str | None
 
 
 class RecordingInfo(BaseModel):

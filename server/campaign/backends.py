@@ -1,60 +1,165 @@
 """Where the flights run: local worker processes, or an existing Dask cluster.
 
-``local``: a :class:`concurrent.futures.ProcessPoolExecutor` with the ``forkserver``
-start method (no fork of a process holding threads or numba state); each worker imports
-the twin once (:func:`~server.campaign.worker.warm_up`) and flies task after task.
-``dask``: :class:`distributed.Client` connected to the scheduler address the user gives;
-the same task function runs on the cluster's workers (which need this package installed).
-Both yield rows in completion order.
+``local`` (:class:`LocalBackend`): a :class:`concurrent.futures.ProcessPoolExecutor` with
+the ``forkserver`` start method (no fork of a process holding threads or numba state);
+each worker imports the twin once (:func:`~server.campaign.worker.warm_up`, which also
+keeps its BLAS single-threaded) and flies task after task. Tasks are submitted
+:data:`IN_FLIGHT_PER_WORKER` per worker ahead, so the parent holds O(workers) futures
+however many seeds a campaign has. ``dask`` (:class:`DaskBackend`):
+:class:`distributed.Client` connected to the scheduler address the user gives; the same
+task function runs on the cluster's workers (which need this package installed).
+
+Both yield rows in completion order, and then re-fly the worst runs for the report on the
+same, already warm, workers (:meth:`replay`); a backend that has not started (a resumed
+campaign with nothing left to fly) replays in this process.
 """
 
 from __future__ import annotations
 
 import multiprocessing as mp
 import os
-from collections.abc import Iterator
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from collections.abc import Callable, Iterator
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from itertools import islice
 from typing import Any
 
-from server.campaign.worker import run_flight, warm_up
+from server.campaign.worker import replay_flight, run_flight, warm_up
 
 BACKENDS = ("local", "dask")
+
+IN_FLIGHT_PER_WORKER = 2
+"""Tasks submitted ahead per local worker: one flying and one queued, so a worker never
+waits for the parent, while the parent keeps O(workers) futures."""
+
+Task = dict[str, Any]
+Replays = Callable[[], list[dict[str, Any]]]
+"""Collects the results of :meth:`LocalBackend.replay` (blocks until they are in)."""
 
 
 def default_workers() -> int:
     return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else 1)
 
 
-def run_local(tasks: list[dict[str, Any]], workers: int) -> Iterator[dict[str, Any]]:
-    """Run ``tasks`` on ``workers`` local processes; yields rows as they finish. Closing the
-    generator (or an exception in the caller) cancels the tasks not yet started."""
-    if not tasks:
-        return
+PRELOAD = ("sim.flight", "server.campaign.worker")
+"""Modules the forkserver imports once; every worker forked from it inherits them."""
+
+
+def start_forkserver() -> None:
+    """Start the local backend's forkserver now, importing :data:`PRELOAD` in it (~1.3 s).
+
+    Called first thing by ``twin campaign`` and the campaign benchmark, so that import
+    runs on another core while the command imports, parses and validates its own inputs;
+    then workers start forked and imported, each loading only the compiled kernels. A
+    forkserver already running (started elsewhere in this process) is kept as it is."""
+    from multiprocessing import forkserver
+
     ctx = mp.get_context("forkserver")
-    ex = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=warm_up)
-    try:
-        pending = {ex.submit(run_flight, t) for t in tasks}
-        while pending:
-            done, pending = wait(pending, return_when=FIRST_COMPLETED)
-            for fut in done:
-                yield fut.result()
-    finally:
-        ex.shutdown(wait=True, cancel_futures=True)
+    ctx.set_forkserver_preload(["__main__", *PRELOAD])
+    forkserver.ensure_running()
 
 
-def run_dask(tasks: list[dict[str, Any]], scheduler: str) -> Iterator[dict[str, Any]]:
-    """Run ``tasks`` on the Dask cluster at ``scheduler`` (e.g. ``tcp://10.0.0.5:8786``)."""
-    if not tasks:
-        return
-    from distributed import Client, as_completed
+def _in_process(tasks: list[Task]) -> Replays:
+    return lambda: [replay_flight(t) for t in tasks]
 
-    client = Client(scheduler, timeout="30s")
-    try:
-        futures = client.map(run_flight, tasks, pure=False)
+
+class LocalBackend:
+    """Worker processes on this machine, started on the first flight.
+
+    Parameters
+    ----------
+    workers : int
+        Number of worker processes (one per core is the default of ``twin campaign``).
+    """
+
+    def __init__(self, workers: int) -> None:
+        self.workers = workers
+        self._ex: ProcessPoolExecutor | None = None
+
+    def _pool(self) -> ProcessPoolExecutor:
+        if self._ex is None:
+            start_forkserver()
+            ctx = mp.get_context("forkserver")
+            self._ex = ProcessPoolExecutor(
+                max_workers=self.workers, mp_context=ctx, initializer=warm_up
+            )
+        return self._ex
+
+    def rows(self, tasks: list[Task]) -> Iterator[dict[str, Any]]:
+        """Fly ``tasks``; yields rows as they finish. An exception in the caller (Ctrl-C)
+        or in a worker shuts the pool down, cancelling the tasks not yet started."""
+        if not tasks:
+            return
+        ex = self._pool()
+        todo = iter(tasks)
+        ahead = IN_FLIGHT_PER_WORKER * self.workers
+        try:
+            pending: set[Future[dict[str, Any]]] = {
+                ex.submit(run_flight, t) for t in islice(todo, ahead)
+            }
+            while pending:
+                done, pending = wait(pending, return_when=FIRST_COMPLETED)
+                pending |= {ex.submit(run_flight, t) for t in islice(todo, len(done))}
+                for fut in done:
+                    yield fut.result()
+        except BaseException:
+            self.close()
+            raise
+
+    def replay(self, tasks: list[Task]) -> Replays:
+        """Start re-flying ``tasks`` (:func:`~server.campaign.worker.replay_flight`) on the
+        workers, in this process if none was started; call the result to collect them."""
+        if self._ex is None or not tasks:
+            return _in_process(tasks)
+        futs = [self._ex.submit(replay_flight, t) for t in tasks]
+        return lambda: [f.result() for f in futs]
+
+    def close(self) -> None:
+        if self._ex is not None:
+            self._ex.shutdown(wait=True, cancel_futures=True)
+            self._ex = None
+
+
+class DaskBackend:
+    """An existing Dask cluster at ``scheduler`` (e.g. ``tcp://10.0.0.5:8786``)."""
+
+    def __init__(self, scheduler: str) -> None:
+        self.scheduler = scheduler
+        self._client: Any = None
+
+    def rows(self, tasks: list[Task]) -> Iterator[dict[str, Any]]:
+        """Fly ``tasks`` on the cluster; yields rows as they finish."""
+        if not tasks:
+            return
+        from distributed import Client, as_completed
+
+        self._client = Client(self.scheduler, timeout="30s")
+        futures = self._client.map(run_flight, tasks, pure=False)
         try:
             for fut in as_completed(futures):
                 yield fut.result()
         finally:
-            client.cancel(futures)
-    finally:
-        client.close()
+            self._client.cancel(futures)
+
+    def replay(self, tasks: list[Task]) -> Replays:
+        """Start re-flying ``tasks`` on the cluster (here if it was not used)."""
+        if self._client is None or not tasks:
+            return _in_process(tasks)
+        futs = self._client.map(replay_flight, tasks, pure=False)
+        client = self._client
+        return lambda: list(client.gather(futs))
+
+    def close(self) -> None:
+        if self._client is not None:
+            self._client.close()
+            self._client = None
+
+
+def make_backend(backend: str, workers: int, scheduler: str | None) -> LocalBackend | DaskBackend:
+    """The backend named ``backend`` (one of :data:`BACKENDS`)."""
+    if backend == "dask":
+        if not scheduler:
+            raise ValueError("field 'scheduler': required with --backend dask")
+        return DaskBackend(scheduler)
+    if backend != "local":
+        raise ValueError(f"field 'backend': value {backend!r} must be one of {BACKENDS}")
+    return LocalBackend(workers)

@@ -32,6 +32,17 @@ def add_campaign_parser(sub: Any) -> None:
     c.add_argument(
         "--compare-allocation", default=None, help="also fly this allocation on the same seeds"
     )
+    c.add_argument(
+        "--wind-observer",
+        default="on",
+        choices=("on", "off"),
+        help="the allocation's wind estimate; 'off' flies the paper's still-air allocation",
+    )
+    c.add_argument(
+        "--compare-still-air",
+        action="store_true",
+        help="also fly the paper's still-air allocation (wind observer off) on the same seeds",
+    )
     c.add_argument("--workers", type=int, default=None, help="local worker processes")
     c.add_argument("--backend", default="local", help="local | dask")
     c.add_argument("--scheduler", default=None, help="Dask scheduler address (tcp://host:port)")
@@ -41,6 +52,10 @@ def add_campaign_parser(sub: Any) -> None:
 
 
 def cmd_campaign(args: argparse.Namespace) -> int:
+    if args.backend == "local":  # the workers' imports overlap this command's own
+        from server.campaign.backends import start_forkserver
+
+        start_forkserver()
     import sim
     from missions.compile import check_envelope
     from missions.errors import MissionError
@@ -55,11 +70,14 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     try:
         mission = load_mission(args.mission)
         wind = load_scenario(args.wind)
-        variants = [Variant(args.airframe, check_allocation(args.allocation))]
+        wo = args.wind_observer == "on"
+        variants = [Variant(args.airframe, check_allocation(args.allocation), wo)]
         if args.compare_airframe:
-            variants.append(Variant(args.compare_airframe, args.allocation))
+            variants.append(Variant(args.compare_airframe, args.allocation, wo))
         if args.compare_allocation:
-            variants.append(Variant(args.airframe, check_allocation(args.compare_allocation)))
+            variants.append(Variant(args.airframe, check_allocation(args.compare_allocation), wo))
+        if args.compare_still_air:
+            variants.append(Variant(args.airframe, args.allocation, False))
         for v in variants:
             check_envelope(mission, get_airframe(v.airframe).envelope)
     except MissionError as e:
@@ -67,7 +85,7 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     except (AirframeError, ValueError) as e:
         _bad_input(str(e))
     if len(set(variants)) != len(variants):
-        _bad_input("field 'compare-airframe': the compared variant equals the primary one")
+        _bad_input("field 'compare-*': the compared variant equals the primary one")
     if not 1 <= args.seeds <= 1_000_000:
         _bad_input(f"field 'seeds': value {args.seeds} must be within [1, 1000000]")
     if args.first_seed < 0:

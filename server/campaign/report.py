@@ -34,11 +34,14 @@ def distribution_figure(by_variant: dict[str, list[dict[str, Any]]], path: Path)
     return save_png(fig, path)
 
 
-def worst_runs_figure(flights: list[tuple[dict[str, Any], Any]], path: Path) -> Path:
-    """Top view and altitude of re-flown worst runs against their reference."""
+def worst_runs_figure(
+    flights: list[tuple[dict[str, Any], dict[str, np.ndarray]]], path: Path
+) -> Path:
+    """Top view and altitude of re-flown worst runs against their reference.
+
+    ``flights``: (row, recorded columns ``t_s``, ``p_W_m_*``, ``p_ref_W_m_*``) per run."""
     fig, (ax_xy, ax_z) = new_figure(1, 2, width_in=11.0, row_height_in=3.8)
-    for i, (row, f) in enumerate(flights):
-        c = f.result.columns
+    for i, (row, c) in enumerate(flights):
         color = f"C{i}"
         ax_xy.plot(c["p_W_m_x"], c["p_W_m_y"], color=color, lw=1.0, label=f"seed {row['seed']}")
         ax_z.plot(c["t_s"], c["p_W_m_z"], color=color, lw=1.0, label=f"seed {row['seed']}")

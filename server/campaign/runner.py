@@ -13,7 +13,7 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
-from server.campaign.backends import run_dask, run_local
+from server.campaign.backends import LocalBackend, Replays, make_backend
 from server.campaign.report import distribution_figure, worst_runs_figure, write_report
 from server.campaign.spec import CampaignSpec
 from server.campaign.stats import aggregate, paired
@@ -53,7 +53,10 @@ def run_campaign(
 ) -> dict[str, Any]:
     """Fly every (variant, seed) of ``spec`` not yet in ``out_dir``; returns the summary.
 
-    ``on_row(done, total)`` is called after each finished run (progress bars).
+    ``on_row(done, total)`` is called after each finished run (progress bars). The
+    summary's ``vehicle_seconds_per_wall_second`` covers the flights (from the start of
+    the workers to the last row); ``report_wall_s`` is the time taken by the aggregate,
+    the worst runs' replay and the plots after it.
     """
     store = prepare(spec, out_dir)
     tasks = [t for t in spec.tasks() if not store.done(t["variant"], t["seed"])]
@@ -62,35 +65,34 @@ def run_campaign(
     done = skipped
     if on_row:
         on_row(done, total)
-    t0 = time.perf_counter()
-    new_sim_s = 0.0
-    rows: Iterator[dict[str, Any]]
-    if backend == "dask":
-        if not scheduler:
-            raise ValueError("field 'scheduler': required with --backend dask")
-        rows = run_dask(tasks, scheduler)
-    else:
-        rows = run_local(tasks, workers)
+    be = make_backend(backend, workers, scheduler)
     try:
-        for row in rows:
-            store.append(row)
-            new_sim_s += float(row.get("flight_time_s") or 0.0)
-            done += 1
-            if on_row:
-                on_row(done, total)
+        t0 = time.perf_counter()
+        new_sim_s = 0.0
+        rows: Iterator[dict[str, Any]] = be.rows(tasks)
+        try:
+            for row in rows:
+                store.append(row)
+                new_sim_s += float(row.get("flight_time_s") or 0.0)
+                done += 1
+                if on_row:
+                    on_row(done, total)
+        finally:
+            close = getattr(rows, "close", None)
+            if close is not None:
+                close()
+            store.close()
+        wall = time.perf_counter() - t0
+        summary = summarise(spec, store, out_dir, replay=be.replay)
     finally:
-        close = getattr(rows, "close", None)
-        if close is not None:
-            close()
-        store.close()
-    wall = time.perf_counter() - t0
-    summary = summarise(spec, store, out_dir)
+        be.close()
     summary.update(
         {
             "resumed_runs": skipped,
             "new_runs": len(tasks),
             "wall_s": wall,
             "vehicle_seconds_per_wall_second": new_sim_s / wall if tasks and wall > 0 else None,
+            "report_wall_s": time.perf_counter() - t0 - wall,
             "backend": backend,
             "workers": workers if backend == "local" else None,
         }
@@ -99,8 +101,28 @@ def run_campaign(
     return summary
 
 
-def summarise(spec: CampaignSpec, store: RunStore, out_dir: Path) -> dict[str, Any]:
-    """Aggregates per variant, paired comparisons with the primary variant, plots."""
+def _task(spec: CampaignSpec, row: dict[str, Any]) -> dict[str, Any]:
+    """The task that flew ``row``."""
+    return {
+        "mission": spec.mission,
+        "wind": spec.wind,
+        "airframe": row["airframe"],
+        "allocation": row["allocation"],
+        "variant": row["variant"],
+        "seed": row["seed"],
+    }
+
+
+def summarise(
+    spec: CampaignSpec,
+    store: RunStore,
+    out_dir: Path,
+    replay: Callable[[list[dict[str, Any]]], Replays] | None = None,
+) -> dict[str, Any]:
+    """Aggregates per variant, paired comparisons with the primary variant, plots.
+
+    ``replay`` re-flies the worst runs (:meth:`LocalBackend.replay`: on the campaign's
+    warm workers, while this process draws the distribution figure); None: here."""
     seeds = set(spec.seeds)
     by_variant = {
         v.label: sorted(
@@ -110,6 +132,10 @@ def summarise(spec: CampaignSpec, store: RunStore, out_dir: Path) -> dict[str, A
         for v in spec.variants
     }
     primary = spec.variants[0].label
+    worst = sorted(by_variant[primary], key=lambda r: -(r["rms_position_error_m"] or float("inf")))[
+        :N_WORST
+    ]
+    replays = (replay or LocalBackend(1).replay)([_task(spec, r) for r in worst])
     variants = {lab: aggregate(rows) for lab, rows in by_variant.items()}
     comparisons = {
         f"{lab} vs {primary}": paired(by_variant[primary], rows)
@@ -124,20 +150,18 @@ def summarise(spec: CampaignSpec, store: RunStore, out_dir: Path) -> dict[str, A
                 "RMS position error over the airborne part of each flight: histogram and CDF.",
             )
         )
-    worst = sorted(by_variant[primary], key=lambda r: -(r["rms_position_error_m"] or float("inf")))[
-        :N_WORST
-    ]
     replay_ok = None
     if worst:
-        flights = reflown(spec, worst)
+        flights = list(zip(worst, replays(), strict=True))
+        tracks = [(r, f["columns"]) for r, f in flights]
         replay_ok = all(
-            f.metrics["rms_position_error_m"] == r["rms_position_error_m"]
+            f["rms_position_error_m"] == r["rms_position_error_m"]
             or (r["rms_position_error_m"] is None)
             for r, f in flights
         )
         figs.append(
             (
-                worst_runs_figure(flights, out_dir / "worst_runs.png"),
+                worst_runs_figure(tracks, out_dir / "worst_runs.png"),
                 f"The {len(flights)} runs of {primary} with the largest RMS error, re-flown "
                 "from their seeds (bit-identical replay), against the reference.",
             )
@@ -158,17 +182,3 @@ def summarise(spec: CampaignSpec, store: RunStore, out_dir: Path) -> dict[str, A
     title = f"Campaign: {summary['mission']} in {summary['wind']}, {len(spec.seeds)} seeds"
     summary["report"] = str(write_report(out_dir, title, summary, figs))
     return summary
-
-
-def reflown(spec: CampaignSpec, rows: list[dict[str, Any]]) -> list[tuple[dict[str, Any], Any]]:
-    """Fly the runs of ``rows`` again in this process (for their trajectories)."""
-    from missions.scenarios.schema import parse_scenario
-    from missions.schema import parse_mission
-    from sim.flight import fly
-
-    mission = parse_mission(spec.mission)
-    wind = parse_scenario(spec.wind)
-    return [
-        (r, fly(mission, r["airframe"], allocation=r["allocation"], seed=r["seed"], wind=wind))
-        for r in rows
-    ]

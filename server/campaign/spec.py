@@ -19,10 +19,14 @@ class Variant:
 
     airframe: str
     allocation: str = "algorithm1"
+    # annular wing: the allocation's wind estimate (sim.annular.wind_observer); False flies
+    # the paper's still-air allocation (Sec. 3.3)
+    wind_observer: bool = True
 
     @property
     def label(self) -> str:
-        return f"{self.airframe}/{self.allocation}"
+        still = "" if self.wind_observer else "/still-air"
+        return f"{self.airframe}/{self.allocation}{still}"
 
 
 @dataclass(frozen=True)
@@ -72,6 +76,7 @@ class CampaignSpec:
                 "wind": self.wind,
                 "airframe": v.airframe,
                 "allocation": v.allocation,
+                "wind_observer": v.wind_observer,
                 "variant": v.label,
                 "seed": s,
             }

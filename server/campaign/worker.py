@@ -1,8 +1,12 @@
 """The function a worker process runs for one flight (local pool or Dask worker).
 
-It imports the twin once per process (module import; the numba kernels load from their
-on-disk cache on the first flight) and keeps the parsed mission and scenario of the last
-task, so a worker's thousands of flights parse them once. Returns one JSON-ready row.
+A worker imports the twin once (:func:`warm_up`, the process initializer of the local pool;
+the numba kernels load from their on-disk cache on the first flight), limits its native
+math libraries to one thread (:mod:`server.campaign.native_threads`: a pool already runs
+one worker per core), and keeps, for the last task's mission, wind and airframe, the
+parsed mission and scenario, the airframe's parameters and the compiled reference
+(:func:`sim.flight.prepare`), so a worker's thousands of flights parse and compile them
+once. None of this changes a row: a flight is a pure function of its task.
 """
 
 from __future__ import annotations
@@ -12,6 +16,7 @@ import time
 from typing import Any
 
 _PARSED: dict[str, Any] = {}
+_PREPARED: dict[str, Any] = {}
 
 
 def _parsed(task: dict[str, Any]) -> tuple[Any, Any]:
@@ -25,12 +30,26 @@ def _parsed(task: dict[str, Any]) -> tuple[Any, Any]:
             parse_mission(task["mission"], "<campaign mission>"),
             parse_scenario(task["wind"], "<campaign wind>"),
         )
+        _PREPARED.clear()
     return _PARSED["value"]
 
 
+def _prepared(mission: Any, airframe: str) -> Any:
+    """:func:`sim.flight.prepare` of ``airframe`` and the current parsed mission, memoised."""
+    from sim.flight import prepare
+
+    if airframe not in _PREPARED:
+        _PREPARED[airframe] = prepare(mission, airframe)
+    return _PREPARED[airframe]
+
+
 def warm_up() -> None:
-    """Process initializer: import the twin (and numba) before the first task."""
-    import sim.flight  # noqa: F401
+    """Initializer of a local pool's worker: import the twin, then keep its BLAS to one
+    thread (Dask's nanny already starts its workers with one BLAS thread)."""
+    import sim.flight  # noqa: F401  (numpy, scipy and numba: both OpenBLAS are loaded)
+    from server.campaign.native_threads import limit_blas_threads
+
+    limit_blas_threads(1)
 
 
 ROW_METRICS = (
@@ -43,21 +62,58 @@ ROW_METRICS = (
 )
 
 
-def run_flight(task: dict[str, Any]) -> dict[str, Any]:
-    """Fly one (variant, seed) and return its row (units in the key names)."""
+def _fly(task: dict[str, Any]) -> Any:
     from sim.flight import fly
 
     mission, wind = _parsed(task)
-    t0 = time.perf_counter()
-    f = fly(mission, task["airframe"], allocation=task["allocation"], seed=task["seed"], wind=wind)
+    return fly(
+        mission,
+        task["airframe"],
+        allocation=task["allocation"],
+        seed=task["seed"],
+        wind=wind,
+        prepared=_prepared(mission, task["airframe"]),
+        wind_observer=task.get("wind_observer", True),
+    )
+
+
+def _row(task: dict[str, Any], metrics: dict[str, Any]) -> dict[str, Any]:
     row: dict[str, Any] = {
         "variant": task["variant"],
         "airframe": task["airframe"],
         "allocation": task["allocation"],
         "seed": task["seed"],
-        "crashed": bool(f.metrics["crashed"]),
+        "crashed": bool(metrics["crashed"]),
     }
     for k in ROW_METRICS:
-        row[k] = f.metrics[k]
+        row[k] = metrics[k]
+    return row
+
+
+def run_flight(task: dict[str, Any]) -> dict[str, Any]:
+    """Fly one (variant, seed) and return its row (units in the key names)."""
+    t0 = time.perf_counter()
+    row = _row(task, _fly(task).metrics)
     row["wall_s"] = time.perf_counter() - t0
     return row
+
+
+TRAJECTORY_COLUMNS = (
+    "t_s",
+    "p_W_m_x",
+    "p_W_m_y",
+    "p_W_m_z",
+    "p_ref_W_m_x",
+    "p_ref_W_m_y",
+    "p_ref_W_m_z",
+)
+"""Recorded columns a replay returns (the report's worst-runs figure)."""
+
+
+def replay_flight(task: dict[str, Any]) -> dict[str, Any]:
+    """Fly ``task`` again: its row (to compare with the stored one) and its trajectory
+    (``columns``: :data:`TRAJECTORY_COLUMNS` at the recording rate)."""
+    f = _fly(task)
+    out = _row(task, f.metrics)
+    out["columns"] = {k: f.result.columns[k] for k in TRAJECTORY_COLUMNS}
+    return out

@@ -17,8 +17,11 @@ Supported (anything else is acknowledged ``MAV_RESULT_UNSUPPORTED``):
   land there (a flight's length is fixed at its start: every re-plan ends on the ground);
   position from COMMAND_INT x/y (degE7, frame for z) or COMMAND_LONG param5/6 (deg) and
   param7 (AMSL); lat = lon = 0: here; NaN altitude: keep;
-- ``NAV_TAKEOFF`` (22), ``NAV_VTOL_TAKEOFF`` (84): ``MAV_RESULT_DENIED`` with a STATUSTEXT
-  (a flight starts from an uploaded plan: upload and start it).
+- ``NAV_TAKEOFF`` (22), ``NAV_VTOL_TAKEOFF`` (84): when armed and on the ground, a live
+  flight that climbs vertically where the vehicle stands to param7 (COMMAND_LONG: AMSL;
+  COMMAND_INT: z in its frame; NaN: ``MIS_TKO_ALT``), hovers ``MIS_TKO_HOVER_S`` and then
+  lands there unless re-planned first (:meth:`Vehicle.takeoff`); a take-off position more
+  than 1 m from where the vehicle stands is ``DENIED``.
 """
 
 from __future__ import annotations
@@ -40,10 +43,9 @@ PX4_SUB_LOITER: Final = 3
 PX4_SUB_MISSION: Final = 4
 INT32_MAX: Final = 2**31 - 1
 
-NOT_YET: Final = {
-    mav.MAV_CMD_NAV_TAKEOFF: "takeoff: upload a plan and start it",
-    mav.MAV_CMD_NAV_VTOL_TAKEOFF: "takeoff: upload a plan and start it",
-}
+TAKEOFF_COMMANDS: Final = frozenset({mav.MAV_CMD_NAV_TAKEOFF, mav.MAV_CMD_NAV_VTOL_TAKEOFF})
+TAKEOFF_POS_TOL_M: Final = 1.0
+"""A take-off position farther than this from where the vehicle stands is refused, m."""
 
 
 class CommandHandler:
@@ -117,9 +119,14 @@ class CommandHandler:
             return self._result(v.divert(lambda lim: go_to_then_land((0.0, 0.0), None, lim, 0.0)))
         if cmd in (mav.MAV_CMD_DO_REPOSITION, mav.MAV_CMD_DO_ORBIT):
             return self._reposition_or_orbit(m, cmd, p)
-        if cmd in NOT_YET:
-            self.note(NOT_YET[cmd], mav.MAV_SEVERITY_WARNING)
-            return mav.MAV_RESULT_DENIED
+        if cmd in TAKEOFF_COMMANDS:
+            xy, h = self._target(m)
+            here = v.view().p()[:2]
+            if xy is not None and math.dist(xy, here) > TAKEOFF_POS_TOL_M:
+                return self._result(
+                    (mav.MAV_RESULT_DENIED, "takeoff: the vehicle takes off where it stands")
+                )
+            return self._result(v.takeoff(h))
         return mav.MAV_RESULT_UNSUPPORTED
 
     def _target(self, m: Any) -> tuple[tuple[float, float] | None, float | None]:

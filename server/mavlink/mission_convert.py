@@ -1,7 +1,7 @@
 """MAVLink mission items -> the twin's mission model (the one a REST upload produces).
 
 A MAVLink plan becomes a :class:`~missions.schema.LineMission`, a
-:class:`~missions.schema.CircleMission` or a
+:class:`~missions.schema.CircleMission`, a :class:`~missions.schema.WaypointsMission` or a
 :class:`~missions.schema.TurbineInspectionMission`; anything those kinds cannot express is
 refused with a ``MAV_MISSION_RESULT`` code and a one-line reason
 (:class:`PlanRefusedError`), never accepted and ignored. Accepted plans (after dropping a
@@ -13,36 +13,49 @@ WPL/MAVProxy home item at seq 0, i.e. a NAV_WAYPOINT followed by a take-off):
 - **circle**: ``TAKEOFF, [WAYPOINT on the circle's east point], LOITER_TURNS (turns =
   param1, an integer >= 1; radius = |param3|, > 0 clockwise as in MAVLink), LAND (here
   or at the east point)`` -> the circle kind, which takes off on the circle at
-  ``center + (r, 0)`` (ENU) and lands there after whole laps.
-
+  ``center + (r, 0)`` (ENU) and lands there after whole laps;
+- **waypoints**: any other ``TAKEOFF, {WAYPOINT | LOITER_TURNS | DO_CHANGE_SPEED}, LAND``
+  (several waypoints, circles, speeds, each item at its own height) -> one leg per item
+  (:func:`_waypoints`);
 - **turbine inspection**: ``TAKEOFF, DO_SET_ROI_LOCATION`` per turbine (tower base;
   param2 nacelle yaw, param3 rotor lock, param4 standoff), ``LAND`` or
   ``RETURN_TO_LAUNCH`` -> the ``turbine_inspection`` kind (its planner picks the passes).
 
 Also accepted: ``NAV_VTOL_TAKEOFF``/``NAV_VTOL_LAND`` (same as TAKEOFF/LAND),
-``DO_CHANGE_SPEED`` (param2 m/s; one speed per plan, the kinds fly one speed),
-``DO_VTOL_TRANSITION`` (no-op: the annular wing transitions continuously with speed, its
-controller has no mode switch), ``NAV_RETURN_TO_LAUNCH`` as the last item (= LAND at the
-take-off point). Every navigation item must be at the same height (the kinds fly one
-altitude). Unset values come from the vehicle's parameters (:mod:`server.mavlink.params`).
+``DO_CHANGE_SPEED`` (param2 m/s; line and circle fly one speed, so two speeds make a
+waypoints plan), ``DO_VTOL_TRANSITION`` (no-op: the annular wing transitions continuously
+with speed, its controller has no mode switch), ``NAV_RETURN_TO_LAUNCH`` as the last item
+(= LAND at the take-off point). Unset values come from the vehicle's parameters
+(:mod:`server.mavlink.params`).
 
 Each accepted navigation item is mapped to the index of the compiled building block
 (:func:`missions.compile.mission_segments`) whose end is the moment the item is reached,
-which drives MISSION_CURRENT / MISSION_ITEM_REACHED.
+which drives MISSION_CURRENT / MISSION_ITEM_REACHED; a waypoint of a waypoints plan also
+carries its point and acceptance radius (:attr:`Converted.targets`).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, Final
+from typing import Any, Final, Literal
 
 from pymavlink.dialects.v20 import ardupilotmega as mav
 
-from missions.schema import CircleMission, LineMission, TurbineInspectionMission, TurbineSpec
+from missions.errors import MissionError
+from missions.schema import (
+    CircleMission,
+    LineMission,
+    TurbineInspectionMission,
+    TurbineSpec,
+    WaypointLeg,
+    WaypointsMission,
+    parse_mission,
+)
+from missions.waypoints_plan import TAKEOFF_INDEX, waypoints_plan
 from server.mavlink.frames import Home
 from server.mavlink.mission_items import AMSL_FRAMES, GLOBAL_FRAMES, MISSION_FRAME, MissionItem
-from server.mavlink.params import ParamSet
+from server.mavlink.params import ParamSet, airframe_params
 
 TAKEOFFS: Final = frozenset({mav.MAV_CMD_NAV_TAKEOFF, mav.MAV_CMD_NAV_VTOL_TAKEOFF})
 LANDS: Final = frozenset(
@@ -56,6 +69,8 @@ ROI: Final = mav.MAV_CMD_DO_SET_ROI_LOCATION
 """DO_SET_ROI_LOCATION (195): in this vehicle's plans, one wind turbine to inspect."""
 POS_TOL_M: Final = 1.0
 """Two plan positions closer than this are the same point, m."""
+ON_CIRCLE_TOL_M: Final = 0.05
+"""A waypoint this close to the next loiter circle is on it (two degE7 roundings), m."""
 ALT_TOL_M: Final = 0.5
 """Navigation items within this height of each other are at the same altitude, m."""
 
@@ -74,12 +89,18 @@ class PlanRefusedError(Exception):
         self.seq = seq
 
 
+class _OtherShapeError(PlanRefusedError):
+    """The plan is not of the ``line`` / ``circle`` shape: convert it to ``waypoints``."""
+
+
 @dataclass(frozen=True)
 class Converted:
-    """A converted plan: the mission and, for each nav item's seq, its segment index."""
+    """A converted plan: the mission; for each nav item's seq, its segment index; and for
+    waypoints, the point (ENU, m) and acceptance radius (m) the vehicle must come within."""
 
-    mission: LineMission | CircleMission | TurbineInspectionMission
+    mission: LineMission | CircleMission | TurbineInspectionMission | WaypointsMission
     reached_segment: dict[int, int] = field(default_factory=dict)
+    targets: dict[int, tuple[tuple[float, float, float], float]] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -175,20 +196,11 @@ def convert_plan(items: list[MissionItem], home: Home, params: ParamSet) -> Conv
         raise PlanRefusedError(
             mav.MAV_MISSION_INVALID, "the plan must end with a landing", last.item.seq
         )
-    alt = first.height_m
-    for n in navs[1:-1]:
-        if abs(n.height_m - alt) > ALT_TOL_M:
-            raise PlanRefusedError(
-                mav.MAV_MISSION_INVALID_PARAM7,
-                f"height {n.height_m:.1f} m differs from the take-off height {alt:.1f} m "
-                "(this vehicle's missions fly at one altitude)",
-                n.item.seq,
-            )
-    if len({s for _, s in speeds}) > 1:
+    if speeds and speeds[-1][0] == len(navs):
         raise PlanRefusedError(
-            mav.MAV_MISSION_UNSUPPORTED, "more than one DO_CHANGE_SPEED speed", None
+            mav.MAV_MISSION_UNSUPPORTED, "DO_CHANGE_SPEED after the landing would have no effect"
         )
-    speed = speeds[0][1] if speeds else params.value("MIS_CRUISE_MPS")
+    alt = first.height_m
     common: dict[str, Any] = {
         "altitude_m": alt,
         "max_accel_mps2": params.value("MIS_ACC_MPS2"),
@@ -196,10 +208,17 @@ def convert_plan(items: list[MissionItem], home: Home, params: ParamSet) -> Conv
         "climb_rate_mps": params.value("MIS_CLIMB_MPS"),
         "descent_rate_mps": params.value("MIS_DESC_MPS"),
     }
-    loiters = [n for n in middle if n.item.command == mav.MAV_CMD_NAV_LOITER_TURNS]
-    if loiters:
-        return _circle(first, last, middle, loiters, speed, common, params)
-    return _line(first, last, middle, speed, common, params)
+    one_height = all(abs(n.height_m - alt) <= ALT_TOL_M for n in middle)
+    if one_height and len({s for _, s in speeds}) <= 1:
+        speed = speeds[0][1] if speeds else params.value("MIS_CRUISE_MPS")
+        loiters = [n for n in middle if n.item.command == mav.MAV_CMD_NAV_LOITER_TURNS]
+        try:
+            if loiters:
+                return _circle(first, last, middle, loiters, speed, common, params)
+            return _line(first, last, middle, speed, common, params)
+        except _OtherShapeError:
+            pass  # a general chain: the waypoints kind below
+    return _waypoints(navs, speeds, common, params)
 
 
 def _hold_s(n: _Nav, params: ParamSet) -> float:
@@ -217,26 +236,26 @@ def _line(
 ) -> Converted:
     start = first.xy or (0.0, 0.0)
     if not 1 <= len(middle) <= 2 or any(n.item.command != mav.MAV_CMD_NAV_WAYPOINT for n in middle):
-        raise PlanRefusedError(
+        raise _OtherShapeError(
             mav.MAV_MISSION_UNSUPPORTED,
             "only one waypoint out (and optionally one back at the take-off point) can be "
             "flown without a circle",
         )
     a = middle[0]
     if a.xy is None or _close(a.xy, start):
-        raise PlanRefusedError(
+        raise _OtherShapeError(
             mav.MAV_MISSION_INVALID_PARAM5_X,
             "the waypoint must be away from the take-off point",
             a.item.seq,
         )
     if len(middle) == 2 and (middle[1].xy is None or not _close(middle[1].xy, start)):
-        raise PlanRefusedError(
+        raise _OtherShapeError(
             mav.MAV_MISSION_UNSUPPORTED,
             "the second waypoint must be back at the take-off point",
             middle[1].item.seq,
         )
     if last.xy is not None and not _close(last.xy, start):
-        raise PlanRefusedError(
+        raise _OtherShapeError(
             mav.MAV_MISSION_INVALID_PARAM5_X, "landing must be at the take-off point", last.item.seq
         )
     if (
@@ -244,7 +263,7 @@ def _line(
         and len(middle) == 1
         and last.item.command != mav.MAV_CMD_NAV_RETURN_TO_LAUNCH
     ):
-        raise PlanRefusedError(
+        raise _OtherShapeError(
             mav.MAV_MISSION_UNSUPPORTED,
             "landing 'here' after the waypoint cannot be flown: this vehicle's "
             "line returns to the take-off point",
@@ -267,20 +286,9 @@ def _line(
     return Converted(m, reached)
 
 
-def _circle(
-    first: _Nav,
-    last: _Nav,
-    middle: list[_Nav],
-    loiters: list[_Nav],
-    speed: float,
-    common: dict[str, Any],
-    params: ParamSet,
-) -> Converted:
-    if len(loiters) > 1:
-        raise PlanRefusedError(
-            mav.MAV_MISSION_UNSUPPORTED, "only one LOITER_TURNS per plan", loiters[1].item.seq
-        )
-    lo = loiters[0]
+def _loiter(lo: _Nav) -> tuple[tuple[float, float], float, int, Literal["cw", "ccw"]]:
+    """Centre (ENU, m), radius (m), whole turns and direction of a LOITER_TURNS item
+    (param1 turns, param3 radius: > 0 clockwise as in MAVLink)."""
     it = lo.item
     if lo.xy is None:
         raise PlanRefusedError(
@@ -294,18 +302,128 @@ def _circle(
     radius = abs(it.param3)
     if not radius > 0.0:
         raise PlanRefusedError(mav.MAV_MISSION_INVALID_PARAM3, "radius must be > 0", it.seq)
-    center = lo.xy
+    return lo.xy, float(radius), int(turns), "cw" if it.param3 > 0 else "ccw"
+
+
+def _waypoints(
+    navs: list[_Nav], speeds: list[tuple[int, float]], common: dict[str, Any], params: ParamSet
+) -> Converted:
+    """Any take-off, WAYPOINT / LOITER_TURNS / DO_CHANGE_SPEED chain, landing ->
+    ``waypoints``: each WAYPOINT at its own height (lat = lon = 0: where the previous leg
+    ended), param1 hold time (s; 0: ``MIS_HOLD_S``), param2 acceptance radius (m; 0: 1 m); a
+    point within its acceptance radius of the previous one is that point (a hover there);
+    each DO_CHANGE_SPEED becomes a ``speed`` leg at its place in the plan."""
+    first, last = navs[0], navs[-1]
+    start = first.xy or (0.0, 0.0)
+    default_acc = float(WaypointLeg.model_fields["acceptance_m"].default)
+    cruise = params.value("MIS_CRUISE_MPS")
+    legs: list[dict[str, Any]] = []
+    targets: dict[int, tuple[tuple[float, float, float], float]] = {}
+    leg_seq: list[int | None] = []  # the nav item of each leg (None: a speed leg)
+    prev: tuple[float, float, float] | None = (start[0], start[1], first.height_m)
+    prev_leg: int | None = None  # index in legs of the waypoint at prev
+    for j, n in enumerate(navs[1:], start=1):
+        for _, v in (sp for sp in speeds if sp[0] == j):
+            legs.append({"type": "speed", "speed_mps": v})
+            leg_seq.append(None)
+        it = n.item
+        if n is last:
+            break
+        if it.command == mav.MAV_CMD_NAV_LOITER_TURNS:
+            c, r, turns, direction = _loiter(n)
+            if prev_leg is not None and prev is not None:  # a waypoint on the circle: put it
+                d = math.hypot(prev[0] - c[0], prev[1] - c[1])  # exactly there (degE7 rounding)
+                if 0.0 < abs(d - r) <= ON_CIRCLE_TOL_M and abs(prev[2] - n.height_m) <= 1e-6:
+                    on = (c[0] + r * (prev[0] - c[0]) / d, c[1] + r * (prev[1] - c[1]) / d, prev[2])
+                    legs[prev_leg]["position_W_m"] = list(on)
+                    seq_prev = leg_seq[prev_leg]
+                    assert seq_prev is not None
+                    targets[seq_prev] = (on, targets[seq_prev][1])
+            legs.append({"type": "loiter", "center_W_m": [c[0], c[1], n.height_m],
+                         "radius_m": r, "turns": turns, "direction": direction})  # fmt: skip
+            leg_seq.append(it.seq)
+            prev, prev_leg = None, None  # the circle ends where its braking does
+            continue
+        if not (math.isfinite(it.param1) and it.param1 >= 0.0):
+            raise PlanRefusedError(
+                mav.MAV_MISSION_INVALID_PARAM1, "hold time must be >= 0 s", it.seq
+            )
+        hold_s = _hold_s(n, params)
+        acc = float(it.param2) if math.isfinite(it.param2) and it.param2 > 0 else default_acc
+        xy = n.xy if n.xy is not None else (prev[:2] if prev is not None else None)
+        if xy is None:
+            raise PlanRefusedError(
+                mav.MAV_MISSION_INVALID_PARAM5_X,
+                "a WAYPOINT after LOITER_TURNS needs a position",
+                it.seq,
+            )
+        p = (float(xy[0]), float(xy[1]), float(n.height_m))
+        if prev is not None and math.dist(p, prev) < acc:
+            p = prev  # within the acceptance radius of where the vehicle already is
+        legs.append({"type": "waypoint", "position_W_m": list(p), "hold_s": hold_s,
+                     "acceptance_m": acc})  # fmt: skip
+        leg_seq.append(it.seq)
+        targets[it.seq] = (p, acc)
+        prev, prev_leg = p, len(legs) - 1
+    land: dict[str, Any] = {"type": "land"}
+    if last.item.command == mav.MAV_CMD_NAV_RETURN_TO_LAUNCH:
+        land["position_W_m"] = list(start)
+    elif last.xy is not None:
+        land["position_W_m"] = list(last.xy)
+    legs.append(land)
+    leg_seq.append(last.item.seq)
+    first_speed = [v for j, v in speeds if j == 0]
+    data = {
+        "version": 1,
+        "kind": "waypoints",
+        "name": "mavlink-waypoints",
+        "start_W_m": list(start),
+        "cruise_speed_mps": first_speed[-1] if first_speed else cruise,
+        "hover_s": params.value("MIS_HOLD_S"),
+        "legs": legs,
+        **common,
+    }
+    try:
+        m = parse_mission(data, "plan")
+    except MissionError as e:
+        raise PlanRefusedError(mav.MAV_MISSION_INVALID, str(e)) from None
+    assert isinstance(m, WaypointsMission)
+    env = airframe_params(params.airframe).envelope
+    _, leg_block = waypoints_plan(m, env)
+    reached = {first.item.seq: TAKEOFF_INDEX}
+    for i, seq in enumerate(leg_seq):
+        if seq is not None and i in leg_block:
+            reached[seq] = leg_block[i]
+    return Converted(m, reached, targets)
+
+
+def _circle(
+    first: _Nav,
+    last: _Nav,
+    middle: list[_Nav],
+    loiters: list[_Nav],
+    speed: float,
+    common: dict[str, Any],
+    params: ParamSet,
+) -> Converted:
+    if len(loiters) > 1:
+        raise _OtherShapeError(
+            mav.MAV_MISSION_UNSUPPORTED, "only one LOITER_TURNS per plan", loiters[1].item.seq
+        )
+    lo = loiters[0]
+    it = lo.item
+    center, radius, turns, direction = _loiter(lo)
     entry = (center[0] + radius, center[1])
     before = middle[: middle.index(lo)]
     after = middle[middle.index(lo) + 1 :]
     if after:
-        raise PlanRefusedError(
+        raise _OtherShapeError(
             mav.MAV_MISSION_UNSUPPORTED,
             "nothing can be flown between the circle and the landing",
             after[0].item.seq,
         )
     if len(before) > 1 or (before and (before[0].xy is None or not _close(before[0].xy, entry))):
-        raise PlanRefusedError(
+        raise _OtherShapeError(
             mav.MAV_MISSION_UNSUPPORTED,
             "the circle is entered at its east point (centre + radius towards east): at most "
             "one waypoint, there, before LOITER_TURNS",
@@ -313,7 +431,7 @@ def _circle(
         )
     for n, what in ((first, "take-off"), (last, "landing")):
         if n.xy is not None and not _close(n.xy, entry):
-            raise PlanRefusedError(
+            raise _OtherShapeError(
                 mav.MAV_MISSION_INVALID_PARAM5_X,
                 f"{what} must be at the circle's east point or 'here'",
                 n.item.seq,
@@ -323,8 +441,8 @@ def _circle(
         center_W_m=center,
         radius_m=radius,
         speed_mps=speed,
-        laps=int(turns),
-        direction="cw" if it.param3 > 0 else "ccw",
+        laps=turns,
+        direction=direction,
         hover_s=params.value("MIS_HOLD_S"),
         **common,
     )

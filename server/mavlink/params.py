@@ -6,7 +6,8 @@ Two kinds of parameters (names at most 16 characters, MAVLink ``PARAM_VALUE`` id
   options of the next flight it starts (``TWIN_AIRFRAME``, ``TWIN_SPEED_FAC``,
   ``TWIN_SEED``, ``TWIN_NOISE``, ``TWIN_ALLOC``) and the defaults the mission converter
   fills in where a MAVLink plan says nothing (cruise speed, climb and descent rates,
-  acceleration, hover time at each stop). Out-of-range values are refused.
+  acceleration, hover time at each stop), and the height and hover time of a live
+  NAV_TAKEOFF command. Out-of-range values are refused.
 - **read-only** ones publish the controller gains of seed 000 Section 3
   (:data:`sim.annular.params.DEFAULT_GAINS`) and the flight envelope of the selected
   airframe, so a ground station sees the real numbers. A ``PARAM_SET`` on them is
@@ -116,6 +117,16 @@ class ParamSet:
                 "hover at each stop when the item's hold time is 0, s",
             ),
             Param("MIS_JERK_S", 1.0, 0.05, 60.0, True, False, "jerk pulse T_j of (70), s"),
+            Param("MIS_TKO_ALT", 5.0, 0.5, 120.0, True, False, "NAV_TAKEOFF height if unset, m"),
+            Param(
+                "MIS_TKO_HOVER_S",
+                300.0,
+                1.0,
+                3000.0,
+                True,
+                False,
+                "after a NAV_TAKEOFF command: hover this long, then land, s",
+            ),
             Param("POS_K_P", g.k_pp, g.k_pp, g.k_pp, False, doc="(36) P gain, 1/s^2"),
             Param("POS_K_I", g.k_pi, g.k_pi, g.k_pi, False, doc="(36) I gain, 1/s^3"),
             Param("POS_K_D", g.k_pd, g.k_pd, g.k_pd, False, doc="(36) D gain, 1/s"),

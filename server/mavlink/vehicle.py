@@ -11,6 +11,7 @@ Not thread-safe: only the endpoint thread calls it.
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from typing import Any
@@ -18,7 +19,8 @@ from typing import Any
 from pymavlink.dialects.v20 import ardupilotmega as mav
 
 from missions.compile import mission_segments
-from missions.schema import CircleMission, LineMission
+from missions.errors import MissionError
+from missions.schema import CircleMission, LineMission, WaypointsMission, parse_mission
 from server.mavlink.divert import DivertError, Limits, Tail, divert_reference
 from server.mavlink.frames import Home
 from server.mavlink.mission_convert import Converted, PlanRefusedError, convert_plan
@@ -68,6 +70,8 @@ class Vehicle:
         self.flight_id: str | None = None
         self.current_seq = 0
         self.reached: list[int] = []
+        self._passed: set[int] = set()  # reached, or missed by more than the acceptance
+        self._flown: Converted | None = None  # the plan of the running flight, if any
         self._seg_end_s: list[float] = []
         self._boot = time.monotonic()
         self._last_snap: dict[str, Any] = {}
@@ -89,19 +93,19 @@ class Vehicle:
             raise PlanRefusedError(mav.MAV_MISSION_INVALID, str(e)) from None
         env = airframe_params(self.params.airframe).envelope
         t, ends = 0.0, []
-        if isinstance(conv.mission, LineMission | CircleMission):  # known building blocks
-            for seg in mission_segments(conv.mission, env):
+        if isinstance(conv.mission, LineMission | CircleMission | WaypointsMission):
+            for seg in mission_segments(conv.mission, env):  # known building blocks
                 t += seg.duration_s
                 ends.append(t)
         self.items, self.converted, self.mission_id = list(items), conv, str(rec["id"])
         self._seg_end_s = ends
-        self.current_seq, self.reached = 0, []
+        self.current_seq, self.reached, self._passed = 0, [], set()
 
     def clear_plan(self) -> None:
         if self.flying:
             raise PlanRefusedError(mav.MAV_MISSION_DENIED, "cannot clear the plan in flight")
         self.items, self.converted, self.mission_id = [], None, None
-        self.current_seq, self.reached = 0, []
+        self.current_seq, self.reached, self._passed = 0, [], set()
 
     # ------------------------------------------------------------------ flight
     @property
@@ -140,11 +144,65 @@ class Vehicle:
             )
         except ServiceError as e:
             return mav.MAV_RESULT_FAILED, str(e)
-        self.flight_id = str(st["id"])
-        self.current_seq, self.reached = 0, []
+        self._started(str(st["id"]), self.converted)
+        return mav.MAV_RESULT_ACCEPTED, f"flight {self.flight_id} started"
+
+    def _started(self, flight_id: str, plan: Converted | None) -> None:
+        self.flight_id = flight_id
+        self._flown = plan
+        self.current_seq, self.reached, self._passed = 0, [], set()
         self._last_snap = {"state": "flying"}
         self._last_t_s = None
-        return mav.MAV_RESULT_ACCEPTED, f"flight {self.flight_id} started"
+
+    def takeoff(self, height_m: float | None) -> tuple[int, str]:
+        """NAV_TAKEOFF: a live flight of its own that climbs vertically to ``height_m``
+        (None: ``MIS_TKO_ALT``) where the vehicle stands, hovers ``MIS_TKO_HOVER_S`` and then
+        lands there unless re-planned (land, return, reposition, orbit) before. The uploaded
+        plan is kept for a later mission start."""
+        if self.flying:
+            return mav.MAV_RESULT_DENIED, "already flying"
+        if not self.armed:
+            return mav.MAV_RESULT_DENIED, "not armed"
+        if not getattr(self.service, "ready", True):
+            return mav.MAV_RESULT_TEMPORARILY_REJECTED, "warming up, try again shortly"
+        p = self.params
+        h = p.value("MIS_TKO_ALT") if height_m is None else float(height_m)
+        x, y = self.view().p()[:2]
+        data = {
+            "version": 1,
+            "kind": "waypoints",
+            "name": "mavlink-takeoff",
+            "start_W_m": (x, y),
+            "altitude_m": h,
+            "climb_rate_mps": p.value("MIS_CLIMB_MPS"),
+            "descent_rate_mps": p.value("MIS_DESC_MPS"),
+            "max_accel_mps2": p.value("MIS_ACC_MPS2"),
+            "jerk_pulse_s": p.value("MIS_JERK_S"),
+            "hover_s": p.value("MIS_HOLD_S"),
+            "legs": [
+                {"type": "waypoint", "position_W_m": [x, y, h],
+                 "hold_s": p.value("MIS_TKO_HOVER_S")},
+                {"type": "land"},
+            ],
+        }  # fmt: skip
+        try:
+            m = parse_mission(data, "takeoff")
+        except MissionError as e:
+            return mav.MAV_RESULT_DENIED, str(e)
+        try:
+            rec = self.service.store_mission_model(m)
+            st = self.service.start_flight(
+                mission_id=str(rec["id"]),
+                airframe=p.airframe,
+                seed=int(p.value("TWIN_SEED")),
+                allocation=p.allocation,
+                aeroelastic_noise=bool(p.value("TWIN_NOISE")),
+                speed_factor=p.value("TWIN_SPEED_FAC"),
+            )
+        except ServiceError as e:
+            return mav.MAV_RESULT_DENIED, str(e)
+        self._started(str(st["id"]), None)
+        return mav.MAV_RESULT_ACCEPTED, f"take-off to {h:g} m, flight {self.flight_id}"
 
     def _call(self, fn: Any, *args: Any) -> tuple[int, str]:
         try:
@@ -205,21 +263,41 @@ class Vehicle:
         self._last_snap = snap
         if was_flying and snap.get("state") in ENDED:
             self.armed = False  # auto-disarm once, when the flight ends
-        return self._progress(t)
+        return self._progress(t, snap.get("p_W_m"))
 
-    def _progress(self, t_s: float | None) -> list[int]:
-        if self.converted is None or t_s is None:
+    def _missed_after_s(self, seg: int) -> float:
+        """End of the first block after ``seg`` that lasts (its hold, or the next move), s."""
+        ends = self._seg_end_s
+        for k in range(seg + 1, len(ends)):
+            if ends[k] > ends[seg]:
+                return ends[k]
+        return ends[-1]
+
+    def _progress(self, t_s: float | None, p_W_m: Any = None) -> list[int]:
+        """Items reached by now: the reference has arrived (its block has ended) and, for a
+        waypoint, the vehicle is within the item's acceptance radius. A waypoint still not
+        within it when the next block ends is passed over without MISSION_ITEM_REACHED."""
+        plan = self._flown
+        if plan is None or t_s is None:
             return []
         new: list[int] = []
-        for seq, seg in sorted(self.converted.reached_segment.items()):
-            if (
-                seq not in self.reached
-                and seg < len(self._seg_end_s)
-                and (t_s >= self._seg_end_s[seg] - 1e-6)
-            ):
-                self.reached.append(seq)
-                new.append(seq)
-        pending = [s for s in self.converted.reached_segment if s not in self.reached]
+        for seq, seg in sorted(plan.reached_segment.items()):
+            if seq in self._passed or seg >= len(self._seg_end_s):
+                continue
+            if t_s < self._seg_end_s[seg] - 1e-6:
+                continue
+            target = plan.targets.get(seq)
+            if target is not None:
+                point, acc = target
+                close = p_W_m is not None and math.dist(point, p_W_m) <= acc
+                if not close:
+                    if t_s >= self._missed_after_s(seg):
+                        self._passed.add(seq)  # missed: skipped, not reported
+                    continue
+            self._passed.add(seq)
+            self.reached.append(seq)
+            new.append(seq)
+        pending = [s for s in plan.reached_segment if s not in self._passed]
         self.current_seq = min(pending) if pending else len(self.items)
         return new
 

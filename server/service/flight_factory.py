@@ -29,6 +29,7 @@ from sim.annular.simulate import ESTIMATORS as SESSION_ESTIMATORS
 from sim.annular.simulate import AnnularSession, FlightOptions, WindInput
 from sim.flight import AirframeError, check_allocation, get_airframe
 from sim.recording import RecordingWriter, make_metadata
+from sim.sensors.scenario import suite_from_scenario
 from sim.trajectory.reference import ReferenceTrajectory
 from sim.wind.flight_wind import flight_wind
 
@@ -138,16 +139,19 @@ def build_flight_run(
     physics_rate_hz = FlightOptions().physics_rate_hz
     wind_info: dict[str, Any] = {}
     wind: WindInput | None = None
+    scenario = None
     if spec.wind_scenario != "calm":  # "calm" is still air, nothing to generate
+        scenario = load_scenario(spec.wind_scenario)
         wind, wind_info = flight_wind(
-            load_scenario(spec.wind_scenario), padded, spec.mission.altitude_m, params,
-            physics_rate_hz, spec.seed,
-        )  # fmt: skip
+            scenario, padded, spec.mission.altitude_m, params, physics_rate_hz, spec.seed
+        )
     opts = FlightOptions(
         allocation=spec.allocation,
         aeroelastic_noise=spec.aeroelastic_noise,
         wind=wind,
         estimator=spec.estimator,
+        # the scenario's sensors block (switches, GPS mode, faults), as `twin fly` applies it
+        sensors=suite_from_scenario(scenario),
     )
     session = AnnularSession(params, padded, opts, np.random.default_rng(spec.seed))
     meta = make_metadata(

@@ -34,12 +34,14 @@ from server.realtime.clock import RunClock, check_speed_factor
 from server.realtime.loop import RealtimeLoop
 from server.realtime.runs import FlightRun, ReplayRun
 from server.service.campaigns import CampaignRunner, summarise
+from server.service.diagnoses import DiagnosisRunner
 from server.service.errors import (
     BadInputError,
     ConflictError,
     LimitError,
     NotFoundError,
 )
+from server.service.estimator_health import run_estimator_health
 from server.service.flight_factory import (
     ESTIMATORS,
     FlightSpec,
@@ -98,6 +100,7 @@ class TwinService:
         self.recordings = RecordingStore(self.db)
         self.campaign_store = CampaignStore(self.db)
         self.campaigns = CampaignRunner(self.campaign_store)
+        self.diagnoses = DiagnosisRunner(self.data)
         self.loop = RealtimeLoop(
             settings.tick_period_s, settings.max_catch_up_s, on_finished=self._on_finished
         )
@@ -159,6 +162,7 @@ class TwinService:
         for r in runs:
             self._on_finished(r)
         self.campaigns.close()
+        self.diagnoses.close()
         self.db.close()
 
     def _ensure_default_mission(self, path: Path) -> str:
@@ -508,10 +512,11 @@ class TwinService:
         return self.flight_status(flight_id)
 
     def telemetry(self, flight_id: str) -> dict[str, Any]:
-        """Latest snapshot of a running (or recently ended) flight or replay."""
+        """Latest snapshot of a running (or recently ended) flight or replay; ``estimator``
+        is the EKF's health (:mod:`server.service.estimator_health`), null on the true state."""
         run = self._run(flight_id)
         snap = run.telemetry()
-        snap.update(flight_id=flight_id, state=run.state)
+        snap.update(flight_id=flight_id, state=run.state, estimator=run_estimator_health(run))
         return snap
 
     # ------------------------------------------------------------------ replay
@@ -741,6 +746,30 @@ class TwinService:
         prog = self.campaign_progress(campaign_id)
         runs = self.campaign_store.runs(campaign_id)
         return {**prog, "summary": summarise(runs), "runs": runs}
+
+    # ------------------------------------------------------------------ diagnoses
+    def start_diagnosis(self, recording_id: str) -> dict[str, Any]:
+        """Diagnose a complete stored recording in the background (``twin diagnose`` in a
+        child process, :mod:`server.service.diagnoses`); returns the diagnosis' status."""
+        path = self._recording_file(recording_id)
+        info = self._recording_info(self.recordings.get(recording_id) or {})
+        if info["recording"] or not info["complete"]:
+            raise ConflictError(
+                f"recording {recording_id!r} is still being written; diagnose it when the "
+                "flight has ended",
+                field="recording_id",
+            )
+        return self.diagnoses.start(recording_id, path)
+
+    def list_diagnoses(self) -> list[dict[str, Any]]:
+        return self.diagnoses.list_all()
+
+    def diagnosis(self, diagnosis_id: str) -> dict[str, Any]:
+        return self.diagnoses.get(diagnosis_id)
+
+    def diagnosis_report_path(self, diagnosis_id: str) -> Path:
+        """Path of a diagnosis' HTML report (always inside the data directory)."""
+        return self.diagnoses.report_path(diagnosis_id)
 
     # ------------------------------------------------------------------ health
     def health(self) -> dict[str, Any]:

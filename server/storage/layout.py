@@ -32,11 +32,28 @@ class DataDir:
     def recordings(self) -> Path:
         return self.root / "recordings"
 
+    @property
+    def diagnoses(self) -> Path:
+        """Diagnosis outputs, one directory per diagnosis (``twin diagnose --out``)."""
+        return self.root / "diagnoses"
+
     def ensure(self) -> DataDir:
         """Create the directories; returns ``self`` with an absolute root."""
         root = self.root.expanduser().resolve()
         (root / "recordings").mkdir(parents=True, exist_ok=True)
+        (root / "diagnoses").mkdir(parents=True, exist_ok=True)
         return DataDir(root)
+
+    def diagnosis_dir(self, diagnosis_id: str) -> Path:
+        """Directory of diagnosis ``diagnosis_id`` (``<root>/diagnoses/<id>``); the same id
+        rule and containment check as :meth:`recording_path`."""
+        if not isinstance(diagnosis_id, str) or not _ID.match(diagnosis_id):
+            raise PathEscapeError(f"diagnosis id {diagnosis_id!r} is not a valid id")
+        base = self.diagnoses.resolve()
+        path = (base / diagnosis_id).resolve()
+        if path.parent != base:
+            raise PathEscapeError(f"diagnosis id {diagnosis_id!r} escapes the data directory")
+        return path
 
     def recording_path(self, recording_id: str) -> Path:
         """Path of recording ``recording_id`` (``<root>/recordings/<id>.csv``).

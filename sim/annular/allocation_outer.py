@@ -29,6 +29,9 @@ from sim.rotations import Vec3, cross_t, dot_t, norm_t
 
 _MAX_DALPHA = 0.3
 _PI = math.pi
+_FALLBACK_RES_N = 1e-3  # residual of the warm-started solve above which (42) is restarted
+_N_SCAN = 90  # grid of the restart scan: 2 deg steps over [-pi, 0]
+_SCAN_SLACK = 0.05  # restart candidates: residual within 5 % of |f| of the scan's best
 
 
 @nb.njit(cache=True)
@@ -126,10 +129,55 @@ def solve_planar(
 
 
 @nb.njit(cache=True)
+def _best_thrust(M, fx_t: float, fz_t: float, qS: float, a: float):
+    """For fixed alpha the map (41) is linear in T: the T >= 0 nearest the target, and the
+    residual left (N)."""
+    ca = math.cos(a)
+    sa = math.sin(a)
+    ex = fx_t + drag_coeff(M, a) * qS  # T cos(a) must equal ex and T sin(a) must equal ez
+    ez = fz_t - lift_coeff(M, a) * qS
+    T = ex * ca + ez * sa
+    if T < 0.0:
+        T = 0.0
+    return T, math.hypot(ex - T * ca, ez - T * sa)
+
+
+@nb.njit(cache=True)
+def scan_planar(M, fx_t: float, fz_t: float, qS: float, a0: float):
+    """Global start for (42): alpha on a grid of [-pi, 0], each with its best ``T >= 0``
+    (the map (41) is linear in T).
+
+    Of the grid points whose residual is within ``_SCAN_SLACK`` x |f| of the least one, the
+    one nearest the previous alpha ``a0`` is returned, so a restart does not flip the
+    vehicle onto a far branch when a near one also works. Returns (T, alpha)."""
+    best_r = math.inf
+    for j in range(_N_SCAN + 1):
+        _T, r = _best_thrust(M, fx_t, fz_t, qS, -_PI * j / _N_SCAN)
+        if r < best_r:
+            best_r = r
+    accept = best_r + _SCAN_SLACK * math.hypot(fx_t, fz_t)
+    best_d = math.inf
+    best_T = 0.0
+    best_a = 0.0
+    for j in range(_N_SCAN + 1):
+        a = -_PI * j / _N_SCAN
+        T, r = _best_thrust(M, fx_t, fz_t, qS, a)
+        d = abs(a - a0)
+        if r <= accept and d < best_d:
+            best_d, best_T, best_a = d, T, a
+    return best_T, best_a
+
+
+@nb.njit(cache=True)
 def outer_allocation(M, a_W: Vec3, v_ref_W: Vec3, T0: float, a0: float, iters: int, tol: float):
     """Eqs. (37)-(43): thrust and body k axis that realise acceleration ``a_W``.
 
-    ``(T0, a0)`` warm-starts Newton; pass ``T0 < 0`` for a cold start.
+    ``(T0, a0)`` warm-starts Newton; pass ``T0 < 0`` for a cold start. If the warm-started
+    Newton does not converge (residual above ``_FALLBACK_RES_N``: the warm start sits in
+    another basin, e.g. a gust asks for more braking than the drag gives and the solution is
+    on the pitched-back part alpha < -pi/2), Newton restarts from :func:`scan_planar`. Where
+    (42) has no exact solution (T >= 0 cannot cancel the lift) the result is the Newton
+    point of least residual found, and the residual is reported.
 
     Returns (T_cmd (N), k_B_cmd in W (unit), alpha_cmd (rad), residual (N)).
     """
@@ -142,6 +190,11 @@ def outer_allocation(M, a_W: Vec3, v_ref_W: Vec3, T0: float, a0: float, iters: i
         T0 = math.hypot(fx_t, fz_t)
         a0 = math.atan2(fz_t, fx_t)
     T, alpha, res, _it = solve_planar(M, fx_t, fz_t, qS, T0, a0, iters, tol)
+    if res > _FALLBACK_RES_N:
+        Tn, an = scan_planar(M, fx_t, fz_t, qS, a0)
+        T2, a2, res2, _it2 = solve_planar(M, fx_t, fz_t, qS, Tn, an, iters, tol)
+        if res2 < res:
+            T, alpha, res = T2, a2, res2
     ca = math.cos(alpha)
     sa = math.sin(alpha)
     k_B = (ca * i_A[0] + sa * k_A[0], ca * i_A[1] + sa * k_A[1], ca * i_A[2] + sa * k_A[2])  # (43)

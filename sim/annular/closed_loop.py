@@ -18,9 +18,10 @@ import numba as nb
 import numpy as np
 
 from sim.annular.contact import contact_loads
-from sim.annular.controller import control_step
+from sim.annular.controller import CS_WIND, control_step
 from sim.annular.dynamics import N_BASE, outputs, rk4_step
 from sim.annular.wing import eta_step
+from sim.effects.kernel import advance_states
 from sim.estimation.loop import estimator_step, record_estimate
 from sim.wind.kernel import wind_at
 
@@ -63,6 +64,7 @@ def record_layout(n_rotors: int) -> list[tuple[str, int]]:
         ("outer_residual_N", 1), ("alloc_iters", 1), ("motor_saturated", 1),
         ("rotor_cmd_radps", n), ("acc_B_mps2", 3), ("airspeed_mps", 1), ("alpha_rad", 1),
         ("power_W", 1), ("contact", 1), ("motor_A", n), ("wind_W_mps", 3), ("eta_wing", 3),
+        ("wind_hat_W_mps", 3),
     ]  # fmt: skip
 
 
@@ -166,6 +168,7 @@ def run_segment(
                 for j in range(3):
                     rec[row, c + j] = wind[j]
                     rec[row, c + 3 + j] = eta[j]
+                    rec[row, c + 6 + j] = cs[CS_WIND + j]
                 if est.on:
                     record_estimate(est, x, row)
         for s in range(substeps):
@@ -174,6 +177,8 @@ def run_segment(
             if noise_on:
                 for c in range(3):
                     eta[c] = eta_step(M, eta[c], sd * eta_normals[j, c], h)
+            if M.fx_on:  # states of concealed plant effects (sim.effects.kernel)
+                advance_states(M, x, wind, eta, h)
             rk4_step(M, x, u, wind, wrot, eta, h, work)
         flags[FL_STEPS] = k + 1
         # crash detection

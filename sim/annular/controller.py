@@ -22,6 +22,7 @@ from sim.annular.allocation_inner import inner_allocation
 from sim.annular.allocation_outer import outer_allocation
 from sim.annular.attitude import attitude_law
 from sim.annular.motor import motor_control
+from sim.annular.wind_observer import wind_observer_step
 from sim.rotations import (
     attitude_from_k_and_twist_t,
     quat_conj_t,
@@ -37,8 +38,9 @@ CS_WREF = 7  # 7:10 previous reference body rate (rad/s)
 CS_TCMD = 10  # warm start of (42) for the command: T, alpha
 CS_TREF = 12  # warm start of (42) for the reference: T, alpha
 CS_NREF = 14  # number of reference attitudes seen (0, 1, >= 2)
-CS_OMEGA = 15  # 15:15+n Algorithm 1 warm start
-N_CS_BASE = 15
+CS_WIND = 15  # 15:26 wind observer memory (sim.annular.wind_observer): w_hat_W first
+CS_OMEGA = 26  # 26:26+n Algorithm 1 warm start, then 26+n:26+2n motor PI integrators
+N_CS_BASE = 26
 
 # controller-log layout (what a recording carries about the controller)
 CL_QCMD = 0  # 0:4
@@ -93,6 +95,8 @@ def control_step(
         return
     q_hat = (xhat[6], xhat[7], xhat[8], xhat[9])
     w_hat = (xhat[10], xhat[11], xhat[12])
+    if G.wo_on:
+        wind_observer_step(M, G, xhat, cs[CS_WIND : CS_WIND + 11], xhat[2] < G.wo_min_h, dt)
     # (36) position PID
     a_cmd = np.empty(3)
     for k in range(3):
@@ -117,7 +121,16 @@ def control_step(
     # turn the vehicle upside down to descend faster than free fall
     if a_cmd[2] < G.az_min:
         a_cmd[2] = G.az_min
-    v_ref = (ref_v[0], ref_v[1], ref_v[2])
+    # air velocity of the reference: v_ref in still air (Sec. 3.3), v_ref - w_hat otherwise,
+    # blended in with the reference speed (in hover the paper's no-wing solution is kept)
+    sp = math.sqrt(ref_v[0] ** 2 + ref_v[1] ** 2 + ref_v[2] ** 2)
+    sw = min(max((sp - G.wo_v0) / (G.wo_v1 - G.wo_v0), 0.0), 1.0)
+    v_ref = (
+        ref_v[0] - sw * cs[CS_WIND],
+        ref_v[1] - sw * cs[CS_WIND + 1],
+        ref_v[2] - sw * cs[CS_WIND + 2],
+    )
+    v_still = (ref_v[0], ref_v[1], ref_v[2])
     # (37)-(43) for the command
     T_cmd, k_cmd, alpha_cmd, res = outer_allocation(
         M,
@@ -135,7 +148,7 @@ def control_step(
     T_ref, k_ref, alpha_ref, _res_ref = outer_allocation(
         M,
         (ref_a[0], ref_a[1], ref_a[2]),
-        v_ref,
+        v_still,
         cs[CS_TREF],
         cs[CS_TREF + 1],
         G.outer_iters,

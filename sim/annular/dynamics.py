@@ -26,7 +26,14 @@ import numpy as np
 from sim.annular.contact import contact_loads
 from sim.annular.rotor import rotor_loads_B
 from sim.annular.wing import wing_loads_B
-from sim.effects.kernel import body_effect, rotor_effect, wing_effect
+from sim.effects.kernel import (
+    aero_rotor_speed,
+    body_effect,
+    rotor_effect,
+    slipstream_force,
+    terminal_voltage,
+    wing_effect,
+)
 from sim.effects.layout import FX_INERTIA, FX_MASS
 from sim.rotations import cross_t, quat_mul_t, quat_normalize_t, quat_rotate_inv_t, quat_rotate_t
 
@@ -51,24 +58,31 @@ def derivative(M, x, u_V, wind_W, wrot_W, eta, dx) -> None:
     wa_B = quat_rotate_inv_t(q, wrot_W)
     w_rel = (w[0] - wa_B[0], w[1] - wa_B[1], w[2] - wa_B[2])  # body rate relative to the air
     Fw, Mw, _alpha, _V = wing_loads_B(M, v_AB_B, eta[0], eta[1], eta[2])
+    v_scale = 1.0  # battery_sag: ESC output = asked voltage x terminal / nominal voltage
     if M.fx_on:  # concealable plant effects (sim.effects); skipped for the nominal model
-        Fw, Mw = wing_effect(M, v_AB_B, Fw, Mw)
+        Fw, Mw = wing_effect(M, v_AB_B, Fw, Mw, eta)
+        v_scale = terminal_voltage(M, u_V, x[N_BASE : N_BASE + n]) / M.V_batt
     Fx, Fy, Fz = Fw
     Mx, My, Mz = Mw
     hx = 0.0
     hy = 0.0
     hz = 0.0
+    T_sum = 0.0
     for i in range(n):
         r = (M.rotor_pos[i, 0], M.rotor_pos[i, 1], M.rotor_pos[i, 2])
         wxr = cross_t(w_rel, r)
         v_AP = (v_AB_B[0] - wxr[0], v_AB_B[1] - wxr[1], v_AB_B[2] - wxr[2])
         om = x[N_BASE + i]
         s = M.spin[i]
-        F, Mi, _T, Q = rotor_loads_B(M, v_AP, om, s)
         if M.fx_on:
-            F, Mi, Q = rotor_effect(M, i, v_AP, om, s, F, Mi, Q, p[2])
+            om_a = aero_rotor_speed(M, x, eta, i)  # motor_lag: the lagged speed
+            F, Mi, _T, Q = rotor_loads_B(M, v_AP, om_a, s)
+            F, Mi, Q = rotor_effect(M, i, v_AP, om_a, s, F, Mi, Q, p[2])
+            T_sum += F[2]
+        else:
+            F, Mi, _T, Q = rotor_loads_B(M, v_AP, om, s)
         sgn = 1.0 if om >= 0.0 else -1.0
-        i_mot = (u_V[i] - M.K_m * om) / M.R_m
+        i_mot = (u_V[i] * v_scale - M.K_m * om) / M.R_m
         tau_mot = M.K_m * i_mot
         dom = (tau_mot - sgn * Q) / M.J_P  # (9)
         dx[N_BASE + i] = dom
@@ -87,6 +101,10 @@ def derivative(M, x, u_V, wind_W, wrot_W, eta, dx) -> None:
     Jz = M.Jzz
     inv_m = 1.0 / M.m
     if M.fx_on:
+        Fs = slipstream_force(M, v_AB_B, T_sum)
+        Fx += Fs[0]
+        Fy += Fs[1]
+        Fz += Fs[2]
         Fb, Mb = body_effect(M, v_AB_B, (Fx, Fy, Fz))
         Fx += Fb[0]
         Fy += Fb[1]
@@ -177,10 +195,14 @@ def outputs(M, x, u_V, wind_W, wrot_W, eta, aux) -> None:
     aux[3] = V
     aux[4] = alpha
     P = 0.0
+    v_scale = 1.0
+    if M.fx_on:
+        v_scale = terminal_voltage(M, u_V, x[N_BASE : N_BASE + n]) / M.V_batt
     for i in range(n):
-        i_mot = (u_V[i] - M.K_m * x[N_BASE + i]) / M.R_m
+        u_i = u_V[i] * v_scale
+        i_mot = (u_i - M.K_m * x[N_BASE + i]) / M.R_m
         aux[7 + i] = i_mot
-        P += u_V[i] * i_mot
+        P += u_i * i_mot
     aux[5] = P / M.eta_esc
     p = (x[0], x[1], x[2])
     v = (x[3], x[4], x[5])

@@ -94,6 +94,15 @@ class Gains(NamedTuple):
     outer_tol: float
     inner_iters: int
     inner_tol: float
+    wo_on: bool
+    wo_every: int
+    wo_tau_f: float
+    wo_tau_w: float
+    wo_lambda: float
+    wo_max_mps: float
+    wo_min_h: float
+    wo_v0: float
+    wo_v1: float
 
 
 def allocation_geometry(p: AnnularParams) -> np.ndarray:
@@ -144,7 +153,8 @@ def pack(p: AnnularParams, effects: np.ndarray | None = None) -> Model:
     )  # fmt: skip
 
 
-def pack_gains(g: AnnularGains) -> Gains:
+def pack_gains(g: AnnularGains, wind_observer: bool = True) -> Gains:
+    """Pack ``g``; ``wind_observer`` False flies the paper's still-air allocation (Sec. 3.3)."""
     return Gains(
         dt=1.0 / g.control_rate_hz, k_pp=g.k_pp, k_pi=g.k_pi, k_pd=g.k_pd,
         int_lim=g.pos_int_limit_m_s,
@@ -154,4 +164,9 @@ def pack_gains(g: AnnularGains) -> Gains:
         k_p_om=g.k_p_omega, k_i_om=g.k_i_omega,
         outer_iters=g.outer_newton_iters, outer_tol=g.outer_newton_tol_N,
         inner_iters=g.inner_iters, inner_tol=g.inner_tol_radps,
+        wo_on=wind_observer, wo_every=max(1, round(g.control_rate_hz / g.wind_obs_rate_hz)),
+        wo_tau_f=g.wind_obs_filter_s, wo_tau_w=g.wind_obs_tau_s,
+        wo_lambda=g.wind_obs_lambda_Nspm, wo_max_mps=g.wind_obs_max_mps,
+        wo_min_h=g.wind_obs_min_height_m, wo_v0=g.wind_obs_blend_mps[0],
+        wo_v1=g.wind_obs_blend_mps[1],
     )  # fmt: skip

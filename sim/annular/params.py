@@ -326,6 +326,23 @@ class AnnularGains:
     outer_newton_tol_N: float = _f("N", "force residual tolerance of (42)")
     inner_iters: int = _f("-", "max fixed-point iterations of Algorithm 1")
     inner_tol_radps: float = _f("rad/s", "Algorithm 1 stopping tolerance")
+    wind_obs_filter_s: float = _f(
+        "s", "wind observer (sim.annular.wind_observer; not in the paper, whose allocation "
+        "assumes still air, Sec. 3.3): low-pass of force and acceleration"
+    )
+    wind_obs_tau_s: float = _f("s", "wind observer: convergence time constant")
+    wind_obs_rate_hz: float = _f("Hz", "wind observer update rate (a divisor of the 500 Hz)")
+    wind_obs_lambda_Nspm: float = _f(
+        "N s/m", "wind observer: Levenberg-Marquardt damping of dF/dw (holds weak directions)"
+    )
+    wind_obs_max_mps: float = _f("m/s", "wind observer: clamp on |w_hat| (severe: W20 45 kt)")
+    wind_obs_blend_mps: tuple[float, float] = _f(
+        "m/s", "wind estimate used in the allocation from 0 at the first reference speed to "
+        "fully at the second (hover keeps the paper's no-wing solution)"
+    )
+    wind_obs_min_height_m: float = _f(
+        "m", "wind observer frozen below this height (ground contact is not in its model)"
+    )
 
 
 DEFAULT_GAINS = AnnularGains(
@@ -345,6 +362,13 @@ DEFAULT_GAINS = AnnularGains(
     outer_newton_tol_N=1e-9,
     inner_iters=30,
     inner_tol_radps=1e-7,
+    wind_obs_filter_s=0.05,
+    wind_obs_tau_s=0.3,
+    wind_obs_rate_hz=100.0,
+    wind_obs_lambda_Nspm=0.1,
+    wind_obs_max_mps=25.0,
+    wind_obs_blend_mps=(2.0, 5.0),
+    wind_obs_min_height_m=0.5,
 )
 
 

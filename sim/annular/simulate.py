@@ -31,6 +31,7 @@ from sim.annular.closed_loop import (
 from sim.annular.controller import controller_memory_size, reset_memory
 from sim.annular.model import pack, pack_gains
 from sim.annular.params import DEFAULT_GAINS, AnnularGains, AnnularParams
+from sim.effects.kernel import initial_eta
 from sim.estimation.loop import disabled_estimator, est_record_layout, make_estimator
 from sim.sensors.params import SensorSuite
 from sim.trajectory.reference import ReferenceTrajectory
@@ -89,6 +90,9 @@ class FlightOptions:
     sensors: SensorSuite | None = field(default=None, compare=False)
     # plant effects (sim.effects.layout, (NFX,) array) the controller does not know about
     effects: np.ndarray | None = field(default=None, compare=False)
+    # estimate the wind for the allocation (sim.annular.wind_observer); False: the paper's
+    # cascade, which assumes still air (Sec. 3.3)
+    wind_observer: bool = True
 
 
 @dataclass
@@ -139,7 +143,7 @@ class AnnularSession:
         self.params = params
         self.opts = opts
         self.M = pack(params, opts.effects)
-        self.G = pack_gains(gains)
+        self.G = pack_gains(gains, opts.wind_observer)
         n = params.n_rotors
         self.n_ctrl = len(ref)
         n_phys = self.n_ctrl * self.substeps
@@ -155,7 +159,7 @@ class AnnularSession:
         self.cs = np.zeros(controller_memory_size(n))
         reset_memory(self.cs, n)
         self.u = np.zeros(n)
-        self.eta = np.zeros(3)
+        self.eta = initial_eta(self.x, n)  # aeroelastic noise (3) + effect states
         n_rec = (self.n_ctrl + self.rec_every - 1) // self.rec_every
         self.rec = np.full((n_rec, record_width(n)), np.nan)
         self.flags = np.zeros(N_FLAGS)

@@ -100,6 +100,28 @@ def moment_coeff(M, alpha: float) -> float:
 
 
 @nb.njit(cache=True)
+def air_axes(v_AB_B: Vec3, V: float):
+    """Angle of attack (16) and the air frame of (2), (11)-(12) for an air velocity
+    ``v_AB_B`` (in B) of norm ``V > 0``: returns (alpha (rad), i_A, j_A, k_A) in B.
+
+    ``j_A = n(k_B x i_A)``, arbitrary (the loads vanish) when i_A is parallel to k_B."""
+    vx, vy, vz = v_AB_B
+    c = -vz / V
+    if c > 1.0:
+        c = 1.0
+    elif c < -1.0:
+        c = -1.0
+    alpha = math.acos(c)  # (16)
+    i_A = (vx / V, vy / V, vz / V)  # (2)
+    s = math.sqrt(i_A[0] * i_A[0] + i_A[1] * i_A[1])
+    if s > 1e-12:
+        j_A = (-i_A[1] / s, i_A[0] / s, 0.0)
+    else:
+        j_A = (0.0, 1.0, 0.0)
+    return alpha, i_A, j_A, cross_t(i_A, j_A)
+
+
+@nb.njit(cache=True)
 def wing_loads_B(M, v_AB_B: Vec3, eta_L: float, eta_D: float, eta_P: float):
     """Wing force and moment in B, eqs. (11)-(17).
 
@@ -116,20 +138,7 @@ def wing_loads_B(M, v_AB_B: Vec3, eta_L: float, eta_D: float, eta_P: float):
     V = math.sqrt(vx * vx + vy * vy + vz * vz)
     if V < 1e-9:
         return (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), 0.0, 0.0
-    c = -vz / V
-    if c > 1.0:
-        c = 1.0
-    elif c < -1.0:
-        c = -1.0
-    alpha = math.acos(c)  # (16)
-    i_A = (vx / V, vy / V, vz / V)  # (2)
-    # j_A = n(k_B x i_A) = n((-i_y, i_x, 0)); arbitrary (loads vanish) when i_A || k_B
-    s = math.sqrt(i_A[0] * i_A[0] + i_A[1] * i_A[1])
-    if s > 1e-12:
-        j_A = (-i_A[1] / s, i_A[0] / s, 0.0)
-    else:
-        j_A = (0.0, 1.0, 0.0)
-    k_A = cross_t(i_A, j_A)
+    alpha, i_A, j_A, k_A = air_axes(v_AB_B, V)
     qS = 0.5 * M.rho * V * V * M.S
     F_D = (drag_coeff(M, alpha) + eta_D) * qS  # (14)
     F_L = (lift_coeff(M, alpha) + eta_L) * qS  # (13)

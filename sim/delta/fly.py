@@ -1,7 +1,9 @@
 """Delta-wing entry point used by :func:`sim.flight.fly`: plan, fly, scenario metrics.
 
-Missions (``line``) use :mod:`sim.delta.mission`; the Chapter 5 scenarios
-(``hover_climb``, ``hover_roll``, ``level_speed_change``) use :mod:`sim.delta.plan`.
+Missions (``line``) use :mod:`sim.delta.mission` (thrust-supported branch) or, from
+``WINGBORNE_MIN_MPS`` up, :mod:`sim.delta.wingborne` (transition to the cruise branch);
+the Chapter 5 scenarios (``hover_climb``, ``hover_roll``, ``level_speed_change``) use
+:mod:`sim.delta.plan`.
 ``feedback=False`` flies the feedforward alone (thesis Ch. 4 / Figs. 5.3-5.16).
 """
 
@@ -22,12 +24,13 @@ from missions.schema import (
 )
 from sim.annular.simulate import FlightResult
 from sim.delta.attitude import vertical_euler
-from sim.delta.mission import mission_plan, mission_reference
+from sim.delta.mission import mission_plan, mission_reference, wingborne_plan
 from sim.delta.model import mrp_dcm
 from sim.delta.mrp import mrp_from_q_WB
 from sim.delta.params import DeltaParams
 from sim.delta.plan import CONTROL_RATE_HZ, DeltaPlan, hover_plan, level_plan
 from sim.delta.simulate import simulate_plan
+from sim.delta.wingborne import WINGBORNE_MIN_MPS, wingborne_reference
 from sim.trajectory.reference import ReferenceTrajectory
 
 AnyMission = BaseModel
@@ -54,6 +57,8 @@ def build_plan(p: DeltaParams, mission: AnyMission, feedback: bool = True) -> De
         m = mission
         return level_plan(p, m.speed_start_mps, m.speed_end_mps, m.t_start_s, m.t_end_s,
                           m.duration_s, m.altitude_m, feedback)  # fmt: skip
+    if isinstance(mission, LineMission) and mission.top_speed_mps >= WINGBORNE_MIN_MPS:
+        return wingborne_plan(p, wingborne_reference(p, mission), feedback)
     if isinstance(mission, LineMission):
         ref = mission_reference(p, mission)
         plan = mission_plan(p, ref, feedback)

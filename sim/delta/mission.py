@@ -24,16 +24,30 @@ from missions.compile import compile_mission
 from missions.schema import LineMission
 from sim.delta import closed_loop as cl
 from sim.delta.design import design
-from sim.delta.model import pack
+from sim.delta.model import body_loads, pack
 from sim.delta.params import DeltaParams
 from sim.delta.plan import DeltaPlan, base_rows, fill_design
-from sim.delta.transition import course_profile, longitudinal_feedforward, trim_family
+from sim.delta.transition import (
+    course_profile,
+    longitudinal_feedforward,
+    normal_sensitivity,
+    trim_family,
+)
+from sim.delta.trim import solve_level
+from sim.delta.wingborne import WingborneReference
 from sim.trajectory.reference import ReferenceTrajectory
 
 SCHEDULE_MPS: Final = (0.0, 2.0, 4.0, 6.0, 8.0)
 """Airspeeds of the gain schedule (all on the thrust-supported branch of the trim family)."""
 OUTER_KP: Final = 1.5  # 1/s^2: outer position loop, natural frequency ~1.2 rad/s
 OUTER_KD: Final = 2.0  # 1/s
+CRUISE_SCHEDULE_MPS: Final = (10.0, 12.0, 14.0, 16.0, 18.0, 20.0, 22.5, 25.0, 30.0)
+"""Airspeeds of the cruise-branch gain schedule (level trims, low alpha)."""
+HOVER_BRANCH_PITCH_RAD: Final = math.radians(50.0)
+"""Reference pitch above which the hover-family design is scheduled, below it the cruise."""
+BLEND_PITCH_RAD: Final = (math.radians(30.0), math.radians(60.0))
+"""Pitch range over which the outer loop's lateral correction blends from roll (forward
+flight) to yaw about z_B (hover)."""
 
 
 def _ned(a: np.ndarray) -> np.ndarray:
@@ -84,4 +98,90 @@ def mission_plan(p: DeltaParams, ref: ReferenceTrajectory, feedback: bool = True
             "planned_accel_mps2": float(min(p.transition_accel_mps2, 1e9)),
             "max_pitch_from_vertical_deg": float(np.degrees(np.abs(ff.theta - math.pi / 2)).max()),
         },
+    )  # fmt: skip
+
+
+def wing_weight_fraction(p: DeltaParams, speed_mps: float) -> float:
+    """Share of the weight the wing carries at the level trim (2.58): 1 - T sin(theta) / (m g)
+    with T the total thrust (2.46) and theta the pitch (= alpha in level flight)."""
+    M = pack(p)
+    tr = solve_level(p, speed_mps)
+    _F, _tau, aux = body_loads(M, tr.x, tr.u)
+    return float(1.0 - (aux[4] + aux[5]) * math.sin(tr.alpha_rad) / (p.mass_kg * p.g_mps2))
+
+
+def wingborne_plan(p: DeltaParams, wr: WingborneReference, feedback: bool = True) -> DeltaPlan:
+    """Plan of a wing-borne line (:mod:`sim.delta.wingborne`): manoeuvre samples carry their
+    own feedforward, the rest is the unified map; gains scheduled by branch and airspeed,
+    the outer loop's pitch gain by the normal-acceleration sensitivity of the reference."""
+    M = pack(p)
+    dt = float(wr.t_s[1] - wr.t_s[0])
+    P, V, Acc = wr.P, wr.V, wr.Acc
+    # the manoeuvres keep their leg's course even where the flare's along-track velocity
+    # passes through zero (an overshoot near its end): course from a unit velocity there
+    V_course = V.copy()
+    man = ~np.isnan(wr.course_rad)
+    V_course[man, 0] = np.cos(wr.course_rad[man])
+    V_course[man, 1] = np.sin(wr.course_rad[man])
+    chi = course_profile(V_course, dt)
+    ff = longitudinal_feedforward(M, P, V, Acc, chi, dt, fixed=wr.fixed, Z_fixed=wr.Z_fixed)
+    x = ff.x.copy()
+    chid = np.gradient(chi, dt)
+    x[:, 9] += -np.sin(ff.theta) * chid
+    x[:, 11] += np.cos(ff.theta) * chid
+    refrows = base_rows(x, ff.u, V, ff.R_bo, feedback)
+    refrows[:, cl.R_CPOS] = 1.0
+    refrows[:, cl.R_KPO] = OUTER_KP if feedback else 0.0
+    refrows[:, cl.R_KDO] = OUTER_KD
+    n_th = np.zeros(P.shape[0])
+    c = np.ascontiguousarray
+    normal_sensitivity(M, c(V), c(chi), c(ff.theta), c(ff.u), n_th)
+    g = p.g_mps2
+    refrows[:, cl.R_INVN] = np.maximum(n_th, 0.0) / np.maximum(n_th, g) ** 2
+    lo, hi = BLEND_PITCH_RAD
+    s = np.clip((ff.theta - lo) / (hi - lo), 0.0, 1.0)
+    refrows[:, cl.R_BLEND] = s * s * (3.0 - 2.0 * s)
+    speed = np.linalg.norm(V, axis=1)
+    hover_rows = ff.theta > HOVER_BRANCH_PITCH_RAD
+    fam = trim_family(M, np.array(SCHEDULE_MPS))
+    which = np.argmin(np.abs(speed[:, None] - np.array(SCHEDULE_MPS)[None, :]), axis=1)
+    for i in range(len(SCHEDULE_MPS)):
+        rows = hover_rows & (which == i)
+        if rows.any():
+            fill_design(refrows, design(M, fam.x[i], fam.u[i], 1.0, 0.0), rows)
+    cs = np.array(CRUISE_SCHEDULE_MPS)
+    which_c = np.argmin(np.abs(speed[:, None] - cs[None, :]), axis=1)
+    for i, vc in enumerate(CRUISE_SCHEDULE_MPS):
+        rows = ~hover_rows & (which_c == i)
+        if rows.any():
+            tr = solve_level(p, vc)
+            fill_design(refrows, design(M, tr.x, tr.u, 1.0, 0.0), rows)
+    x0 = x[0].copy()
+    x0[3:6] = 0.0
+    x0[9:12] = 0.0
+    free = ~wr.fixed
+    leg = wr.leg
+    air = np.degrees(np.pi / 2 - ff.theta)
+    return DeltaPlan(
+        wr.t_s.copy(), refrows, x0, Acc.copy(), wr.phase.astype(np.int64), "mission",
+        info={
+            "ff_residual_max": float(ff.residual[free].max()),
+            "maneuver_residual_max": float(ff.residual[wr.fixed].max()),
+            "cruise_speed_mps": leg.cruise_mps,
+            "flare_speed_mps": leg.flare_mps,
+            "forward_transition_s": leg.forward.duration_s,
+            "forward_transition_m": leg.forward.distance_m,
+            "forward_transition_climb_m": leg.forward.climb_m,
+            "flare_s": leg.flare.duration_s,
+            "flare_m": leg.flare.distance_m,
+            "flare_climb_m": leg.flare.climb_m,
+            "max_pitch_from_vertical_deg": float(np.abs(air).max()),
+            "min_cruise_pitch_deg": float(np.degrees(ff.theta).min()),
+            "flare_max_speed_mps": float(np.linalg.norm(leg.flare.v_mps, axis=1).max()),
+            "flare_max_elevon_deg": float(np.degrees(np.abs(leg.flare.delta_rad).max())),
+            "cruise_alpha_deg": float(np.degrees(solve_level(p, leg.cruise_mps).alpha_rad)),
+            "cruise_wing_weight_fraction": wing_weight_fraction(p, leg.cruise_mps),
+            "wingborne": True,
+        },
+        targets={"theta_ref_rad": ff.theta.copy(), "n_theta_mps2": n_th},
     )  # fmt: skip

@@ -9,7 +9,9 @@ feedback (SVD decoupler + PID gains, outer-loop gains). Builders:
   hover design of Sec. 5.1.2 (Chapter 5 climb 4 -> 8 m and roll to pi/4 over [10, 40] s);
 - :func:`level_plan`: Sec. 3.3 flatness (x, y, z, alpha), min-snap on (v_a, alpha) between
   two trims (Sec. 4.2.1, listing A.3 l.100: tPts = [10, 50]) and the design of Sec. 5.1.1;
-- :func:`mission_plan` (in :mod:`sim.delta.mission`): the unified transition map.
+- :func:`mission_plan` (in :mod:`sim.delta.mission`): the unified transition map;
+- :func:`wingborne_plan` (in :mod:`sim.delta.mission`): wing-borne lines with the
+  manoeuvres of :mod:`sim.delta.maneuver`.
 """
 
 from __future__ import annotations

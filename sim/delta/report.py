@@ -16,6 +16,9 @@ from sim.report.canvas import TIME_LABEL, new_figure
 
 A = NDArray[np.float64]
 
+ALPHA_MIN_AIRSPEED_MPS = 2.0
+"""Below this airspeed the angle of attack is not drawn (undefined in still hover)."""
+
 
 def _angles(rec: Recording, group: str, vertical: bool) -> A:
     q = rec.quat(group)
@@ -60,6 +63,39 @@ def thesis_comparison_figure(runs: list[tuple[str, Recording]], kind: str) -> Fi
     ax[0].set_ylabel(ylab)
     ax[1].set_ylabel("error")
     ax[2].set_ylabel(("vertical " if vertical else "") + "Euler angles [deg]")
+    for a in ax:
+        a.grid(True, alpha=0.3)
+        a.legend(fontsize=7, ncol=3)
+    ax[-1].set_xlabel(TIME_LABEL)
+    return fig
+
+
+def transition_figure(rec: Recording) -> Figure:
+    """A wing-borne line's transitions: angle of attack and pitch of the nose above the
+    horizon, airspeed and altitude, elevon and propeller commands (flown, feedforward
+    dashed) against time."""
+    fig, ax = new_figure(4, 1, row_height_in=2.2)
+    t = rec.t_s
+    c = rec.columns
+    q = rec.quat("q_WB")
+    # nose = body x (FLU) in W: first column of R_WB
+    w, x, y, z = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
+    nose_up = 2.0 * (x * z - w * y)
+    pitch = np.degrees(np.arcsin(np.clip(nose_up, -1.0, 1.0)))
+    alpha = np.where(c["airspeed_mps"] > ALPHA_MIN_AIRSPEED_MPS, c["alpha_rad"], np.nan)
+    ax[0].plot(t, np.degrees(alpha), label=f"alpha (airspeed > {ALPHA_MIN_AIRSPEED_MPS:g} m/s)")
+    ax[0].plot(t, pitch, label="pitch of the nose above the horizon")
+    ax[0].set_ylabel("[deg]")
+    ax[1].plot(t, c["airspeed_mps"], label="airspeed [m/s]")
+    ax[1].plot(t, rec.vec("p_W_m")[:, 2], label="altitude [m]")
+    ax[1].plot(t, rec.vec("p_ref_W_m")[:, 2], "k--", lw=0.8, label="altitude ref [m]")
+    for i, side in enumerate(("left", "right")):
+        ax[2].plot(t, np.degrees(c[f"elevon_rad_{i}"]), label=f"elevon {side}")
+        ax[2].plot(t, np.degrees(c[f"elevon_ff_rad_{i}"]), "--", lw=0.8, label=f"ff {side}")
+        ax[3].plot(t, c[f"prop_cmd_{i}"], label=f"prop {side}")
+        ax[3].plot(t, c[f"prop_ff_{i}"], "--", lw=0.8, label=f"ff {side}")
+    ax[2].set_ylabel("elevon [deg]")
+    ax[3].set_ylabel("prop command w")
     for a in ax:
         a.grid(True, alpha=0.3)
         a.legend(fontsize=7, ncol=3)

@@ -58,6 +58,15 @@ def _res(M: Model, z, v_I, a_I, chi: float, q: float, qd: float, out) -> None:
 @nb.njit(cache=True)
 def solve_longitudinal(M: Model, V, Aacc, chi, q, qd, z0, Z, res) -> None:
     """Per-sample Newton (warm start) for (theta, delta, w); see module docstring."""
+    solve_longitudinal_fixed(M, V, Aacc, chi, q, qd, z0, Z, res, np.zeros(V.shape[0], np.bool_),
+                             Z)  # fmt: skip
+
+
+@nb.njit(cache=True)
+def solve_longitudinal_fixed(M: Model, V, Aacc, chi, q, qd, z0, Z, res, fixed, Zfix) -> None:
+    """As :func:`solve_longitudinal`, but samples with ``fixed[k]`` take ``Zfix[k]`` (a
+    manoeuvre solved in another parametrisation, :mod:`sim.delta.maneuver`) and the warm
+    start continues from them."""
     n = V.shape[0]
     z = z0.copy()
     r = np.empty(3)
@@ -65,6 +74,13 @@ def solve_longitudinal(M: Model, V, Aacc, chi, q, qd, z0, Z, res) -> None:
     rm = np.empty(3)
     Jm = np.empty((3, 3))
     for k in range(n):
+        if fixed[k]:
+            for j in range(3):
+                z[j] = Zfix[k, j]
+                Z[k, j] = z[j]
+            _res(M, z, V[k], Aacc[k], chi[k], q[k], qd[k], r)
+            res[k] = math.sqrt(r[0] ** 2 + r[1] ** 2 + r[2] ** 2)
+            continue
         for _it in range(40):
             _res(M, z, V[k], Aacc[k], chi[k], q[k], qd[k], r)
             nr = math.sqrt(r[0] ** 2 + r[1] ** 2 + r[2] ** 2)
@@ -145,9 +161,14 @@ def hover_guess(M: Model) -> A:
 
 
 def longitudinal_feedforward(
-    M: Model, p_I: A, v_I: A, a_I: A, chi: A, dt: float, z0: A | None = None, passes: int = 3
-) -> LongitudinalFF:
-    """Unified feedforward along sampled NED position/velocity/acceleration (n, 3)."""
+    M: Model, p_I: A, v_I: A, a_I: A, chi: A, dt: float, z0: A | None = None, passes: int = 3,
+    fixed: NDArray[np.bool_] | None = None, Z_fixed: A | None = None,
+) -> LongitudinalFF:  # fmt: skip
+    """Unified feedforward along sampled NED position/velocity/acceleration (n, 3).
+
+    ``fixed`` (n,) and ``Z_fixed`` (n, 3): samples whose (theta, delta, w) are given (a
+    manoeuvre of :mod:`sim.delta.maneuver`); their residual is still reported.
+    """
     n = p_I.shape[0]
     q = np.zeros(n)
     qd = np.zeros(n)
@@ -157,8 +178,10 @@ def longitudinal_feedforward(
     V = np.ascontiguousarray(v_I, dtype=np.float64)
     Aa = np.ascontiguousarray(a_I, dtype=np.float64)
     ch = np.ascontiguousarray(chi, dtype=np.float64)
+    fx = np.zeros(n, np.bool_) if fixed is None else np.ascontiguousarray(fixed, np.bool_)
+    Zf = Z if Z_fixed is None else np.ascontiguousarray(Z_fixed, dtype=np.float64)
     for _ in range(passes):
-        solve_longitudinal(M, V, Aa, ch, q, qd, g0, Z, res)
+        solve_longitudinal_fixed(M, V, Aa, ch, q, qd, g0, Z, res, fx, Zf)
         q = np.gradient(Z[:, 0], dt)
         qd = np.gradient(q, dt)
     th = Z[:, 0]
@@ -216,3 +239,28 @@ def trim_family(M: Model, speeds_mps: A) -> LongitudinalFF:
     x[:, 6:9] = _mrp_batch(R_bo)
     u = np.stack([Zs[:, 1], Zs[:, 1], Zs[:, 2], Zs[:, 2]], 1)
     return LongitudinalFF(th, np.zeros(s.size), Zs[:, 1], Zs[:, 2], rs, R_bo, x, u)
+
+
+@nb.njit(cache=True)
+def normal_sensitivity(M: Model, V, chi, theta, u, out) -> None:
+    """n_theta per sample: -d(F . z_b,ref)/d(theta) / m, the acceleration along the reference
+    body z axis per radian of pitch (thrust tilt in hover: ~g; lift slope in forward flight:
+    q S C_L_alpha / m; negative on the post-stall negative-lift-slope part). Used by the
+    outer position loop of :mod:`sim.delta.closed_loop` to turn a normal-acceleration demand
+    into a pitch increment."""
+    h = 1e-5
+    for k in range(V.shape[0]):
+        R0 = _R_ob(chi[k], theta[k])
+        acc = 0.0
+        for sgn in (-1.0, 1.0):
+            R = _R_ob(chi[k], theta[k] + sgn * h)
+            vb = (R[0] * V[k, 0] + R[1] * V[k, 1] + R[2] * V[k, 2],
+                  R[3] * V[k, 0] + R[4] * V[k, 1] + R[5] * V[k, 2],
+                  R[6] * V[k, 0] + R[7] * V[k, 1] + R[8] * V[k, 2])  # fmt: skip
+            F, _t, _a = loads(M, R, vb, (0.0, 0.0, 0.0), (u[k, 0], u[k, 1], u[k, 2], u[k, 3]))
+            # force in I (R^T F), projected on the reference body z axis (row 2 of R0)
+            FI0 = R[0] * F[0] + R[3] * F[1] + R[6] * F[2]
+            FI1 = R[1] * F[0] + R[4] * F[1] + R[7] * F[2]
+            FI2 = R[2] * F[0] + R[5] * F[1] + R[8] * F[2]
+            acc += sgn * (R0[6] * FI0 + R0[7] * FI1 + R0[8] * FI2)
+        out[k] = -acc / (2.0 * h * M.m)

@@ -6,8 +6,8 @@ own parameterisation (:mod:`sim.effects.layout`) ``theta`` is the concealed magn
 Sign convention: residual = implied - nominal (what the model misses).
 
 An effect returns None when the recording cannot show it (e.g. wing effects on a vehicle
-without a wing, ``battery_sag`` without ``battery_V``, ``motor_lag`` when rotor speeds
-are measured rather than commanded).
+without a wing, ``battery_sag`` without duty commands and the battery current, ``motor_lag``
+when rotor speeds are measured rather than commanded).
 """
 
 from __future__ import annotations
@@ -117,11 +117,16 @@ def _hysteresis(ctx: Context):
 
 
 def _battery(ctx: Context):
-    if ctx.battery_V is None or ctx.rotor_source == "rotor_radps":
+    # only duty commands (rotor_cmd) carry the sag: a speed loop (commanded or measured
+    # speeds) compensates it; needs the battery current and the nominal voltage
+    if ctx.rotor_source != "rotor_cmd" or ctx.battery_A is None or not ctx.battery_V_ref:
         return None
-    V = ctx.battery_V
-    rel = V / np.median(V) - 1.0
-    return _one(2.0 * rel[:, None] * ctx.comp(cm.C_THRUST))
+    # dOmega / Omega ~ du / u = -R_int I / V_0: loads ~ Omega^2 (thrust, torque) change by
+    # twice that, loads ~ Omega v (H-force, in-plane moments) by once
+    k = (-ctx.battery_A / ctx.battery_V_ref)[:, None]
+    quad = ctx.comp(cm.C_THRUST) + ctx.comp(cm.C_TORQUE)
+    lin = ctx.comp(cm.C_HFORCE) + ctx.comp(cm.C_ROLL) + ctx.comp(cm.C_PITCH)
+    return _one(k * (2.0 * quad + lin))
 
 
 def _wind(ctx: Context):
@@ -176,7 +181,7 @@ CATALOGUE: tuple[Effect, ...] = (
     Effect("torque_coefficient_error", ("delta",), ("-",), "Q_i (33) x (1+delta)",
            "The propellers' drag torque is off, which shows as a yaw residual.",
            "yaw manoeuvres and thrust changes", _comp(cm.C_TORQUE)),
-    Effect("motor_lag", ("tau_s",), ("s",), "Omega = Omega_cmd / (1 + tau s): residual = -tau dF/dOmega dOmega/dt",  # noqa: E501
+    Effect("motor_lag", ("tau_s",), ("s",), "Omega_a = Omega_model / (1 + tau s): residual = -tau dF/dOmega dOmega/dt",  # noqa: E501
            "The motors follow their commands with a first-order lag the model does not have.",
            "thrust steps (the lag shows in the rise of the residual after each step)", _motor_lag),
     Effect("wing_lift_error", ("delta",), ("-",), "C_WL (19) x (1+delta)",
@@ -188,18 +193,18 @@ CATALOGUE: tuple[Effect, ...] = (
     Effect("wing_moment_error", ("d_c_p_alpha",), ("-",), "C_WP = (c_p,alpha + d) sin(alpha) (22)",
            "The wing's pitching moment slope differs from the assumed c_p,alpha.",
            "level flight at several angles of attack", _comp(cm.C_WING_MOMENT_UNIT, True)),
-    Effect("aero_hysteresis", ("tau_s",), ("s",), "C_WL(alpha - tau dalpha/dt) (unsteady lift lag)",
+    Effect("aero_hysteresis", ("tau_s",), ("s",), "C_WL(alpha_e), tau alpha_e' + alpha_e = alpha (linear Goman-Khrabrov): ~ -tau alpha' dC_WL/dalpha",  # noqa: E501
            "Lift lags fast angle-of-attack changes (dynamic stall / unsteady aerodynamics).",
            "pitch doublets at speed", _hysteresis),
     Effect("ground_effect", ("k",), ("-",), "T_IGE = T (1 + k (R/4h)^2) (Cheeseman-Bennett)",
            "Near the ground the rotors make more thrust.",
            "hover at several heights below two rotor diameters", _comp(cm.C_GROUND_UNIT)),
-    Effect("slipstream_on_wing", ("k",), ("-",), "dq = k T / A_disc on the wing: dF = dq S (C_D i_A + C_L k_A)",  # noqa: E501
+    Effect("slipstream_on_wing", ("k",), ("-",), "dq = k T / A_disc V^2/(V^2 + V_b^2) on the wing: dF = dq S (C_D i_A + C_L k_A)",  # noqa: E501
            "The propeller slipstream blows over the wing and adds dynamic pressure.",
            "fly one speed at two thrust levels (climb vs descent)", _comp(cm.C_SLIPSTREAM_UNIT, True)),  # noqa: E501
-    Effect("battery_sag", ("gain",), ("-",), "T ~ (V/V_ref)^2 T(cmd): residual = gain 2 (V/V_ref - 1) T",  # noqa: E501
-           "Thrust per command falls as the battery voltage sags.",
-           "a long flight or high-power bursts (voltage varies)", _battery),
+    Effect("battery_sag", ("R_int_ohm",), ("ohm",), "V = V_0 - R_int I, Omega(d) ~ d V: residual = -R_int I / V_0 (2 (T, Q) + (H, M_PR, M_PP))",  # noqa: E501
+           "The battery's internal resistance makes the voltage, and the thrust per command, "
+           "fall under load.", "high-power bursts and a long flight (current varies)", _battery),
     Effect("imu_bias", ("b_x_mps2", "b_y_mps2", "b_z_mps2"), ("m/s^2",) * 3,
            "f_meas = f + b (constant accelerometer bias)",
            "The accelerometer reads a constant offset.",
@@ -212,7 +217,7 @@ CATALOGUE: tuple[Effect, ...] = (
 _BOUNDS = {
     "rotor_drag": 1e-2, "body_drag": 0.2, "steady_wind": 15.0, "com_offset": 0.1,
     "motor_lag": 0.3, "aero_hysteresis": 0.3, "ground_effect": 3.0, "slipstream_on_wing": 2.0,
-    "battery_sag": 2.0, "imu_bias": 1.5, "sensor_latency": 0.2,
+    "battery_sag": 1.0, "imu_bias": 1.5, "sensor_latency": 0.2,
 }  # fmt: skip
 """Plausibility bounds other than the default 0.5 (relative errors up to +-50 %)."""
 

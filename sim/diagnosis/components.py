@@ -23,13 +23,14 @@ C_ROTOR_DRAG_UNIT = 8  # sum_i |Omega_i| v_A/P_i,xy and its moment (per unit k)
 C_GROUND_UNIT = 9  # sum_i T_i (R / 4 h)^2 k_B and its moment (per unit k)
 C_BODY_DRAG_UNIT = 10  # rho/2 |v_A/B| v_A/B (per unit CdA)
 C_LIFT_SLOPE = 11  # qS dC_WL/dalpha k_A (for aero hysteresis)
-C_SLIPSTREAM_UNIT = 12  # S sum T / (n pi R^2) (C_D i_A + C_L k_A) (per unit k)
-NC = 13
+C_SLIPSTREAM_UNIT = 12  # S sum T / (n pi R^2) b(V) (C_D i_A + C_L k_A) (per unit k)
+C_OTHER = 13  # the rest of a nominal model no effect names (delta wing: side force, damping)
+NC = 14
 
 COMPONENT_NAMES = (
     "wing_drag", "wing_lift", "wing_moment_unit", "thrust", "h_force", "rolling_moment",
     "pitching_moment", "drag_torque", "rotor_drag_unit", "ground_unit", "body_drag_unit",
-    "lift_slope", "slipstream_unit",
+    "lift_slope", "slipstream_unit", "other",
 )  # fmt: skip
 
 

@@ -21,6 +21,8 @@ class Context:
     pred : (N, 6) nominal loads; ``implied`` (N, 6) the loads the data imply.
     dpred_domega : (N, 6) -d(pred)/dt due to the rotor inputs alone (latency/lag regressor).
     dpred_dwind : (N, 6, 3) derivative of pred w.r.t. the wind in W.
+    battery_V, battery_A : recorded terminal voltage (V) and battery current (A), if any;
+    battery_V_ref : the model's nominal (no-load) battery voltage, V.
     """
 
     t_s: NDArray[np.float64]
@@ -37,6 +39,8 @@ class Context:
     dpred_dwind: NDArray[np.float64]
     alpha_dot: NDArray[np.float64]
     battery_V: NDArray[np.float64] | None
+    battery_A: NDArray[np.float64] | None
+    battery_V_ref: float | None
     rotor_source: str
     has_wing: bool
     has_hforce: bool

@@ -50,10 +50,14 @@ class Located:
     where: list[dict]
 
 
-def _rotor_input(rec: Recording, model: NominalModel, group: str) -> NDArray[np.float64]:
+def _rotor_input(
+    rec: Recording, model: NominalModel, group: str, v_air_B: NDArray[np.float64], dt_s: float
+) -> NDArray[np.float64]:
+    """The rotor input the model's loads take: measured speeds, or the model's own
+    response to logged commands (``model.rotor_from_input``)."""
     x = rec.per_rotor(group) if group != "rotor_cmd" else rec.indexed("rotor_cmd")
     conv = getattr(model, "rotor_from_input", None)
-    return conv(x, group) if conv is not None else x
+    return conv(x, group, v_air_B, dt_s) if conv is not None else x
 
 
 def noise_levels(r: NDArray[np.float64], dt_s: float):
@@ -90,17 +94,26 @@ def build_context(
     the mask of those samples. ``wind_offset_W``: a steady wind added to the recorded one
     (the ``steady_wind`` refinement)."""
     group = check_contract(rec)
+    bind = getattr(model, "bind", None)
+    if bind is not None:  # models that read inputs beyond the contract (delta: elevons)
+        bind(rec)
     t = rec.t_s
     dt = float(np.median(np.diff(t)))
     v = rec.vec("v_W_mps")
     q = rec.quat("q_WB")
     w = rec.vec("w_B_radps")
     p = rec.vec("p_W_m")
-    rotor = _rotor_input(rec, model, group)
-    rotor_s = smooth(rotor, dt)
     wind = rec.vec("wind_W_mps") if (wind_known and rec.has_vec("wind_W_mps")) else np.zeros_like(v)
     if wind_offset_W is not None:
         wind = wind + np.asarray(wind_offset_W)[None, :]
+    from sim.rotations import quat_to_rotmat
+
+    R = quat_to_rotmat(q)
+    v_AB_B = np.einsum("nji,nj->ni", R, wind - v)
+    rotor = _rotor_input(rec, model, group, v_AB_B, dt)
+    rotor_s = smooth(rotor, dt)
+    # duties become rotor speeds only if the model maps them (the twin's own motor model)
+    is_speed = group != "rotor_cmd" or bool(getattr(model, "maps_duty_to_speed", False))
     acc = rec.vec("acc_B_mps2") if rec.has_vec("acc_B_mps2") else None
     ground_z = float(np.min(p[:, 2]))
     if "contact" in rec.columns:
@@ -114,45 +127,53 @@ def build_context(
     implied, dw, src = implied_loads(
         mass_kg=model.mass_kg, J_B_kgm2=model.J_B_kgm2, J_P_kgm2=model.J_P_kgm2,
         spin=model.spin, g_mps2=model.g_mps2, dt_s=dt, v_W=v, q_WB=q, w_B=w,
-        omega=rotor if group != "rotor_cmd" else None, acc_B=acc,
+        omega=rotor if is_speed else None, acc_B=acc,
     )  # fmt: skip
-    C = model.components(v, q, w, rotor, wind, height)
+    # the implied moments (and forces without an IMU) come through the Savitzky-Golay
+    # derivative filter: pass the model's loads through the same-window smoother so both
+    # sides of the residual have the same bandwidth (a fast rate doublet would otherwise
+    # leave filter mismatch, not physics, in the residual)
+    smooth_axes = slice(3, 6) if acc is not None and np.all(np.isfinite(acc)) else slice(0, 6)
+
+    def comps(rot, wnd):
+        Ck = model.components(v, q, w, rot, wnd, height)
+        if Ck.shape[0] > sg_window(dt):
+            Ck[:, :, smooth_axes] = smooth(Ck[:, :, smooth_axes], dt)
+        return Ck
+
+    C = comps(rotor, wind)
     W = model.weights()
     pred = np.einsum("ncj,c->nj", C, W)
     com = getattr(model, "com_offset_m", None)
     if com is not None and np.any(com):
         pred[:, 3:] += np.cross(pred[:, :3], com)
     # latency / lag regressor: -(pred(Omega_s(t)) - pred(Omega_s(t - dt))) / dt
-    Cs = model.components(v, q, w, rotor_s, wind, height)
+    Cs = comps(rotor_s, wind)
     rotor_prev = np.vstack([rotor_s[:1], rotor_s[:-1]])
-    Cp = model.components(v, q, w, rotor_prev, wind, height)
+    Cp = comps(rotor_prev, wind)
     rate_term = -(np.einsum("ncj,c->nj", Cs, W) - np.einsum("ncj,c->nj", Cp, W)) / dt
     dwind = np.empty((len(t), 6, 3))
     eps = 0.1
     for j in range(3):
         wj = wind.copy()
         wj[:, j] += eps
-        dwind[:, :, j] = (np.einsum("ncj,c->nj", model.components(v, q, w, rotor, wj, height), W)
+        dwind[:, :, j] = (np.einsum("ncj,c->nj", comps(rotor, wj), W)
                           - pred) / eps  # fmt: skip
     # envelope variables
-    from sim.rotations import quat_to_rotmat
-
-    R = quat_to_rotmat(q)
-    v_AB_B = np.einsum("nji,nj->ni", R, wind - v)
     V = np.linalg.norm(v_AB_B, axis=1)
     alpha = np.arccos(np.clip(-v_AB_B[:, 2] / np.maximum(V, 1e-9), -1.0, 1.0))
     alpha_dot = derivative(np.unwrap(alpha), dt)
     alpha_dot[V < 1.0] = 0.0
     R_rot = getattr(model, "rotor_radius_m", 0.1)
-    om_mean = np.maximum(np.abs(rotor).mean(axis=1) if group != "rotor_cmd" else 1.0, 1e-6)
+    om_mean = np.maximum(np.abs(rotor).mean(axis=1) if is_speed else 1.0, 1e-6)
     tip = om_mean * R_rot
     a_W = derivative(v, dt)
     env = {
         "airspeed_mps": V,
         "alpha_deg": np.degrees(alpha),
-        "climb_ratio": -v_AB_B[:, 2] / tip if group != "rotor_cmd" else -v_AB_B[:, 2],
+        "climb_ratio": -v_AB_B[:, 2] / tip if is_speed else -v_AB_B[:, 2],
         "advance_ratio": np.linalg.norm(v_AB_B[:, :2], axis=1) / tip
-        if group != "rotor_cmd"
+        if is_speed
         else np.linalg.norm(v_AB_B[:, :2], axis=1),
         "rotor_radps": np.abs(rotor).mean(axis=1),
         "height_m": height,
@@ -172,6 +193,10 @@ def build_context(
         used[max(0, i - k1) : i + k1] = False
     used &= np.all(np.isfinite(implied), axis=1) & np.all(np.isfinite(pred), axis=1)
     bat = rec.columns.get("battery_V")
+    bat_A = rec.columns.get("battery_A")
+    v_ref = getattr(model, "battery_V_nominal", None)
+    if v_ref is None and bat is not None:
+        v_ref = float(np.max(bat))  # estimate: the resting (least loaded) voltage
     return Context(
         t_s=t[used],
         dt_s=dt,
@@ -187,6 +212,8 @@ def build_context(
         dpred_dwind=dwind[used],
         alpha_dot=alpha_dot[used],
         battery_V=None if bat is None else bat[used],
+        battery_A=None if bat_A is None else bat_A[used],
+        battery_V_ref=v_ref,
         rotor_source=group,
         has_wing=model.has_wing,
         has_hforce=model.has_hforce,

@@ -19,6 +19,7 @@ from sim.diagnosis.components import (
     C_BODY_DRAG_UNIT,
     C_GROUND_UNIT,
     C_ROTOR_DRAG_UNIT,
+    C_SLIPSTREAM_UNIT,
     nominal_weights,
 )
 from sim.diagnosis.nominal_annular import compute_components
@@ -29,9 +30,11 @@ from sim.effects.layout import (
     FX_GROUND,
     FX_HFORCE,
     FX_LIFT,
+    FX_MOTOR_LAG,
     FX_PITCH,
     FX_ROLL,
     FX_ROTOR_DRAG,
+    FX_SLIP,
     FX_THRUST,
     FX_TORQUE,
     NFX,
@@ -54,6 +57,10 @@ class NominalModel(Protocol):
     def components(self, v_W, q_WB, w_B, rotor, wind_W, height_m) -> NDArray[np.float64]: ...
 
     def weights(self) -> NDArray[np.float64]: ...
+
+    def rotor_from_input(
+        self, x: NDArray[np.float64], group: str, v_air_B: NDArray[np.float64], dt_s: float
+    ) -> NDArray[np.float64]: ...
 
 
 @dataclass
@@ -80,6 +87,28 @@ class AnnularNominal:
         self.has_hforce = p.rotor.c_PH_mu != 0.0
         self.rotor_radius_m = p.rotor_radius_m
         self.com_offset_m = self.fx[14:17].copy()
+        self.rest_height_m = p.rest_height_m
+        self.battery_V_nominal = p.battery_V
+        self.maps_duty_to_speed = True
+        from sim.annular.params import DEFAULT_GAINS
+
+        self._k_p = DEFAULT_GAINS.k_p_omega
+        self._k_i = DEFAULT_GAINS.k_i_omega
+
+    def rotor_from_input(self, x, group: str, v_air_B, dt_s: float):
+        """Rotor speeds of the nominal motor and speed loop for logged commands
+        (:mod:`sim.diagnosis.rotor_input`); a corrected model's ``motor_lag`` is applied
+        as a first-order lag on top."""
+        from sim.diagnosis.rotor_input import nominal_speeds
+
+        om = nominal_speeds(self.M, self._k_p, self._k_i, x, group, v_air_B, dt_s)
+        tau = self.fx[FX_MOTOR_LAG]
+        if group != "rotor_radps" and tau > 0.0:
+            from scipy.signal import lfilter
+
+            a = 1.0 - np.exp(-dt_s / tau)
+            om = lfilter([a], [1.0, a - 1.0], om - om[0], axis=0) + om[0]
+        return om
 
     def components(self, v_W, q_WB, w_B, rotor, wind_W, height_m):
         return compute_components(self.M, v_W, q_WB, w_B, rotor, wind_W, height_m)
@@ -99,6 +128,7 @@ class AnnularNominal:
         w[C_ROTOR_DRAG_UNIT] = fx[FX_ROTOR_DRAG]
         w[C_BODY_DRAG_UNIT] = fx[FX_BODY_DRAG]
         w[C_GROUND_UNIT] = fx[FX_GROUND] * (1.0 + fx[FX_THRUST])
+        w[C_SLIPSTREAM_UNIT] = fx[FX_SLIP]
         return w
 
 
@@ -112,6 +142,10 @@ def load_model(name_or_file: str) -> tuple[NominalModel, AirframeSpec | None]:
 
     from sim.effects.override import load_airframe
 
+    if name_or_file == "delta":
+        from sim.diagnosis.nominal_delta import DeltaNominal
+
+        return DeltaNominal(), None
     p = Path(name_or_file)
     if p.exists():
         d = (

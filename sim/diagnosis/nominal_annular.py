@@ -16,9 +16,9 @@ import numba as nb
 import numpy as np
 
 from sim.annular.rotor import rotor_loads_B
-from sim.annular.wing import drag_coeff, lift_coeff, lift_slope
+from sim.annular.wing import air_axes, drag_coeff, lift_coeff, lift_slope
 from sim.diagnosis.components import NC
-from sim.effects.kernel import ground_gain
+from sim.effects.kernel import SLIP_BLEND_MPS, ground_gain
 from sim.rotations import cross_t, quat_rotate_inv_t
 
 
@@ -44,15 +44,7 @@ def annular_components(M, v_W, q_WB, w_B, omega, wind_W, height_m, out) -> None:
         i_A = (0.0, 0.0, 0.0)
         k_A = (0.0, 0.0, 0.0)
         if V > 1e-9:
-            cc = min(1.0, max(-1.0, -vz / V))
-            alpha = math.acos(cc)
-            i_A = (vx / V, vy / V, vz / V)
-            sh = math.sqrt(i_A[0] * i_A[0] + i_A[1] * i_A[1])
-            if sh > 1e-12:
-                j_A = (-i_A[1] / sh, i_A[0] / sh, 0.0)
-            else:
-                j_A = (0.0, 1.0, 0.0)
-            k_A = cross_t(i_A, j_A)
+            alpha, i_A, j_A, k_A = air_axes(v_AB_B, V)
             qS = 0.5 * M.rho * V * V * M.S
             CD = drag_coeff(M, alpha)
             CL = lift_coeff(M, alpha)
@@ -113,8 +105,8 @@ def annular_components(M, v_W, q_WB, w_B, omega, wind_W, height_m, out) -> None:
             out[k, 6, 3] += -MPv * iy
             out[k, 6, 4] += MPv * ix
             out[k, 7, 5] += -s * sgn * Q
-        if V > 1.0:
-            qs = T_sum / A_disc * M.S
+        if V > 1e-9:
+            qs = T_sum / A_disc * M.S * V * V / (V * V + SLIP_BLEND_MPS**2)
             for j in range(3):
                 out[k, 12, j] = qs * (CD * i_A[j] + CL * k_A[j])
 

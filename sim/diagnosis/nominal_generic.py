@@ -13,6 +13,9 @@ File (JSON/YAML, docs/diagnosis.md §Airframe files)::
     rotor_inertia_kgm2: 0.0          # J_P (optional)
     rotors:                          # body FLU (x forward, y left, z up = thrust side)
       - {position_B_m: [0.16, -0.16, 0.0], axis_B: [0, 0, 1], spin: 1}   # spin +1: CCW from above
+      - {position_B_m: [0.0, 0.0, 0.0], axis_B: [1, 0, 0], spin: 1, k_N: 0.0}   # optional
+        # per-output k_N (default thrust.k_N); 0 for a logged output that is not a rotor
+        # (a servo channel of a VTOL log)
     thrust: {input: rotor_cmd, k_N: 38.0, exponent: 2.0}   # T_i = k x_i^e (x: command 0..1
                                                           # or rotor_radps)
     torque: {k_m: 0.016}             # drag torque Q_i = k_m T_i (m), reaction -spin Q_i axis
@@ -63,7 +66,7 @@ class GenericNominal:
     axis: NDArray[np.float64]
     spin: NDArray[np.float64]
     thrust_input: str
-    k_T: float
+    k_T: NDArray[np.float64]  # (n,) per-rotor thrust constant, N
     exponent: float
     k_m: float
     J_P_kgm2: float = 0.0
@@ -86,7 +89,11 @@ class GenericNominal:
         co = e.get("com_offset", {})
         self.com_offset_m = np.array([co.get(f"r_{c}_m", 0.0) for c in "xyz"])
 
-    def rotor_from_input(self, x: NDArray[np.float64], group: str) -> NDArray[np.float64]:
+    def rotor_from_input(
+        self, x: NDArray[np.float64], group: str, v_air_B: NDArray[np.float64], dt_s: float
+    ) -> NDArray[np.float64]:
+        """The logged rotor input as the thrust map's input (``v_air_B``, ``dt_s`` unused:
+        the file's map is static)."""
         if group == "rotor_cmd" and self.thrust_input != "rotor_cmd":
             raise GenericFileError(
                 f"field 'thrust.input': the file maps {self.thrust_input!r} but the recording "
@@ -100,7 +107,7 @@ class GenericNominal:
         R = quat_to_rotmat(q_WB)
         v_AB_B = np.einsum("nji,nj->ni", R, wind_W - v_W)
         x = np.abs(rotor)
-        T = self.k_T * x**self.exponent  # (N, n)
+        T = self.k_T[None, :] * x**self.exponent  # (N, n)
         h = np.maximum(height_m, self.rotor_radius_m)
         gg = (self.rotor_radius_m / (4.0 * h)) ** 2
         for i in range(self.n_rotors):
@@ -161,7 +168,7 @@ def parse_generic(d: dict[str, Any], where: str) -> GenericNominal:
     rotors = d.get("rotors")
     if not isinstance(rotors, list) or not rotors:
         raise GenericFileError(f"{where}: field 'rotors': must be a non-empty list")
-    pos, axis, spin = [], [], []
+    pos, axis, spin, k_rotor = [], [], [], []
     for i, r in enumerate(rotors):
         if not isinstance(r, dict):
             raise GenericFileError(f"{where}: field 'rotors[{i}]': must be a mapping")
@@ -178,6 +185,7 @@ def parse_generic(d: dict[str, Any], where: str) -> GenericNominal:
         pos.append(p)
         axis.append(a / np.linalg.norm(a))
         spin.append(float(s))
+        k_rotor.append(r.get("k_N"))
     th = d.get("thrust") or {}
     if th.get("input") not in ("rotor_cmd", "rotor_radps"):
         raise GenericFileError(f"{where}: field 'thrust.input': value {th.get('input')!r} must "
@@ -196,7 +204,10 @@ def parse_generic(d: dict[str, Any], where: str) -> GenericNominal:
         J_base=(float(J[0]), float(J[1]), float(J[2])),
         rotor_radius_m=_num(d, "rotor_radius_m", where, True),
         pos=np.array(pos), axis=np.array(axis), spin=np.array(spin),
-        thrust_input=th["input"], k_T=_num(th, "k_N", where + " thrust", True),
+        thrust_input=th["input"],
+        k_T=np.array([_num(th, "k_N", where + " thrust", True) if k is None
+                      else _num({"k_N": k}, "k_N", f"{where} rotors[{i}]")
+                      for i, k in enumerate(k_rotor)]),
         exponent=float(th.get("exponent", 2.0)),
         k_m=_num(d.get("torque") or {"k_m": 0.0}, "k_m", where + " torque"),
         J_P_kgm2=float(d.get("rotor_inertia_kgm2", 0.0)),

@@ -1,9 +1,13 @@
 """The proof suite: concealed effects flown by the twin, diagnosed against the nominal model.
 
-Each case flies a mission (``missions/line.json``, ``missions/circle.json``) with an
-airframe override that switches one catalogue effect on (the controller does not know it),
-in still air or a turbulence scenario, with sensor noise or the EKF, and diagnoses the
-recording against the *nominal* built-in airframe, without being told. Scored:
+Each case flies a mission (``missions/line.json``, ``missions/circle.json``, the delta's
+Chapter 5 scenarios ``missions/thesis/*.json``, or an excitation flight of
+:mod:`sim.effects.excitation`: ``doublets`` (rate doublets, yaw sweep, thrust steps),
+``low_hover`` (ground-effect staircase), ``sprints``) with an airframe override that switches
+one catalogue effect on (the controller does not know it), in still air or a turbulence
+scenario, with sensor noise or the EKF, logging measured rotor speeds, only speed commands or
+only duties (``rotor_log``), and diagnoses the recording against the *nominal* built-in
+airframe (``white``, ``blue`` or ``delta``), without being told. Scored:
 
 - ``top1_accuracy``: the first finding names the concealed effect (an exactly equivalent
   regressor listed in ``equivalent`` counts: the two are one physical effect on this model);
@@ -26,6 +30,7 @@ import numpy as np
 
 from sim.diagnosis.diagnose import diagnose
 from sim.diagnosis.models import AnnularNominal
+from sim.effects.excitation import KINDS, Excitation, doublets, low_hover, sprints
 from sim.effects.fly import fly_spec
 from sim.effects.override import builtin, parse_airframe
 
@@ -42,6 +47,7 @@ class Case:
     sensors: str = "sensors"
     seed: int = 1
     kind: str = "concealed"  # concealed | clean | unexplained
+    rotor_log: str = "speed"  # speed | command | duty (sim.effects.recording.ROTOR_LOGS)
 
     @property
     def concealed(self) -> str | None:
@@ -54,13 +60,15 @@ class Case:
         for d in (self.effects, self.recording):
             for eid, v in d.items():
                 mag = eid + "(" + ",".join(f"{k}={x:g}" for k, x in v.items()) + ")"
-        return (f"{self.airframe}/{self.mission}/{self.wind or 'calm'}/{self.sensors}/s{self.seed}"
-                f" {mag or 'clean'}")  # fmt: skip
+        log = "" if self.rotor_log == "speed" else f"/{self.rotor_log}"
+        return (f"{self.airframe}/{self.mission}/{self.wind or 'calm'}/{self.sensors}{log}"
+                f"/s{self.seed} {mag or 'clean'}")  # fmt: skip
 
 
 def proof_cases() -> list[Case]:
-    """>= 20 concealed cases over both airframes, two missions and two wind conditions,
-    >= 10 clean cases, and two cases of an effect outside the catalogue."""
+    """>= 20 concealed cases over the annular (white, blue) and delta airframes, line,
+    circle, excitation and Chapter 5 missions and two wind conditions, >= 10 clean cases,
+    and two cases of an effect outside the catalogue."""
     C = Case
     cases = [
         C("white", "line", None, {"mass_error": {"delta": 0.08}}),
@@ -87,6 +95,39 @@ def proof_cases() -> list[Case]:
         C("blue", "line", None, {"rotor_h_force": {"delta": 0.3}}, sensors="ekf"),
         C("blue", "line", "light", {"body_drag": {"CdA_m2": 0.025}}, sensors="ekf"),
         C("blue", "line", None, {"thrust_coefficient_error": {"delta": 0.07}}),
+        # effects only an excitation flight separates (sim.effects.excitation)
+        C(
+            "white",
+            "doublets",
+            None,
+            {"inertia_error": {"delta_x": 0.3, "delta_y": 0.3, "delta_z": 0.3}},
+        ),
+        C("blue", "doublets", None, {"inertia_error": {"delta_z": 0.3}}, sensors="ekf"),
+        C("white", "doublets", None, {"torque_coefficient_error": {"delta": 0.3}}),
+        C("blue", "doublets", None, {"torque_coefficient_error": {"delta": -0.25}}, seed=2),
+        C("white", "doublets", None, {"motor_lag": {"tau_s": 0.04}}, rotor_log="command"),
+        C(
+            "blue",
+            "doublets",
+            None,
+            {"motor_lag": {"tau_s": 0.03}},
+            sensors="ekf",
+            rotor_log="command",
+        ),
+        C("white", "doublets", None, {"battery_sag": {"R_int_ohm": 0.15}}, rotor_log="duty"),
+        C("blue", "doublets", "light", {"battery_sag": {"R_int_ohm": 0.1}}, rotor_log="duty"),
+        C("white", "low_hover", None, {"ground_effect": {"k": 1.0}}),
+        C("blue", "low_hover", None, {"ground_effect": {"k": 1.5}}, sensors="ekf"),
+        C("white", "line", None, {"slipstream_on_wing": {"k": 0.3}}),
+        C("blue", "circle", "light", {"slipstream_on_wing": {"k": 0.3}}),
+        # the delta wing (seed 001): its own model, line mission and Chapter 5 scenarios
+        C("delta", "line", None, {"mass_error": {"delta": 0.08}}),
+        C("delta", "line", None, {"thrust_coefficient_error": {"delta": 0.06}}),
+        C("delta", "line", None, {"wing_lift_error": {"delta": 0.15}}),
+        C("delta", "line", None, {"wing_drag_error": {"delta": 0.3}}),
+        C("delta", "line", None, recording={"imu_bias": {"b_y_mps2": 0.3}}),
+        C("delta", "thesis/hover_roll_45deg", None, {"mass_error": {"delta": 0.08}}),
+        C("delta", "thesis/hover_roll_45deg", None, recording={"imu_bias": {"b_z_mps2": 0.3}}),
     ]
     clean = [
         C(a, m, w, sensors=s, seed=seed, kind="clean")
@@ -96,7 +137,15 @@ def proof_cases() -> list[Case]:
             ("white", "line", None, "ekf", 6), ("blue", "line", None, "sensors", 7),
             ("blue", "line", "light", "sensors", 8), ("blue", "circle", None, "sensors", 9),
             ("blue", "circle", "light", "ekf", 10), ("blue", "line", None, "ekf", 11),
+            ("white", "doublets", None, "sensors", 12), ("white", "low_hover", None, "sensors", 13),
+            ("delta", "line", None, "sensors", 14),
+            ("delta", "thesis/hover_roll_45deg", None, "sensors", 15),
+            ("delta", "thesis/climb_4_to_8m", None, "sensors", 16),
+            ("delta", "thesis/level_20_to_25mps", None, "sensors", 17),
         ]
+    ] + [
+        C("blue", "doublets", None, seed=18, kind="clean", rotor_log="command"),
+        C("white", "doublets", "light", seed=19, kind="clean", rotor_log="duty"),
     ]  # fmt: skip
     odd = [
         C("white", "line", None, {"bent_rotor_axis": {"tilt_rad": 0.05, "rotor": 0}},
@@ -108,9 +157,13 @@ def proof_cases() -> list[Case]:
 
 
 def _mission(name: str) -> Any:
-    from missions.schema import load_mission
+    if name in KINDS:
+        exc: dict[str, Excitation] = {"doublets": doublets(), "low_hover": low_hover(),
+                                      "sprints": sprints()}  # fmt: skip
+        return exc[name]
+    from missions.schema import load_any_mission
 
-    return load_mission(MISSIONS_DIR / f"{name}.json")
+    return load_any_mission(MISSIONS_DIR / f"{name}.json")
 
 
 def _wind(name: str | None) -> Any:
@@ -124,15 +177,24 @@ def _wind(name: str | None) -> Any:
 def run_case(case: Case) -> dict[str, Any]:
     """Fly and diagnose one case; the diagnosis sees only the recording and the nominal
     airframe."""
-    spec = parse_airframe({
-        "format": "twin-airframe", "version": 1, "base": case.airframe,
-        "effects": case.effects, "recording": case.recording,
-    })  # fmt: skip
     t0 = time.perf_counter()
-    flight = fly_spec(_mission(case.mission), spec, seed=case.seed, wind=_wind(case.wind),
-                      sensors=case.sensors)  # fmt: skip
+    if case.airframe == "delta":
+        from sim.diagnosis.nominal_delta import DeltaNominal
+        from sim.effects.delta import fly_delta_spec
+
+        rec, _res = fly_delta_spec(_mission(case.mission), case.effects, case.recording,
+                                   seed=case.seed, wind=_wind(case.wind), sensors=case.sensors)  # fmt: skip  # noqa: E501
+        model: Any = DeltaNominal()
+    else:
+        spec = parse_airframe({
+            "format": "twin-airframe", "version": 1, "base": case.airframe,
+            "effects": case.effects, "recording": case.recording,
+        })  # fmt: skip
+        rec = fly_spec(_mission(case.mission), spec, seed=case.seed, wind=_wind(case.wind),
+                       sensors=case.sensors, rotor_log=case.rotor_log).recording  # fmt: skip
+        model = AnnularNominal(builtin(case.airframe))
     t1 = time.perf_counter()
-    D = diagnose(flight.recording, AnnularNominal(builtin(case.airframe)))
+    D = diagnose(rec, model)
     t2 = time.perf_counter()
     r = D.result
     first = r["findings"][0] if r["findings"] else None
@@ -156,6 +218,7 @@ def run_case(case: Case) -> dict[str, Any]:
         in_ci = all(lo <= truth[k] <= hi for k, (lo, hi) in first["ci95"].items())
     return {
         "case": case.label,
+        "airframe": case.airframe,
         "kind": case.kind,
         "concealed": case.concealed,
         "named": named,
@@ -193,6 +256,8 @@ def run_proof(
         if any(r["ok"] for r in conc) else None,
         "clean_cases": len(clean),
         "clean_false_positive_rate": float(np.mean([not r["ok"] for r in clean])) if clean else None,  # noqa: E501
+        "cases_by_airframe": {a: sum(r["airframe"] == a for r in conc)
+                              for a in sorted({r["airframe"] for r in conc})},
         "unexplained_cases": len(odd),
         "unexplained_correct": int(sum(r["ok"] for r in odd)),
         "rows": rows,

@@ -3,6 +3,9 @@
 Same path as :func:`sim.flight.fly` (compile the mission against the envelope, the wind
 scenario generated from ``seed``, a Generator seeded with ``seed``) plus the spec's plant
 effects (unknown to the controller), its recording effects, and sensor noise or the EKF.
+The mission may also be an :class:`~sim.effects.excitation.Excitation` flight, and the
+log may carry measured rotor speeds, only speed commands or only duties
+(:data:`sim.effects.recording.ROTOR_LOGS`).
 """
 
 from __future__ import annotations
@@ -15,9 +18,16 @@ import numpy as np
 import sim
 from missions.compile import compile_mission
 from missions.scenarios.schema import WindScenario
+from sim.annular.model import pack
 from sim.annular.simulate import FlightOptions, FlightResult, simulate
+from sim.effects.excitation import Excitation
 from sim.effects.override import AirframeSpec
-from sim.effects.recording import add_sensor_noise, apply_recording_effects, ekf_columns
+from sim.effects.recording import (
+    add_sensor_noise,
+    apply_recording_effects,
+    ekf_columns,
+    rotor_log_columns,
+)
 from sim.recording import Recording, make_metadata
 from sim.wind.flight_wind import flight_wind
 from sim.wind.input import WindInput
@@ -49,13 +59,18 @@ def fly_spec(
     wind: WindScenario | None = None,
     sensors: str = "sensors",
     record_rate_hz: float = 100.0,
+    rotor_log: str = "speed",
 ) -> SpecFlight:
     """Fly ``mission`` with ``spec``; ``sensors``: ``"sensors"`` (noise on the truth),
-    ``"ekf"`` (fly on the EKF and record its outputs) or ``"truth"`` (ideal signals)."""
+    ``"ekf"`` (fly on the EKF and record its outputs) or ``"truth"`` (ideal signals);
+    ``rotor_log``: ``"speed"``, ``"command"`` or ``"duty"`` (what the log has of the rotors)."""
     if sensors not in SENSOR_MODES:
         raise ValueError(f"field 'sensors': value {sensors!r} (known: {', '.join(SENSOR_MODES)})")
     params = spec.params
-    ref = compile_mission(mission, params.envelope)
+    if isinstance(mission, Excitation):
+        ref = mission.reference(params.envelope)
+    else:
+        ref = compile_mission(mission, params.envelope)
     wind_input, wind_info = flight_wind(
         wind, ref, mission.altitude_m, params, FlightOptions().physics_rate_hz, seed
     )
@@ -77,6 +92,7 @@ def fly_spec(
         cols = ekf_columns(cols)
     elif sensors == "sensors":
         cols = add_sensor_noise(cols, np.random.default_rng([seed, 7]), record_rate_hz)
+    cols = rotor_log_columns(cols, rotor_log, pack(params, spec.fx()), params.n_rotors)
     cols = apply_recording_effects(cols, spec.recording)
     meta = make_metadata(
         airframe=spec.base,
@@ -92,6 +108,6 @@ def fly_spec(
         control_rate_hz=ref.rate_hz,
         record_rate_hz=record_rate_hz,
         phase_names=dict(ref.phase_names),
-        extra={"sensors": sensors, "crashed": res.crashed},
+        extra={"sensors": sensors, "rotor_log": rotor_log, "crashed": res.crashed},
     )
     return SpecFlight(Recording.from_columns(meta, cols), res, wind_info)

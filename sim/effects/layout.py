@@ -21,9 +21,44 @@ rotor_drag                 k (N s / (m rad))            F_i = k |Omega_i| v_A/P_
 body_drag                  CdA (m^2)                    F = rho/2 CdA |v_A/B| v_A/B
 com_offset                 r_x, r_y, r_z (m)            M += F_aero x r (c.o.m. at r in B)
 ground_effect              k (-)                        T_i x (1 + k (R / 4 h)^2), h >= R
+motor_lag                  tau_s (s)                    thrust and torque follow the shaft speed
+                                                        of the nominal motor model through
+                                                        Omega_a' = (Omega - Omega_a) / tau
+battery_sag                R_int_ohm (ohm)              ESC output u_i V / V_0 with terminal
+                                                        voltage V = V_0 - R_int I_batt
+aero_hysteresis            tau_s (s)                    C_WL(alpha_e), alpha_e' = (alpha -
+                                                        alpha_e) / tau (dynamic-stall lag)
+slipstream_on_wing         k (-)                        wing gains dq = k T / (n pi R^2) b(V)
+                                                        of dynamic pressure: dF = dq S (C_WD
+                                                        i_A + C_WL k_A), b = V^2 / (V^2 + 4)
 bent_rotor_axis            tilt_rad, rotor (-)          rotor ``rotor``'s thrust tilted by
                                                         ``tilt_rad`` about body y (T sin along x)
 =========================  ===========================  =======================================
+
+The four dynamic effects and their physics:
+
+- ``motor_lag``: the rotor's aerodynamic speed ``Omega_a`` lags the shaft speed ``Omega`` of
+  the nominal motor (9) and its speed loop (69) by a first-order lag (a slower ESC/motor, or
+  the inflow build-up of dynamic inflow, Pitt & Peters 1981); thrust (28) and torque (33)
+  are evaluated at ``Omega_a``, outside the speed loop, so the controller cannot undo it.
+  Visible only when the log has commanded, not measured, rotor speeds.
+- ``battery_sag``: internal resistance ``R_int`` of the pack, ``V = V_0 - R_int I_batt``
+  with ``I_batt = sum_i d_i i_i / eta`` (duty ``d_i = u_i / V_0`` of the voltage the
+  controller asked for, ``eta`` the ESC efficiency of params.py); solved in closed form
+  ``V = (V_0 + c sum d_i K_m Omega_i) / (1 + c sum d_i^2)``, ``c = R_int / (eta R_m)``.
+  The speed loop compensates (it raises the duty), so the sag shows in logs that record
+  the duty command, as most flight-controller logs do.
+- ``aero_hysteresis``: first-order lag of the effective angle of attack, the linear
+  limit of the Goman-Khrabrov dynamic-stall model (Goman & Khrabrov 1994, J. Aircraft
+  31(5)): ``tau alpha_e' + alpha_e = alpha``; lift (19) is evaluated at ``alpha_e``.
+- ``slipstream_on_wing``: momentum theory (actuator disc, e.g. Leishman, Principles of
+  Helicopter Aerodynamics, ch. 2): the far-wake total-pressure rise equals the disc
+  loading ``T / A``; the wing part bathed in the slipstream sees it as extra dynamic
+  pressure, ``k`` the fraction of the disc loading that reaches the wing.
+
+``motor_lag`` and ``aero_hysteresis`` carry states ``Omega_a`` (one per rotor) and
+``alpha_e``: they live after the three aeroelastic-noise entries of the closed loop's
+``eta`` array (:func:`state_size`), advanced once per physics step like the noise.
 
 ``bent_rotor_axis`` is deliberately *not* in the diagnosis catalogue: it is the proof that an
 effect the catalogue does not know is reported as unexplained, not misattributed.
@@ -46,7 +81,21 @@ FX_BODY_DRAG = 13
 FX_COM = 14  # 14, 15, 16
 FX_GROUND = 17
 FX_TILT = 18  # 18: tilt angle (rad), 19: index of the bent rotor
-NFX = 20
+FX_MOTOR_LAG = 20
+FX_BATTERY = 21
+FX_HYST = 22
+FX_SLIP = 23
+NFX = 24
+
+N_ETA_NOISE = 3
+"""Aeroelastic-noise entries at the start of the closed loop's ``eta`` array."""
+
+
+def state_size(n_rotors: int) -> int:
+    """Length of the closed loop's ``eta`` array: 3 noise entries, ``Omega_a`` per rotor
+    (``motor_lag``) and ``alpha_e`` (``aero_hysteresis``)."""
+    return N_ETA_NOISE + n_rotors + 1
+
 
 PLANT_EFFECTS: dict[str, tuple[int, tuple[str, ...]]] = {
     "mass_error": (FX_MASS, ("delta",)),
@@ -63,6 +112,10 @@ PLANT_EFFECTS: dict[str, tuple[int, tuple[str, ...]]] = {
     "body_drag": (FX_BODY_DRAG, ("CdA_m2",)),
     "com_offset": (FX_COM, ("r_x_m", "r_y_m", "r_z_m")),
     "ground_effect": (FX_GROUND, ("k",)),
+    "motor_lag": (FX_MOTOR_LAG, ("tau_s",)),
+    "battery_sag": (FX_BATTERY, ("R_int_ohm",)),
+    "aero_hysteresis": (FX_HYST, ("tau_s",)),
+    "slipstream_on_wing": (FX_SLIP, ("k",)),
     "bent_rotor_axis": (FX_TILT, ("tilt_rad", "rotor")),
 }
 """Effect id -> (first index in ``fx``, parameter names in order)."""

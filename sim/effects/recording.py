@@ -21,6 +21,12 @@ import numpy as np
 
 from sim.rotations import quat_mul
 
+ROTOR_LOGS = ("speed", "command", "duty")
+"""What a log carries about the rotors: measured speeds (``rotor_radps``, with the
+commands), only the speed commands (``rotor_cmd_radps``, no ESC telemetry), or only the
+duty the flight controller sent (``rotor_cmd`` = ``motor_V / V_0``) with the battery's
+terminal voltage ``battery_V`` and current ``battery_A``."""
+
 ACC_DENSITY = 175e-6 * 9.81  # m/s^2/sqrt(Hz), BMI088
 GYRO_DENSITY = math.radians(0.014)  # rad/s/sqrt(Hz), BMI088
 ROTOR_REL = 0.005
@@ -103,3 +109,36 @@ def ekf_columns(cols: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         out[f"rotor_radps_{i}"] = cols[f"esc_radps_{i}"]
         i += 1
     return {k: v for k, v in out.items() if not (k.startswith("est_") or k.startswith("imu_"))}
+
+
+def rotor_log_columns(
+    cols: dict[str, np.ndarray], mode: str, M, n_rotors: int
+) -> dict[str, np.ndarray]:
+    """Columns reduced to what a log of kind ``mode`` (:data:`ROTOR_LOGS`) carries.
+
+    For ``duty`` the terminal voltage is recomputed per row from the recorded motor
+    voltages and rotor speeds with the plant's battery model
+    (:func:`sim.effects.kernel.terminal_voltage`; the nominal 12 V without ``battery_sag``)
+    and the current is the battery power over it (``power_W`` is the battery's output).
+    """
+    if mode not in ROTOR_LOGS:
+        raise ValueError(f"field 'rotor_log': value {mode!r} (known: {', '.join(ROTOR_LOGS)})")
+    out = dict(cols)
+    if mode == "speed":
+        return out
+    n = n_rotors
+    omega = np.stack([cols[f"rotor_radps_{i}"] for i in range(n)], 1)
+    for i in range(n):
+        out.pop(f"rotor_radps_{i}", None)
+    if mode == "command":
+        return out
+    from sim.effects.kernel import terminal_voltage
+
+    u = np.stack([cols[f"motor_V_{i}"] for i in range(n)], 1)
+    V = np.array([terminal_voltage(M, u[k], omega[k]) for k in range(u.shape[0])])
+    for i in range(n):
+        out.pop(f"rotor_cmd_radps_{i}", None)
+        out[f"rotor_cmd_{i}"] = u[:, i] / M.V_batt
+    out["battery_V"] = V
+    out["battery_A"] = cols["power_W"] / V
+    return out

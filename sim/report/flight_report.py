@@ -35,7 +35,13 @@ from sim.report.canvas import save_png
 from sim.report.fig_actuators import plot_power, plot_rotor_speeds
 from sim.report.fig_attitude import plot_tilt
 from sim.report.fig_compare import can_compare, plot_comparison
-from sim.report.fig_estimation import has_estimate, plot_consistency, plot_estimate_vs_truth
+from sim.report.fig_estimation import (
+    has_estimate,
+    has_faults,
+    plot_consistency,
+    plot_estimate_vs_truth,
+    plot_fault_response,
+)
 from sim.report.fig_tracking import plot_position, plot_speed
 from sim.report.fig_views import plot_side_view, plot_top_view
 from sim.report.html import EmbeddedFigure, TextSection, render_report_html
@@ -151,6 +157,15 @@ OPTIONAL_FIGURES: tuple[FigureSpec, ...] = (
         "NEES of the navigation states and GPS NIS with their 95 % chi-square bounds.",
         lambda r: None if has_estimate(r) else "flown on the true state",
         lambda r, lab, o: plot_consistency(r, lab),
+    ),
+    FigureSpec(
+        "sensor_faults",
+        "Sensor-fault response: position and velocity estimation error against the EKF's "
+        "1-sigma bound (log scale) and the tracking error, fault windows shaded. During a GPS "
+        "outage the filter dead-reckons on IMU, barometer and magnetometer: error and bound "
+        "grow together, and both collapse at the first fixes after it.",
+        lambda r: None if has_faults(r) else "no sensor faults in the recording",
+        lambda r, lab, o: plot_fault_response(r, lab),
     ),
 )
 """Figures drawn only when their columns exist (not listed as skipped otherwise)."""

@@ -56,7 +56,7 @@ N_MEAS_BASE = 21
 SS_BG = 0  # 0:3 gyro bias
 SS_BA = 3  # 3:6 accel bias
 SS_BBARO = 6
-SS_LAST = 7  # 7:7+N_MEAS_BASE+n last outputs (for freeze faults)
+SS_LAST = 7  # 7:7+N_MEAS_BASE+n last outputs (for frozen faults)
 HIST = 128  # ring buffer of true (p, v) for the GPS latency, control steps
 
 

@@ -6,9 +6,11 @@ one-sided Welch PSD of its samples is N^2 (what the tests check). Bias random wa
 as the standard deviation growth per sqrt(s). Every value carries its source; estimates are
 marked as such.
 
-Faults (from the scenario): per sensor, a list of ``SensorFault(kind, start_s, duration_s,
-magnitude)`` with kind ``dropout`` (no samples), ``freeze`` (the last sample repeats) or
-``bias_step`` (a constant offset of ``magnitude`` in the sensor's unit added to every axis).
+Faults (from the scenario's ``sensors`` block, :mod:`sim.sensors.scenario`): a list of
+``SensorFault(sensor, kind, start_s, duration_s, magnitude)``, active for flight time
+``start_s <= t < start_s + duration_s``, with kind ``dropout`` (no samples), ``frozen`` (the
+last sample repeats) or ``bias_step`` (a constant offset of ``magnitude`` in the sensor's
+unit added to every axis).
 """
 
 from __future__ import annotations
@@ -25,16 +27,35 @@ def _f(unit: str, source: str, default: Any) -> Any:
 
 
 SENSOR_IDS = {"gyro": 0, "accel": 1, "baro": 2, "mag": 3, "gps": 4, "esc": 5}
-FAULT_KINDS = {"dropout": 0, "freeze": 1, "bias_step": 2}
+FAULT_KINDS = {"dropout": 0, "frozen": 1, "bias_step": 2}
 
 
 @dataclass(frozen=True)
 class SensorFault:
+    """One timed fault of one sensor (see module docstring).
+
+    Attributes
+    ----------
+    sensor : str
+        A key of :data:`SENSOR_IDS`.
+    kind : str
+        ``dropout``, ``frozen`` or ``bias_step``.
+    start_s, duration_s : float
+        Active for flight time ``start_s <= t < start_s + duration_s``, s.
+    magnitude : float
+        Bias step in the sensor's unit (rad/s, m/s^2, m, uT, m, rad/s); 0 otherwise.
+    """
+
     sensor: Literal["gyro", "accel", "baro", "mag", "gps", "esc"]
-    kind: Literal["dropout", "freeze", "bias_step"]
+    kind: Literal["dropout", "frozen", "bias_step"]
     start_s: float
     duration_s: float
     magnitude: float = 0.0
+
+    @property
+    def end_s(self) -> float:
+        """End of the fault, flight time s."""
+        return self.start_s + self.duration_s
 
 
 @dataclass(frozen=True)
@@ -168,6 +189,6 @@ def pack_sensors(s: SensorSuite, control_rate_hz: float) -> tuple[np.ndarray, np
     faults = np.zeros((max(1, len(s.faults)), 5))
     faults[:, 0] = -1.0  # no fault
     for j, fl in enumerate(s.faults):
-        faults[j] = (SENSOR_IDS[fl.sensor], FAULT_KINDS[fl.kind], fl.start_s,
-                     fl.start_s + fl.duration_s, fl.magnitude)  # fmt: skip
+        faults[j] = (SENSOR_IDS[fl.sensor], FAULT_KINDS[fl.kind], fl.start_s, fl.end_s,
+                     fl.magnitude)  # fmt: skip
     return a, faults

@@ -111,7 +111,8 @@ def test_field_error_names_file_field_value_and_reason(tmp_path: Path) -> None:
         (circle_doc(length_m=60), "field 'length_m': unknown field for kind 'circle'"),
         (
             {"version": 1, "name": "t"},
-            "field 'kind': missing (required; one of 'line', 'circle', 'turbine_inspection')",
+            "field 'kind': missing (required; one of 'line', 'circle', 'turbine_inspection', "
+            "'waypoints')",
         ),
         (line_doc(kind="triangle"), "field 'kind': value 'triangle' is not a known mission kind"),
         ({"kind": "line"}, "field 'version': missing (required; this twin reads version 1)"),

@@ -8,6 +8,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 
 from server.mavlink.frames import attitude_ned_frd, enu_to_ned, ned_to_enu
@@ -181,7 +182,6 @@ def test_mission_round_trip_in_every_frame_and_refusals(tmp_path: Path) -> None:
                 item(2, 18, *_ll(-10, 0), 5.0, p1=1.5, p3=10),
                 circle_plan()[3],
             ],
-            mav.MAV_MISSION_INVALID_PARAM7: [line[0], item(1, 16, *a, 9.0), *line[2:]],
             mav.MAV_MISSION_INVALID: [line[1], line[4]],
         }
         for code, plan in bad.items():
@@ -198,6 +198,13 @@ def test_mission_round_trip_in_every_frame_and_refusals(tmp_path: Path) -> None:
             for i, p in enumerate(fast)
         ]
         assert upload(m, fast) == mav.MAV_MISSION_INVALID
+        # a waypoint at another height than the take-off: no longer a line, a waypoints chain
+        climb = [line[0], item(1, 16, *a, 9.0), *line[2:]]
+        assert upload(m, climb) == mav.MAV_MISSION_ACCEPTED
+        c = svc.get_mission(ep.vehicle.mission_id)["content"]
+        assert c["kind"] == "waypoints" and c["legs"][0]["position_W_m"][2] == 9.0
+        # ... but above the airframe's 120 m ceiling it is refused by the envelope check
+        assert upload(m, [line[0], item(1, 16, *a, 130.0), *line[2:]]) == mav.MAV_MISSION_INVALID
         # clear
         m.mav.mission_clear_all_send(1, 1, 0)
         assert wait(m, "MISSION_ACK").type == mav.MAV_MISSION_ACCEPTED
@@ -434,3 +441,109 @@ def test_turbine_inspection_plan_converts_to_the_turbine_kind() -> None:
         with pytest.raises(PlanRefusedError) as e:
             convert_plan(p, HOME, ParamSet())
         assert e.value.code == code, (code, str(e.value))
+
+
+def _mi(seq: int, cmd: int, e: float | None, n: float, z: float, p1: float = 0, p2: float = 0,
+        p3: float = 0, frame: int = 6) -> Any:  # fmt: skip
+    from server.mavlink.mission_items import MissionItem
+
+    lat, lon = (0, 0) if e is None else _ll(e, n)
+    return MissionItem(seq, frame, cmd, 0, 1, p1, p2, p3, 0, lat, lon, z)
+
+
+def waypoints_plan_items() -> list[Any]:
+    """Take-off at home (5 m), 5 m/s, waypoint 20 m east, waypoint 20 m north of it (on the
+    circle's east point), one ccw turn of a 10 m circle, 6 m/s, land at home."""
+    return [
+        _mi(0, mav.MAV_CMD_NAV_TAKEOFF, 0.0, 0.0, 5.0),
+        _mi(1, mav.MAV_CMD_DO_CHANGE_SPEED, None, 0, 0, p1=1, p2=5.0, frame=2),
+        _mi(2, mav.MAV_CMD_NAV_WAYPOINT, 20.0, 0.0, 5.0),
+        _mi(3, mav.MAV_CMD_NAV_WAYPOINT, 20.0, 20.0, 5.0, p1=2.0, p2=0.5),
+        _mi(4, mav.MAV_CMD_NAV_LOITER_TURNS, 10.0, 20.0, 5.0, p1=1, p3=-10.0),
+        _mi(5, mav.MAV_CMD_DO_CHANGE_SPEED, None, 0, 0, p1=1, p2=6.0, frame=2),
+        _mi(6, mav.MAV_CMD_NAV_LAND, 0.0, 0.0, 0.0),
+    ]
+
+
+def test_waypoint_chain_with_a_circle_converts_to_the_waypoints_kind() -> None:
+    from missions.compile import mission_segments
+    from missions.schema import LandLeg, LoiterLeg, SpeedLeg, WaypointLeg
+    from server.mavlink.mission_convert import PlanRefusedError, convert_plan
+    from server.mavlink.params import ParamSet, airframe_params
+
+    plan = waypoints_plan_items()
+    conv = convert_plan(plan, HOME, ParamSet())
+    m = conv.mission
+    assert m.kind == "waypoints" and m.altitude_m == 5.0
+    kinds = [type(leg) for leg in m.legs]
+    assert kinds == [SpeedLeg, WaypointLeg, WaypointLeg, LoiterLeg, SpeedLeg, LandLeg]
+    w1, w2, lo, land = m.legs[1], m.legs[2], m.legs[3], m.legs[5]
+    assert math.dist(w1.position_W_m, (20.0, 0.0, 5.0)) < 0.02
+    assert w1.hold_s == 1.0 and w1.acceptance_m == 1.0  # param1 0: MIS_HOLD_S; param2 0: 1 m
+    assert w2.hold_s == 2.0 and w2.acceptance_m == 0.5
+    assert lo.radius_m == 10.0 and lo.turns == 1 and lo.direction == "ccw"
+    # the waypoint before the circle is put exactly on it (degE7 rounding is ~1 cm)
+    c = np.array(lo.center_W_m[:2])
+    assert abs(np.linalg.norm(np.array(w2.position_W_m[:2]) - c) - 10.0) < 1e-9
+    assert land.position_W_m == (0.0, 0.0) and m.legs[4].speed_mps == 6.0
+    # every nav item maps to the block at whose end it is reached, in flight order
+    segs = mission_segments(m, airframe_params("white").envelope)
+    blocks = [conv.reached_segment[s] for s in (0, 2, 3, 4, 6)]
+    assert blocks == sorted(blocks) and 1 not in conv.reached_segment
+    for seq, k in conv.reached_segment.items():
+        if seq in conv.targets:
+            point, _acc = conv.targets[seq]
+            assert math.dist(segs[k].end_W_m, point) < 1e-9
+    assert segs[conv.reached_segment[4]].__class__.__name__ == "CircleMove"
+    # refusals keep their codes in a chain too
+    bad = [
+        (mav.MAV_MISSION_INVALID_PARAM1, [*plan[:4], _mi(4, 18, 10, 20, 5, p1=0.5, p3=10),
+                                          plan[6]]),
+        (mav.MAV_MISSION_INVALID_PARAM1, [*plan[:3], _mi(3, 16, 20, 9, 5, p1=-1), plan[6]]),
+        (mav.MAV_MISSION_INVALID_PARAM3, [*plan[:4], _mi(4, 18, 10, 20, 5, p1=1, p3=0), plan[6]]),
+        (mav.MAV_MISSION_UNSUPPORTED, [*plan[:3], _mi(3, mav.MAV_CMD_NAV_LOITER_UNLIM, 5, 5, 5),
+                                       plan[6]]),
+        (mav.MAV_MISSION_UNSUPPORTED, [*plan, _mi(7, 178, None, 0, 0, p1=1, p2=3.0, frame=2)]),
+    ]  # fmt: skip
+    for code, p in bad:
+        with pytest.raises(PlanRefusedError) as e:
+            convert_plan(p, HOME, ParamSet())
+        assert e.value.code == code, (code, str(e.value))
+
+
+def test_takeoff_command_climbs_to_the_height_hovers_and_lands_on_command(
+    tmp_path: Path,
+) -> None:
+    """NAV_TAKEOFF (param7 AMSL) when armed: a live flight that climbs where the vehicle
+    stands and hovers there; NAV_LAND brings it down. Refused when not armed."""
+    with twin_vehicle(tmp_path, speed_factor=5.0) as (svc, ep):
+        m = gcs(ep.port)
+        hello(m)
+        alt = HOME.alt_m + 4.0
+        assert command(m, mav.MAV_CMD_NAV_TAKEOFF, *[0] * 6, alt) == mav.MAV_RESULT_DENIED
+        assert command(m, mav.MAV_CMD_COMPONENT_ARM_DISARM, 1) == mav.MAV_RESULT_ACCEPTED
+        far = HOME.to_global([50.0, 0.0, 0.0])
+        assert (
+            command(m, mav.MAV_CMD_NAV_TAKEOFF, 0, 0, 0, 0, far[0] / 1e7, far[1] / 1e7, alt)
+            == mav.MAV_RESULT_DENIED
+        )  # it takes off where it stands
+        r = command(m, mav.MAV_CMD_NAV_TAKEOFF, *[0] * 6, alt, timeout_s=30)
+        assert r == mav.MAV_RESULT_ACCEPTED
+        fid = ep.vehicle.flight_id
+        assert fid is not None and svc.flight_status(fid)["state"] == "flying"
+        assert command(m, mav.MAV_CMD_NAV_TAKEOFF, *[0] * 6, alt) == mav.MAV_RESULT_DENIED
+        # hovering: 20 consecutive position samples within 0.3 m of 4 m and 0.3 m of home
+        deadline = time.monotonic() + 90
+        steady = 0
+        while time.monotonic() < deadline and steady < 20:
+            g = wait(m, "GLOBAL_POSITION_INT", 5, lambda g: g.get_srcSystem() == 1)
+            e, n = HOME.to_enu(g.lat, g.lon)
+            ok = abs(g.relative_alt / 1e3 - 4.0) < 0.3 and math.hypot(e, n) < 0.3
+            steady = steady + 1 if ok else 0
+        assert steady >= 20
+        assert ep.vehicle.current_seq == 0 and ep.vehicle.reached == []  # no plan is flown
+        assert command(m, mav.MAV_CMD_NAV_LAND) == mav.MAV_RESULT_ACCEPTED
+        wait(m, "EXTENDED_SYS_STATE", 60,
+             lambda s: s.landed_state == mav.MAV_LANDED_STATE_ON_GROUND)  # fmt: skip
+        wait(m, "HEARTBEAT", 30, lambda h: not h.base_mode & mav.MAV_MODE_FLAG_SAFETY_ARMED)
+        assert svc.flight_status(fid)["state"] == "landed"

@@ -17,21 +17,31 @@ from .mavlink_link import HOME, free_udp_port, mav, twin_vehicle
 
 pytestmark = pytest.mark.slow
 LAT0, LON0 = HOME.lat_lon_e7()
-RADIUS_M, ALT_M = 10.0, 5.0
+ALT_M, RADIUS_M = 5.0, 10.0
+WAYPOINTS_ENU = ((20.0, 0.0), (20.0, 20.0))
+"""The plan's two waypoints (E, N), m; the second is the circle's east point."""
+CENTER_ENU = (10.0, 20.0)
+SEQ_WP, SEQ_LOITER, N_ITEMS = (2, 3), 4, 6
+
+
+def _ll(e_m: float, n_m: float) -> tuple[int, int]:
+    lat, lon, _ = HOME.to_global([e_m, n_m, 0.0])
+    return lat, lon
 
 
 def _plan_items(MissionItem: type) -> list:
-    """Take-off at home, waypoint at the circle's east point (home), 1 turn of a 10 m
-    circle (centre 10 m west of home), landing."""
-    c_lat, c_lon, _ = HOME.to_global([-RADIUS_M, 0.0, 0.0])
+    """Take-off at home to 5 m, 5 m/s, a waypoint 20 m east, a waypoint 20 m north of it
+    (hold 1 s), one counter-clockwise turn of a 10 m circle entered there, landing at home."""
     f = mav.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT
     rows = [
         (f, mav.MAV_CMD_NAV_TAKEOFF, 0, 0, 0, 0, LAT0, LON0, ALT_M),
         (2, mav.MAV_CMD_DO_CHANGE_SPEED, 1, 5.0, -1, 0, 0, 0, 0.0),
-        (f, mav.MAV_CMD_NAV_WAYPOINT, 0, 0, 0, 0, LAT0, LON0, ALT_M),
-        (f, mav.MAV_CMD_NAV_LOITER_TURNS, 1, 0, RADIUS_M, 0, c_lat, c_lon, ALT_M),
+        (f, mav.MAV_CMD_NAV_WAYPOINT, 0, 0, 0, 0, *_ll(*WAYPOINTS_ENU[0]), ALT_M),
+        (f, mav.MAV_CMD_NAV_WAYPOINT, 1, 0, 0, 0, *_ll(*WAYPOINTS_ENU[1]), ALT_M),
+        (f, mav.MAV_CMD_NAV_LOITER_TURNS, 1, 0, -RADIUS_M, 0, *_ll(*CENTER_ENU), ALT_M),
         (f, mav.MAV_CMD_NAV_LAND, 0, 0, 0, 0, LAT0, LON0, 0.0),
     ]
+    assert len(rows) == N_ITEMS
     return [
         MissionItem(i, fr, cmd, 1 if i == 0 else 0, 1, p1, p2, p3, p4, x, y, z, 0)
         for i, (fr, cmd, p1, p2, p3, p4, x, y, z) in enumerate(rows)
@@ -47,12 +57,13 @@ async def _mavsdk_flight(port: int, grpc_port: int) -> dict:
     async for state in drone.core.connection_state():
         if state.is_connected:
             break
+    await drone.telemetry.set_rate_position(50.0)  # SET_MESSAGE_INTERVAL: 50 Hz positions
     items = _plan_items(MissionItem)
     await drone.mission_raw.upload_mission(items)
     back = await drone.mission_raw.download_mission()
     await drone.action.arm()
     await drone.mission_raw.start_mission()
-    out: dict = {"items": items, "back": back, "progress": [], "radii": [], "max_alt": 0.0}
+    out: dict = {"items": items, "back": back, "progress": [], "track": []}
     current = {"seq": 0}
 
     async def progress() -> None:
@@ -64,13 +75,11 @@ async def _mavsdk_flight(port: int, grpc_port: int) -> dict:
 
     async def position() -> None:
         async for pos in drone.telemetry.position():
-            out["max_alt"] = max(out["max_alt"], pos.relative_altitude_m)
-            if current["seq"] == 3:
-                e, n = HOME.to_enu(round(pos.latitude_deg * 1e7), round(pos.longitude_deg * 1e7))
-                out["radii"].append(math.hypot(e + RADIUS_M, n))
+            e, n = HOME.to_enu(round(pos.latitude_deg * 1e7), round(pos.longitude_deg * 1e7))
+            out["track"].append((current["seq"], e, n, pos.relative_altitude_m))
 
     pos_task = asyncio.ensure_future(position())
-    await asyncio.wait_for(progress(), 90)
+    await asyncio.wait_for(progress(), 120)
     pos_task.cancel()
     async for armed in drone.telemetry.armed():
         if not armed:
@@ -78,36 +87,63 @@ async def _mavsdk_flight(port: int, grpc_port: int) -> dict:
     return out
 
 
-def test_mavsdk_uploads_downloads_arms_and_flies_the_circle(tmp_path: Path) -> None:
+def _fields(i: object) -> tuple:
+    names = ("seq", "frame", "command", "current", "autocontinue", "param1", "param2",
+             "param3", "param4", "x", "y", "z", "mission_type")  # fmt: skip
+    return tuple(getattr(i, k) for k in names)
+
+
+def test_mavsdk_flies_takeoff_waypoints_a_loiter_turns_circle_and_landing(
+    tmp_path: Path,
+) -> None:
+    """Issue 8's must-show: MAVSDK-Python uploads take-off, two waypoints, a LOITER_TURNS
+    circle and a landing, downloads it back identical, arms, starts it, and sees through
+    telemetry the vehicle reach each waypoint and fly the circle at its radius (+-1 m)."""
     pytest.importorskip("mavsdk")
     port, grpc = free_udp_port(), free_udp_port()
-    with twin_vehicle(tmp_path, target_ports=(port,), speed_factor=5.0) as (_svc, ep):
+    with twin_vehicle(tmp_path, target_ports=(port,), speed_factor=5.0) as (svc, ep):
         t0 = time.monotonic()
-        out = asyncio.run(asyncio.wait_for(_mavsdk_flight(port, grpc), 150))
+        out = asyncio.run(asyncio.wait_for(_mavsdk_flight(port, grpc), 180))
         wall = time.monotonic() - t0
         fid = ep.vehicle.flight_id
         assert fid is not None
-    key = [
-        (i.seq, i.frame, i.command, i.x, i.y, i.z, i.param1, i.param2, i.param3)
-        for i in out["items"]
-    ]
-    back = [
-        (i.seq, i.frame, i.command, i.x, i.y, i.z, i.param1, i.param2, i.param3)
-        for i in out["back"]
-    ]
-    assert back == key
+        stored = svc.get_mission(ep.vehicle.mission_id)["content"]
+        reached = list(ep.vehicle.reached)
+    assert stored["kind"] == "waypoints"
+    assert [_fields(i) for i in out["back"]] == [_fields(i) for i in out["items"]]
     prog = out["progress"]
-    # progress never goes back; the circle, the landing and "finished" (= total) follow in
-    # turn (take-off and the entry waypoint at home are reached together, at the top)
-    assert prog == sorted(prog) and prog[-1] == len(key), prog
-    assert {3, 4, 5} <= set(prog), prog
-    radii = out["radii"]
-    assert len(radii) > 20, len(radii)
+    # progress never goes back and steps through every navigation item to "finished"
+    # (the DO_CHANGE_SPEED at seq 1 is not a place to reach)
+    assert prog == sorted(prog) and prog[-1] == N_ITEMS, prog
+    assert {2, 3, 4, 5, 6} <= set(prog), prog
+    assert reached == [0, 2, 3, 4, 5], reached  # MISSION_ITEM_REACHED, in order
+    track = out["track"]
+    closest, dists = [], []
+    for k, (we, wn) in enumerate(WAYPOINTS_ENU):
+        d = [math.hypot(e - we, n - wn) for _, e, n, _ in track]
+        i = min(range(len(d)), key=d.__getitem__)
+        assert d[i] < 1.0 and abs(track[i][3] - ALT_M) < 0.5, (k, d[i], track[i])
+        closest.append(i)
+        dists.append(round(d[i], 2))
+        # when progress moved past the waypoint the vehicle was there (within 1 m)
+        after = next(t for t in track if t[0] > SEQ_WP[k])
+        assert math.hypot(after[1] - we, after[2] - wn) < 1.0, (k, after)
+    assert closest == sorted(closest)
+    on_circle = [(e, n) for seq, e, n, _ in track if seq == SEQ_LOITER]
+    radii = [math.hypot(e - CENTER_ENU[0], n - CENTER_ENU[1]) for e, n in on_circle]
+    assert len(radii) > 50, len(radii)
     assert max(abs(r - RADIUS_M) for r in radii) <= 1.0, (min(radii), max(radii))
-    assert 4.5 < out["max_alt"] < 5.6
+    sectors = {
+        int(math.degrees(math.atan2(n - CENTER_ENU[1], e - CENTER_ENU[0])) // 10) % 36
+        for e, n in on_circle
+    }
+    assert len(sectors) >= 34, len(sectors)  # the whole turn was flown
+    assert 4.5 < max(a for *_, a in track) < 5.6
     print(
-        f"MAVSDK flight: {wall:.1f} s wall, radius {min(radii):.2f}..{max(radii):.2f} m, "
-        f"{len(radii)} samples, progress {prog}"
+        f"MAVSDK waypoints flight: {wall:.1f} s wall, radius {min(radii):.2f}..{max(radii):.2f} "
+        f"m ({len(radii)} samples, {len(sectors)}/36 sectors), waypoint distances "
+        f"{dists} m, "
+        f"progress {prog}"
     )
 
 

@@ -191,25 +191,47 @@ def test_rest_flight_appears_in_every_browser_and_the_vehicle_moves(
     _abort_all(twin)
 
 
-def test_layout_at_1024x640_nothing_overlaps(console: Console) -> None:
-    page = console.page
-    names = ["Start", "Pause", "Resume", "Land now", "Abort", "Upload mission"]
-    boxes = [page.get_by_role("button", name=n, exact=True).bounding_box() for n in names]
-    for n, bx in zip(names, boxes, strict=True):
+def _assert_apart(named: list[tuple[str, dict[str, float] | None]], in_view: bool) -> None:
+    """Every box inside the viewport's width (and height if ``in_view``), no two overlap."""
+    for n, bx in named:
         assert bx is not None, n
-        assert bx["x"] >= 0 and bx["y"] >= 0, n
-        assert bx["x"] + bx["width"] <= VIEWPORT["width"] + 0.5, n
-        assert bx["y"] + bx["height"] <= VIEWPORT["height"] + 0.5, n
-    for i in range(len(boxes)):
-        for j in range(i + 1, len(boxes)):
-            a, b = boxes[i], boxes[j]
+        assert bx["x"] >= 0 and bx["x"] + bx["width"] <= VIEWPORT["width"] + 0.5, n
+        if in_view:
+            assert bx["y"] >= 0 and bx["y"] + bx["height"] <= VIEWPORT["height"] + 0.5, n
+    for i in range(len(named)):
+        for j in range(i + 1, len(named)):
+            a, b = named[i][1], named[j][1]
             assert a is not None and b is not None
             overlap_x = min(a["x"] + a["width"], b["x"] + b["width"]) - max(a["x"], b["x"])
             overlap_y = min(a["y"] + a["height"], b["y"] + b["height"]) - max(a["y"], b["y"])
-            assert overlap_x <= 0 or overlap_y <= 0, (names[i], names[j])
-    for tab in ("View", "Plots", "Records", "Fly"):
+            assert overlap_x <= 0 or overlap_y <= 0, (named[i][0], named[j][0])
+
+
+def test_layout_at_1024x640_nothing_overlaps(console: Console) -> None:
+    page = console.page
+    canvas = page.locator("canvas").first.bounding_box()
+    fly = ["Start", "Pause", "Resume", "Land now", "Abort", "Upload mission"]
+    boxes = [(n, page.get_by_role("button", name=n, exact=True).bounding_box()) for n in fly]
+    _assert_apart(boxes, in_view=True)  # the flight controls fit without scrolling
+    assert canvas is not None
+    panel_left = min(b["x"] for _, b in boxes if b is not None)
+    assert canvas["x"] + canvas["width"] <= panel_left + 0.5  # the panel is docked beside
+    tabs = {
+        "View": (["Camera", "Trail colour"], []),
+        "Records": (["Recording", "Campaign"],
+                    ["Play recording", "Export HTML", "Diagnose recording"]),
+    }  # fmt: skip
+    for tab, (inputs, buttons) in tabs.items():
         page.get_by_role("tab", name=tab).click()
         console.pump(300)
+        named = [(n, page.get_by_label(n, exact=True).bounding_box()) for n in inputs]
+        named += [(n, page.get_by_role("button", name=n, exact=True).bounding_box())
+                  for n in buttons]  # fmt: skip
+        _assert_apart(named, in_view=False)
+    page.get_by_role("tab", name="Plots").click()
+    console.pump(300)
+    page.get_by_role("tab", name="Fly").click()
+    console.pump(300)
 
 
 def test_circle_mission_screenshot(console: Console, twin: Twin, artifacts: Path) -> None:
@@ -224,20 +246,44 @@ def test_circle_mission_screenshot(console: Console, twin: Twin, artifacts: Path
     _abort_all(twin)
 
 
-def test_turbine_inspection_screenshot(console: Console, twin: Twin, artifacts: Path) -> None:
+def _magenta(img: np.ndarray) -> int:
+    """Pixels of the footprint's colour (web.turbines.FOOTPRINT_COLOR, magenta: nothing
+    else in the scene has it) in the scene part of a screenshot."""
+    a = img[:, :680]
+    return int(np.sum((a[..., 0] > 170) & (a[..., 2] > 170) & (a[..., 1] < 110)))
+
+
+def test_turbine_inspection_screenshot_with_the_camera_footprint(
+    console: Console, twin: Twin, artifacts: Path
+) -> None:
+    from missions.schema import parse_mission
+    from missions.turbine_plan import plan_mission
+    from sim.flight import get_airframe
+    from web.turbines import IMAGING_KINDS
+
     _abort_all(twin)
     m = json.loads((REPO / "missions/turbine_inspection.json").read_text())
-    r = httpx.post(f"{twin.api}/missions", json=m, timeout=30.0)
-    if r.status_code != 201:
-        pytest.skip(f"server refuses turbine_inspection missions yet: {r.text[:200]}")
-    r = httpx.post(f"{twin.api}/flights", json={"mission_id": r.json()["id"], "speed_factor": 10.0},
-                   timeout=30.0)  # fmt: skip
-    if r.status_code != 201:
-        pytest.skip(f"server cannot fly turbine_inspection yet: {r.text[:200]}")
-    console.wait_text(r.json()["id"])
-    console.pump(4000)  # chase camera, zoomed out 8x while a farm is drawn
-    img = console.shot(artifacts / "console-turbine.png")
-    assert img.std() > 5.0
+    plan = plan_mission(parse_mission(m), get_airframe("white").envelope)  # type: ignore[arg-type]
+    mid = httpx.post(f"{twin.api}/missions", json=m, timeout=60.0).json()["id"]
+    f = twin.post("/flights", {"mission_id": mid, "speed_factor": 10.0})
+    console.wait_text(f["id"])
+
+    def imaging() -> bool:
+        t = twin.get(f"/flights/{f['id']}/telemetry")["t_s"] or 0.0
+        return str(plan.kinds(np.array([t]))[0]) in IMAGING_KINDS and t > 80.0
+
+    _until(imaging, console.pump, 60.0)  # the tower scan starts at ~71 s (7 s at 10x)
+    console.pump(1500)  # chase camera, zoomed out 8x while a farm is drawn
+    during = console.shot(artifacts / "console-turbine.png")
+    assert during.std() > 5.0
+    n_during = _magenta(during)
+    twin.post(f"/flights/{f['id']}/land")  # landing: not inspecting, the footprint goes
+    console.pump(1500)
+    n_after = _magenta(console.shot())
+    (artifacts / "footprint-pixels.json").write_text(
+        json.dumps({"inspecting": n_during, "landing": n_after})
+    )
+    assert n_during >= 30 and n_after <= n_during // 10, (n_during, n_after)
     _abort_all(twin)
 
 
@@ -284,5 +330,96 @@ def test_recorded_flight_plays_back_and_exports_html_that_plays(
     assert all(u.startswith(("file:", "data:", "blob:")) for u in urls), urls
     assert _diff(b, blank) > 10.0
     assert _diff(a, b) > 0.05  # the playback advanced between the two screenshots
+    page.get_by_role("tab", name="Fly").click()
+    _abort_all(twin)
+
+
+def test_each_browser_has_its_own_camera(
+    console: Console, browser: Any, twin: Twin, artifacts: Path
+) -> None:
+    _abort_all(twin)
+    f = twin.post("/flights", {"speed_factor": 1.0})
+    second = Console(browser, twin)
+    try:
+        console.wait_text(f["id"])
+        second.wait_text(f["id"])
+        console.page.get_by_role("tab", name="View").click()
+        second.page.get_by_role("tab", name="View").click()
+        _choose(console, "Camera", "top")
+        console.pump(2000)
+        second.pump(500)
+        assert console.page.get_by_label("Camera", exact=True).input_value() == "top"
+        assert second.page.get_by_label("Camera", exact=True).input_value() == "chase"
+        # top view: ground fills the picture; chase (the other browser): sky at the top
+        top = console.shot(artifacts / "camera-top.png")[:80, :680]
+        chase = second.shot(artifacts / "camera-chase.png")[:80, :680]
+
+        def sky(a: np.ndarray) -> float:  # sky blue (~110, 160, 225); ground ~(115, 160, 185)
+            return float(np.mean(a[..., 2] > a[..., 1] + 45))
+
+        assert sky(chase) > 0.5 and sky(top) < 0.1, (sky(chase), sky(top))
+        _choose(console, "Camera", "chase")
+    finally:
+        second.close()
+        console.page.get_by_role("tab", name="Fly").click()
+        _abort_all(twin)
+
+
+def test_ekf_flight_from_the_gui_shows_estimator_health(console: Console, twin: Twin) -> None:
+    _abort_all(twin)
+    page = console.page
+    ekf_box = page.get_by_label("Estimator (EKF)", exact=True)
+    ekf_box.check()
+    console.pump(500)
+    before = {f["id"] for f in twin.get("/flights")}
+    try:
+        page.get_by_role("button", name="Start").click()
+        f = _until(lambda: [x for x in twin.get("/flights") if x["id"] not in before],
+                   console.pump, 20.0)[0]  # fmt: skip
+        assert f["estimator"] == "ekf"
+        console.wait_text(f["id"])
+        console.wait_text("EKF ok", 30.0)
+        console.wait_text("est. error")
+        h = twin.get(f"/flights/{f['id']}/telemetry")["estimator"]
+        assert h["status"] == "ok" and h["gps"] == "ok" and h["est_error_m"] < 0.2, h
+    finally:
+        ekf_box.uncheck()
+        console.pump(300)
+        _abort_all(twin)
+
+
+def test_diagnosis_and_campaign_results_are_viewable(
+    console: Console, browser: Any, twin: Twin, artifacts: Path
+) -> None:
+    _abort_all(twin)
+    short = json.loads((REPO / "missions/line.json").read_text())
+    short.update(name="short-diagnose", length_m=8.0, hover_s=0.5)
+    mid = twin.post("/missions", short)["id"]
+    camp = twin.post("/campaigns", {"mission_id": mid, "n_runs": 3})
+    f = twin.post("/flights", {"mission_id": mid, "speed_factor": 10.0})
+    _until(lambda: twin.get(f"/flights/{f['id']}")["state"] == "landed", console.pump, 40.0)
+    rid = f["recording_id"]
+    page = console.page
+    page.get_by_role("tab", name="Records").click()
+    _choose(console, "Recording", rid)
+    page.get_by_role("button", name="Diagnose recording").click()
+    done = _until(lambda: [d for d in twin.get("/diagnoses")
+                           if d["id"] == rid and d["state"] != "running"], console.pump, 120.0)
+    assert done[0]["state"] == "done", done  # fmt: skip
+    link = page.get_by_role("link", name="open report")
+    link.first.wait_for(timeout=20_000)
+    with page.context.expect_page(timeout=20_000) as new:
+        link.first.click()
+    report = new.value
+    report.wait_for_load_state(timeout=20_000)
+    assert "Model-mismatch diagnosis" in report.title()
+    assert report.locator("img").count() >= 1
+    report.close()
+    # campaign results: its summary and the histogram of the runs' RMS error
+    _until(lambda: twin.get(f"/campaigns/{camp['id']}")["state"] == "done", console.pump, 150.0)
+    _choose(console, "Campaign", camp["id"])
+    console.wait_text(f"Campaign {camp['id']}", 20.0)
+    console.wait_text("RMS error median")
+    console.shot(artifacts / "console-records.png")
     page.get_by_role("tab", name="Fly").click()
     _abort_all(twin)

@@ -126,3 +126,150 @@ def test_recording_effects() -> None:
     # a ramp delayed by 50 ms reads 0.05 less (after the first 50 ms)
     assert np.allclose(out["w_B_radps_x"][10:], t[10:] - 0.05)
     assert "wind_W_mps_x" not in out
+
+
+# ----------------------------------------------------------------- dynamic plant effects
+
+
+def _dx_eta(M, x, eta, u=None, wind=(0.0, 0.0, 0.0)):
+    dx = np.empty_like(x)
+    u = np.full(4, 6.0) if u is None else u
+    derivative(M, x, u, np.asarray(wind, dtype=float), np.zeros(3), eta, dx)
+    return dx
+
+
+def test_effect_states_are_ignored_by_the_nominal_plant() -> None:
+    # GIVEN the nominal plant and an eta array whose effect states hold nonsense
+    # THEN the derivative is bit-identical to the one with the 3-entry noise array
+    from sim.effects.kernel import initial_eta
+
+    M0 = pack(white())
+    x = _state(v=(4.0, -1.0, 0.5))
+    eta = initial_eta(x, 4)
+    eta[3:] = 123.0
+    assert np.array_equal(_dx(M0, x), _dx_eta(M0, x, eta))
+
+
+def test_motor_lag_makes_thrust_follow_the_lagged_speed() -> None:
+    # GIVEN motor_lag on and the lagged speeds Omega_a = Omega / 2 in the states
+    # THEN the vertical force is the thrust (28) at Omega / 2: a quarter of the nominal
+    from sim.effects.kernel import advance_states, initial_eta
+    from sim.effects.layout import FX_MOTOR_LAG
+
+    p = white()
+    fx = np.zeros(NFX)
+    fx[FX_MOTOR_LAG] = 0.05
+    M = pack(p, fx)
+    x = _state(omega=300.0)
+    eta = initial_eta(x, 4)
+    eta[3:7] = 150.0
+    a_z = (_dx_eta(M, x, eta)[5] + p.g_mps2) * p.mass_kg
+    T_half = M.k_rot * M.cT0 * (150.0 * M.R) ** 2
+    assert a_z == pytest.approx(4 * T_half, rel=1e-9)
+    # WHEN the state is advanced for one time constant from 150 towards 300 rad/s
+    h = 1e-3
+    for _ in range(50):
+        advance_states(M, x, np.zeros(3), eta, h)
+    # THEN it has covered 1 - 1/e of the step (exact discretisation)
+    assert eta[3] == pytest.approx(300.0 - 150.0 * np.exp(-1.0), rel=1e-9)
+
+
+def test_battery_sag_terminal_voltage_satisfies_ohms_law() -> None:
+    # V = V0 - R_int I with I = sum_i d_i i_i / eta, i_i = (d_i V - K_m Omega_i) / R_m
+    from sim.effects.kernel import terminal_voltage
+    from sim.effects.layout import FX_BATTERY
+
+    p = white()
+    fx = np.zeros(NFX)
+    fx[FX_BATTERY] = 0.2
+    M = pack(p, fx)
+    u = np.array([6.0, 6.5, 5.5, 7.0])
+    om = np.array([300.0, 320.0, 280.0, 340.0])
+    V = terminal_voltage(M, u, om)
+    d = u / M.V_batt
+    current = np.sum(d * (d * V - M.K_m * om) / M.R_m) / M.eta_esc
+    assert V == pytest.approx(M.V_batt - 0.2 * current, rel=1e-12)
+    assert V < M.V_batt
+    # the motors get d_i V: the rotor accelerations fall by K_m (u_i - d_i V) / (R_m J_P)
+    x = _state(omega=300.0)
+    x[13:] = om
+    dd = _dx_eta(pack(p), x, np.zeros(3), u) - _dx_eta(M, x, np.zeros(3), u)
+    assert dd[13:] == pytest.approx(M.K_m * (u - d * V) / (M.R_m * M.J_P), rel=1e-9)
+
+
+def test_slipstream_adds_disc_loading_times_wing_coefficients() -> None:
+    # GIVEN level attitude (k_B up) flying at 8 m/s along +x: v_A/B = (-8, 0, 0), alpha =
+    # 90 deg; THEN dF = k T / (n pi R^2) V^2 / (V^2 + 4) S (C_D i_A + C_L k_A)
+    from sim.annular.wing import drag_coeff, lift_coeff
+    from sim.effects.kernel import SLIP_BLEND_MPS
+    from sim.effects.layout import FX_SLIP
+
+    p = white()
+    fx = np.zeros(NFX)
+    fx[FX_SLIP] = 0.4
+    M = pack(p, fx)
+    x = _state(v=(8.0, 0.0, 0.0), omega=300.0)
+    d = (_dx_eta(M, x, np.zeros(3)) - _dx_eta(pack(p), x, np.zeros(3)))[3:6] * p.mass_kg
+    T = 4 * M.k_rot * (M.cT0 * (300.0 * M.R) ** 2 + M.cTmu2 * 64.0)
+    dq = 0.4 * T / (4 * np.pi * M.R**2) * 64.0 / (64.0 + SLIP_BLEND_MPS**2)
+    a = np.pi / 2
+    # i_A = (-1, 0, 0); k_A = i_A x j_A with j_A = (0, -1, 0): k_A = (0, 0, 1)
+    expect = dq * M.S * np.array([-drag_coeff(M, a), 0.0, lift_coeff(M, a)])
+    assert d == pytest.approx(expect, rel=1e-9, abs=1e-12)
+
+
+def test_hysteresis_lift_uses_the_lagged_angle() -> None:
+    # GIVEN aero_hysteresis with alpha_e = alpha - 0.1 rad in the state
+    # THEN the lift changes by (C_L(alpha_e) - C_L(alpha)) qS along k_A
+    from sim.annular.wing import lift_coeff
+    from sim.effects.kernel import initial_eta
+    from sim.effects.layout import FX_HYST
+
+    p = white()
+    fx = np.zeros(NFX)
+    fx[FX_HYST] = 0.05
+    M = pack(p, fx)
+    x = _state(v=(8.0, 0.0, 0.0), omega=300.0)
+    eta = initial_eta(x, 4)
+    a = np.pi / 2
+    eta[7] = a - 0.1
+    d = (_dx_eta(M, x, eta) - _dx_eta(pack(p), x, np.zeros(3)))[3:6] * p.mass_kg
+    qS = 0.5 * M.rho * 64.0 * M.S
+    assert d[2] == pytest.approx((lift_coeff(M, a - 0.1) - lift_coeff(M, a)) * qS, rel=1e-9)
+    assert d[0] == pytest.approx(0.0, abs=1e-12)
+
+
+def test_new_effects_parse_from_an_airframe_file() -> None:
+    spec = parse_airframe({"format": "twin-airframe", "version": 1, "base": "white",
+                           "effects": {"motor_lag": {"tau_s": 0.03},
+                                       "battery_sag": {"R_int_ohm": 0.1},
+                                       "aero_hysteresis": {"tau_s": 0.05},
+                                       "slipstream_on_wing": {"k": 0.3}}})  # fmt: skip
+    from sim.effects.layout import FX_BATTERY, FX_HYST, FX_MOTOR_LAG, FX_SLIP
+
+    fxv = spec.fx()
+    assert fxv is not None
+    assert (fxv[FX_MOTOR_LAG], fxv[FX_BATTERY], fxv[FX_HYST], fxv[FX_SLIP]) == (
+        0.03,
+        0.1,
+        0.05,
+        0.3,
+    )
+
+
+def test_excitation_yaw_reference_is_smooth_and_reaches_the_amplitude() -> None:
+    # the minimum-jerk quintic: |psi'| <= 15/8 A / T, and psi reaches +-A
+    from sim.effects.excitation import doublets, low_hover
+    from sim.trajectory.reference import PHASE_HOVER
+
+    e = doublets()
+    ref = e.reference(white().envelope)
+    A = np.radians(e.yaw_deg)
+    assert ref.psi_rad.max() == pytest.approx(A, rel=1e-6)
+    assert ref.psi_rad.min() == pytest.approx(-A, rel=1e-6)
+    rate = np.diff(ref.psi_rad) * ref.rate_hz
+    assert np.max(np.abs(rate)) <= 15.0 / 8.0 * (2 * A) / e.yaw_time_s * 1.001
+    g = low_hover().reference(white().envelope)
+    assert g.p_W_m[:, 2].max() == pytest.approx(3.0, abs=1e-9)
+    hov = g.phase == PHASE_HOVER
+    assert np.min(g.p_W_m[hov, 2]) == pytest.approx(0.25, abs=1e-9)

@@ -106,11 +106,11 @@ def test_gps_reports_the_position_of_its_epoch():
         assert out[k, MEAS_GPS_P] == pytest.approx(10.0 * (k - 50) * DT, abs=1e-12)
 
 
-def test_faults_dropout_freeze_bias_step():
+def test_faults_dropout_frozen_bias_step():
     suite = SensorSuite(
         faults=(
             SensorFault("gps", "dropout", 1.0, 1.0),
-            SensorFault("baro", "freeze", 1.0, 1.0),
+            SensorFault("baro", "frozen", 1.0, 1.0),
             SensorFault("mag", "bias_step", 1.0, 1.0, 5.0),
         )
     )

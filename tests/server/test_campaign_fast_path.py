@@ -1,0 +1,147 @@
+"""The campaign's fast path changes no result: prepared missions, per-worker caches, the
+bounded task window, replays on the workers, and single-threaded BLAS in the workers."""
+
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from missions.scenarios import load_scenario
+from missions.schema import load_mission
+from server.campaign.spec import CampaignSpec, Variant
+
+WHITE = (Variant("white"),)
+
+
+def _spec(seeds, variants=WHITE, wind="moderate"):
+    return CampaignSpec(
+        mission=load_mission("missions/line.json").model_dump(mode="json"),
+        mission_file="missions/line.json",
+        wind=load_scenario(wind).model_dump(mode="json"),
+        variants=variants,
+        seeds=tuple(seeds),
+        software_version="test",
+    )
+
+
+@pytest.mark.slow
+def test_prepared_flights_are_bit_identical_to_plain_ones():
+    # GIVEN the line in moderate turbulence, compiled once and reused for two seeds
+    from sim.flight import fly, prepare
+
+    mission = load_mission("missions/line.json")
+    wind = load_scenario("moderate")
+    prep = prepare(mission, "white")
+    for seed in (3, 4):
+        # WHEN it is flown with and without the prepared mission
+        a = fly(mission, "white", seed=seed, wind=wind)
+        b = fly(mission, "white", seed=seed, wind=wind, prepared=prep)
+        # THEN every recorded column and every metric is bit-identical
+        assert a.result.columns.keys() == b.result.columns.keys()
+        for k, col in a.result.columns.items():
+            assert np.array_equal(col, b.result.columns[k], equal_nan=True), k
+        for k, v in a.metrics.items():
+            if k != "real_time_factor":  # wall-clock dependent
+                assert v == b.metrics[k] or (v != v and b.metrics[k] != b.metrics[k]), k
+
+
+@pytest.mark.slow
+def test_worker_rows_equal_plain_flights_across_variants():
+    # GIVEN a worker's caches filled by one variant, then used for another
+    from server.campaign.worker import ROW_METRICS, replay_flight, run_flight
+    from sim.flight import fly
+
+    spec = _spec([5], variants=(Variant("white"), Variant("white", "hover")))
+    mission = load_mission("missions/line.json")
+    wind = load_scenario("moderate")
+    for task in spec.tasks():
+        row = run_flight(task)
+        f = fly(mission, "white", allocation=task["allocation"], seed=5, wind=wind)
+        # THEN the row holds exactly the plain flight's metrics, and a replay repeats them
+        assert [row[k] for k in ROW_METRICS] == [f.metrics[k] for k in ROW_METRICS]
+        rep = replay_flight(task)
+        assert [rep[k] for k in ROW_METRICS] == [row[k] for k in ROW_METRICS]
+        assert np.array_equal(rep["columns"]["p_W_m_x"], f.result.columns["p_W_m_x"])
+
+
+@pytest.mark.slow
+def test_local_backend_flies_every_task_once_and_replays_on_its_workers():
+    # GIVEN more tasks than the submission window (2 per worker)
+    from server.campaign.backends import IN_FLIGHT_PER_WORKER, LocalBackend
+    from server.campaign.worker import ROW_METRICS
+
+    spec = _spec(range(7), wind="paper-outdoor")
+    tasks = spec.tasks()
+    assert len(tasks) > IN_FLIGHT_PER_WORKER * 2
+    be = LocalBackend(2)
+    try:
+        # WHEN they are flown on two workers
+        rows = list(be.rows(tasks))
+        # THEN every seed comes back exactly once
+        assert sorted(r["seed"] for r in rows) == list(range(7))
+        # AND seeds re-flown on the warm workers give bit-identical rows
+        by_seed = {r["seed"]: r for r in rows}
+        again = be.replay([tasks[6], tasks[0]])()
+        for rep in again:
+            assert [rep[k] for k in ROW_METRICS] == [by_seed[rep["seed"]][k] for k in ROW_METRICS]
+    finally:
+        be.close()
+
+
+def test_workers_blas_is_limited_to_one_thread():
+    # GIVEN a fresh process that has loaded numpy's and scipy's OpenBLAS
+    code = (
+        "import json, numpy, scipy.linalg\n"
+        "from server.campaign.native_threads import blas_threads, limit_blas_threads\n"
+        "print(json.dumps([blas_threads(), limit_blas_threads(1)]))\n"
+    )
+    env = {"PATH": "/usr/bin:/bin", "OPENBLAS_NUM_THREADS": "2"}
+    r = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=120, env=env,
+        cwd=".",
+    )  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    before, after = json.loads(r.stdout.strip().splitlines()[-1])
+    if not before:
+        pytest.skip("no OpenBLAS found in /proc/self/maps (not Linux, or another BLAS)")
+    # WHEN limited THEN every OpenBLAS found runs one thread (it had 2, or 1 on 1 core)
+    assert set(before.values()) == {min(2, os.cpu_count() or 1)}
+    assert after.keys() == before.keys() and set(after.values()) == {1}
+
+
+def test_limit_blas_threads_refuses_zero():
+    from server.campaign.native_threads import limit_blas_threads
+
+    with pytest.raises(ValueError, match="n_threads"):
+        limit_blas_threads(0)
+
+
+def test_still_air_variant_flies_the_papers_allocation_on_the_same_seed():
+    # GIVEN the circle in paper-outdoor gusts, seed 1, as a campaign with the still-air
+    # comparison (twin campaign ... --compare-still-air)
+    from server.campaign.worker import run_flight
+    from sim.flight import fly
+
+    spec = CampaignSpec(
+        mission=load_mission("missions/circle.json").model_dump(mode="json"),
+        mission_file="missions/circle.json",
+        wind=load_scenario("paper-outdoor").model_dump(mode="json"),
+        variants=(Variant("white"), Variant("white", wind_observer=False)),
+        seeds=(1,),
+        software_version="test",
+    )
+    tasks = spec.tasks()
+    assert [t["variant"] for t in tasks] == ["white/algorithm1", "white/algorithm1/still-air"]
+    # WHEN the worker flies both tasks
+    rows = [run_flight(t) for t in tasks]
+    # THEN each row is the flight `fly` gives with that observer setting
+    mission = load_mission("missions/circle.json")
+    wind = load_scenario("paper-outdoor")
+    for row, wo in zip(rows, (True, False), strict=True):
+        m = fly(mission, "white", seed=1, wind=wind, wind_observer=wo).metrics
+        assert row["rms_position_error_m"] == m["rms_position_error_m"]
+    # and the paper's allocation tracks worse on this seed (0.79 m vs 0.12 m RMS)
+    assert rows[1]["rms_position_error_m"] > 3.0 * rows[0]["rms_position_error_m"]
