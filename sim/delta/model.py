@@ -26,6 +26,15 @@ Loads, as listing A.2 (equation numbers of the prose in brackets):
   returns to 0 at |alpha| = pi like the mirrored angle ``sign(alpha) (pi - |alpha|)`` of
   tail-first flow over the symmetric section; identical to the listing for
   ``|alpha| <= pi/2`` (all the thesis's cases: hover, climb and forward flight).
+- beyond the listing (wind): the longitudinal terms (lift, drag, pitching moment and their
+  q and elevon parts) use the dynamic pressure of the flow in the symmetry plane,
+  ``v_x^2 + v_z^2``, instead of ``v_a^2``. Identical to the listing when ``v_y = 0`` (every
+  case of the thesis, and to first order at any trim); without it a wind along the span
+  (a weathervaned hover) gives ``alpha = atan2(v_z, v_x)`` of two near-zero components at
+  the full spanwise dynamic pressure, and ``C_m_alpha alpha`` flips sign with the turbulence.
+  Likewise the propeller's axial inflow in the slipstream (2.52) is ``v_x`` (the listing's
+  ``v_a cos(alpha)``, equal when ``v_y = 0``; with spanwise flow it jumps between
+  ``+-v_a`` as v_x changes sign).
 - side force (2.39), l.108; moments (2.35), (2.40), (2.41) as l.129-134 (reference length c
   for all three, C_nr multiplying p as printed in both (2.41) and l.131).
 - thrust per propeller ``0.5 rho S_prop C_prop ((k_motor w)^2 - v_a^2)`` along x_B (2.46)-(2.47).
@@ -213,8 +222,11 @@ def loads(M: Model, R, va_b, w_b, u):
     d_el, d_er, w_l, w_r = u[0], u[1], u[2], u[3]
     p, q, r = w_b[0], w_b[1], w_b[2]
     va, alpha, beta = air_data(va_b[0], va_b[1], va_b[2])
+    # longitudinal terms on the flow in the symmetry plane (see module docstring)
+    vl = math.sqrt(va_b[0] * va_b[0] + va_b[2] * va_b[2])
+    vl2 = vl * vl
     qs = 0.5 * M.rho * M.S
-    cl = lift_coefficient(M, alpha, va) + M.C_L_0
+    cl = lift_coefficient(M, alpha, vl) + M.C_L_0
     # tail-first flow (|alpha| > pi/2, e.g. a vertical descent): mirrored angle, see docstring
     alpha_m = moment_angle(alpha)
     cd = M.C_D_0 + M.C_D_alpha * abs(alpha_m)
@@ -223,8 +235,8 @@ def loads(M: Model, R, va_b, w_b, u):
     de_abs = abs(d_el) + abs(d_er)
     da = d_el - d_er
     va2 = va * va
-    Fx_a = qs * (cd * va2 + M.C_D_q * M.c * q * va / 2.0 + M.C_D_de * de_abs * va2)
-    Fz_a = qs * (cl * va2 + M.C_L_q * M.c * q * va / 2.0 + M.C_L_de * de_sum * va2)
+    Fx_a = qs * (cd * vl2 + M.C_D_q * M.c * q * vl / 2.0 + M.C_D_de * de_abs * vl2)
+    Fz_a = qs * (cl * vl2 + M.C_L_q * M.c * q * vl / 2.0 + M.C_L_de * de_sum * vl2)
     Fy_a = qs * (
         M.C_Y_0 * va2
         + M.C_Y_beta * beta * va2
@@ -236,7 +248,7 @@ def loads(M: Model, R, va_b, w_b, u):
     T_l = kp * ((M.k_motor * w_l) ** 2 - va2)
     T_r = kp * ((M.k_motor * w_r) ** 2 - va2)
     T = T_l + T_r
-    vac = va * math.cos(alpha)
+    vac = va_b[0]  # axial inflow; = v_a cos(alpha) of l.114 when v_y = 0 (see docstring)
     disc = vac * vac + 2.0 * T / (M.rho * M.S_prop)
     vi = 0.5 * (math.sqrt(disc) - vac) if disc >= 0.0 else 0.0
     vi2 = vi * vi
@@ -262,7 +274,7 @@ def loads(M: Model, R, va_b, w_b, u):
         + M.C_l_r * M.b * r * va / 2.0
         + M.C_l_da * da * va2
     )
-    cM = cm * va2 + M.C_m_q * M.c * q * va / 2.0 + M.C_m_de * de_sum * va2
+    cM = cm * vl2 + M.C_m_q * M.c * q * vl / 2.0 + M.C_m_de * de_sum * vl2
     cN = (
         M.C_n_0 * va2
         + M.C_n_beta * beta * va2

@@ -89,6 +89,14 @@ def hover_plan(
     ff = hover_feedforward(M, d[:, :, 0:3], d[0:3, :, 3], trim.u)
     ref = base_rows(ff.x, ff.u, d[1, :, 0:3], ff.R_bo, feedback)
     ref[:, cl.R_CPOS] = 1.0
+    # outer position loop of the missions (wind: bounded horizontal drift; calm: no effect
+    # beyond the ~1e-10 m the feedback already leaves)
+    from sim.delta.mission import OUTER_KD, OUTER_KP
+
+    ref[:, cl.R_KPO] = OUTER_KP if feedback else 0.0
+    ref[:, cl.R_KDO] = OUTER_KD
+    ref[:, cl.R_INVN] = 1.0 / p.g_mps2
+    ref[:, cl.R_BLEND] = 1.0
     fill_design(ref, design(M, trim.x, trim.u, 1.0, 0.0))
     return DeltaPlan(
         t, ref, ff.x[0].copy(), d[2, :, 0:3].copy(), np.full(n, 2, dtype=np.int64), kind,

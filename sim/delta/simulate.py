@@ -22,6 +22,7 @@ from sim.delta.model import loads, mrp_dcm, pack
 from sim.delta.mrp import mrp_from_dcm, q_WB_from_mrp
 from sim.delta.params import DeltaParams
 from sim.delta.plan import CONTROL_RATE_HZ, DeltaPlan
+from sim.delta.weathervane import weathervane_hover
 from sim.recording.format import standard_column_names
 from sim.recording.schema import ColumnGroup, indexed, scalar
 from sim.wind.kernel import calm_mean
@@ -61,6 +62,8 @@ def simulate_plan(
     physics_rate_hz: float = 1000.0,
 ) -> FlightResult:
     """Run ``plan`` to its end (or a crash); see module docstring."""
+    wm = calm_mean() if wind_mean is None else np.asarray(wind_mean, dtype=np.float64)
+    weathervane_hover(plan, wm)  # hover plans only: wing edge-on to the mean wind, in place
     M = pack(p)
     dt = 1.0 / CONTROL_RATE_HZ
     substeps = round(physics_rate_hz / CONTROL_RATE_HZ)
@@ -72,7 +75,6 @@ def simulate_plan(
     rec = np.full(((n + rec_every - 1) // rec_every, cl.N_REC), np.nan)
     flags = np.zeros(cl.N_FLAGS)
     feet = np.ascontiguousarray(np.array(p.feet_B_m, dtype=np.float64))
-    wm = calm_mean() if wind_mean is None else np.asarray(wind_mean, dtype=np.float64)
     ws = np.zeros((1, 6)) if wind_seq is None else np.ascontiguousarray(wind_seq, np.float64)
     t0 = time.perf_counter()
     k = cl.run_segment(M, x, cs, np.ascontiguousarray(plan.ref), feet, 0, n, substeps, dt,

@@ -128,9 +128,9 @@ def test_line_fast_closed_loop_regression() -> None:
     assert float(np.sqrt(np.mean(err**2))) < 0.05
     assert float(err.max()) < 0.2
     assert c["airspeed_mps"].max() > 19.9
-    assert plan.info["min_cruise_pitch_deg"] < 5.0
-    assert plan.info["ff_residual_max"] < 1e-9
-    assert plan.info["maneuver_residual_max"] < 1e-4
+    assert float(plan.info["min_cruise_pitch_deg"]) < 5.0  # type: ignore[arg-type]
+    assert float(plan.info["ff_residual_max"]) < 1e-9  # type: ignore[arg-type]
+    assert float(plan.info["maneuver_residual_max"]) < 1e-4  # type: ignore[arg-type]
     assert res.max_impact_speed_mps < 0.5
     # went out 400 m and came back
     assert c["p_W_m_x"].max() == pytest.approx(400.0, abs=0.1)
