@@ -128,6 +128,17 @@ def _cmd_fly(args: argparse.Namespace) -> int:
     return 0
 
 
+def add_wind_observer_option(parser: argparse.ArgumentParser) -> None:
+    """``--wind-observer on|off`` (twin fly, twin campaign)."""
+    parser.add_argument(
+        "--wind-observer",
+        default="on",
+        choices=("on", "off"),
+        help="annular wing: estimate the wind for the allocation (sim.annular.wind_observer); "
+        "'off' flies the paper's still-air allocation (Sec. 3.3)",
+    )
+
+
 def _cmd_trim(args: argparse.Namespace) -> int:
     from server.trim_command import run_trim
     from sim.flight import AirframeError, get_airframe
@@ -237,13 +248,7 @@ def build_parser() -> argparse.ArgumentParser:
         choices=("on", "off"),
         help="delta wing: 'off' flies the flatness feedforward alone (seed 001 Ch. 4-5)",
     )
-    f.add_argument(
-        "--wind-observer",
-        default="on",
-        choices=("on", "off"),
-        help="annular wing: estimate the wind for the allocation (sim.annular.wind_observer); "
-        "'off' flies the paper's still-air allocation (Sec. 3.3)",
-    )
+    add_wind_observer_option(f)
     f.add_argument(
         "--estimator",
         default="truth",

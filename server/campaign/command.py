@@ -19,6 +19,8 @@ EXIT_INTERRUPTED = 130
 
 def add_campaign_parser(sub: Any) -> None:
     """Register ``campaign`` on the ``twin`` sub-parsers."""
+    from server.cli import add_wind_observer_option
+
     c = sub.add_parser("campaign", help="Monte Carlo flights over seeds (local or Dask)")
     c.add_argument("mission", help="mission file (.json or .yaml)")
     c.add_argument("--airframe", default="white", help="white | blue")
@@ -32,12 +34,7 @@ def add_campaign_parser(sub: Any) -> None:
     c.add_argument(
         "--compare-allocation", default=None, help="also fly this allocation on the same seeds"
     )
-    c.add_argument(
-        "--wind-observer",
-        default="on",
-        choices=("on", "off"),
-        help="the allocation's wind estimate; 'off' flies the paper's still-air allocation",
-    )
+    add_wind_observer_option(c)
     c.add_argument(
         "--compare-still-air",
         action="store_true",

@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 
 import numba as nb
+import numpy as np
 
 from sim.annular.wing import drag_coeff, drag_slope, lift_coeff, lift_slope
 from sim.rotations import Vec3, cross_t, dot_t, norm_t
@@ -150,21 +151,22 @@ def scan_planar(M, fx_t: float, fz_t: float, qS: float, a0: float):
     Of the grid points whose residual is within ``_SCAN_SLACK`` x |f| of the least one, the
     one nearest the previous alpha ``a0`` is returned, so a restart does not flip the
     vehicle onto a far branch when a near one also works. Returns (T, alpha)."""
+    Ts = np.empty(_N_SCAN + 1)
+    rs = np.empty(_N_SCAN + 1)
     best_r = math.inf
     for j in range(_N_SCAN + 1):
-        _T, r = _best_thrust(M, fx_t, fz_t, qS, -_PI * j / _N_SCAN)
-        if r < best_r:
-            best_r = r
+        Ts[j], rs[j] = _best_thrust(M, fx_t, fz_t, qS, -_PI * j / _N_SCAN)
+        if rs[j] < best_r:
+            best_r = rs[j]
     accept = best_r + _SCAN_SLACK * math.hypot(fx_t, fz_t)
     best_d = math.inf
     best_T = 0.0
     best_a = 0.0
     for j in range(_N_SCAN + 1):
         a = -_PI * j / _N_SCAN
-        T, r = _best_thrust(M, fx_t, fz_t, qS, a)
         d = abs(a - a0)
-        if r <= accept and d < best_d:
-            best_d, best_T, best_a = d, T, a
+        if rs[j] <= accept and d < best_d:
+            best_d, best_T, best_a = d, Ts[j], a
     return best_T, best_a
 
 

@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 import sim
+from sim.importers.actuators import add_actuator_columns
 from sim.importers.frames import (
     euler_ned_to_quat_enu_flu,
     frd_to_flu,
@@ -154,14 +155,7 @@ def import_mavlog(path: str | Path, rate_hz: float = 25.0) -> Recording:
                 cols[f"{name}_{c}"] = arr[:, j]
     for j, c in enumerate("wxyz"):
         cols[f"q_WB_{c}"] = q[:, j]
-    n = 1
-    if "cmd" in s:
-        cmd = interp(t, *s["cmd"])
-        n = cmd.shape[1]
-        for i in range(n):
-            cols[f"rotor_cmd_{i}"] = np.clip((cmd[:, i] - 1000.0) / 1000.0, 0.0, 1.0)
-    if "bat" in s:
-        cols["battery_V"] = interp(t, *s["bat"])
+    n = max(add_actuator_columns(t, s, cols), 1)
     meta = make_metadata(
         airframe="ardupilot" if not is_tlog else "mavlink-tlog",
         n_rotors=n,

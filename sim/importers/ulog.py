@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 import sim
+from sim.importers.actuators import add_actuator_columns
 from sim.importers.frames import frd_to_flu, ned_to_enu, quat_ned_frd_to_enu_flu
 from sim.importers.resample import interp, interp_quat, time_grid
 from sim.recording import Recording, make_metadata
@@ -96,14 +97,7 @@ def import_ulog(path: str | Path, rate_hz: float = 100.0, n_rotors: int | None =
         a = frd_to_flu(interp(t, *sig["acc"]))
         for j, c in enumerate("xyz"):
             cols_out[f"acc_B_mps2_{c}"] = a[:, j]
-    n = 0
-    if "cmd" in sig:
-        cmd = interp(t, *sig["cmd"])
-        n = cmd.shape[1]
-        for i in range(n):
-            cols_out[f"rotor_cmd_{i}"] = np.clip((cmd[:, i] - 1000.0) / 1000.0, 0.0, 1.0)
-    if "bat" in sig:
-        cols_out["battery_V"] = interp(t, *sig["bat"])
+    n = add_actuator_columns(t, sig, cols_out)
     meta = make_metadata(
         airframe="px4-ulog",
         n_rotors=max(n, 1),
