@@ -1,9 +1,10 @@
 """Real-time factor of the full annular-wing closed loop on one core.
 
-Physics RK4 at 1 kHz + the whole Section 3 cascade at 500 Hz (position PID, Newton outer
-allocation twice per step, tilt-prioritised attitude law, Algorithm 1, motor PI) + the
-aeroelastic noise, flying the paper's 60 m line. Start-up (imports, JIT load from the
-numba cache, mission compilation) is timed separately and excluded from the factor.
+Physics RK4 at the default step (500 Hz, one step per control period) + the whole Section 3
+cascade at 500 Hz (position PID, Newton outer allocation twice per step, tilt-prioritised
+attitude law, Algorithm 1, motor PI) + the aeroelastic noise, flying the paper's 60 m line.
+Start-up (imports, JIT load from the numba cache, mission compilation) is timed separately
+and excluded from the factor.
 
 Usage: ``python benchmarks/closed_loop.py [--repeats N]``. The last line of output is a
 JSON object with ``real_time_factor`` and the machine.
@@ -60,7 +61,7 @@ def main() -> None:
                 "ratio_to_rotorpy_500hz": rtf / ROTORPY_500HZ_RTF,
                 "startup_s": startup_s,
                 "simulated_s_per_run": r.sim_time_s,
-                "physics_rate_hz": 1000.0,
+                "physics_rate_hz": FlightOptions().physics_rate_hz,
                 "control_rate_hz": 500.0,
                 "machine": machine_description(),
             }

@@ -7,14 +7,15 @@ Layout of the output directory: ``campaign.json`` (spec and fingerprint), ``runs
 
 from __future__ import annotations
 
+import importlib
 import json
+import threading
 import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
 from server.campaign.backends import LocalBackend, Replays, make_backend
-from server.campaign.report import distribution_figure, worst_runs_figure, write_report
 from server.campaign.spec import CampaignSpec
 from server.campaign.stats import aggregate, paired
 from server.campaign.store import RunStore
@@ -42,6 +43,11 @@ def prepare(spec: CampaignSpec, out_dir: Path) -> RunStore:
     return RunStore(out_dir / "runs.jsonl")
 
 
+def _import_report_modules() -> None:
+    for name in ("server.campaign.report", "scipy.stats"):
+        importlib.import_module(name)
+
+
 def run_campaign(
     spec: CampaignSpec,
     out_dir: Path,
@@ -66,6 +72,8 @@ def run_campaign(
     if on_row:
         on_row(done, total)
     be = make_backend(backend, workers, scheduler)
+    # the report's modules (matplotlib, scipy.stats: ~0.8 s) load while the workers start
+    threading.Thread(target=_import_report_modules, daemon=True).start()
     try:
         t0 = time.perf_counter()
         new_sim_s = 0.0
@@ -123,6 +131,10 @@ def summarise(
 
     ``replay`` re-flies the worst runs (:meth:`LocalBackend.replay`: on the campaign's
     warm workers, while this process draws the distribution figure); None: here."""
+    # matplotlib is imported here, not with the module: the local backend's forkserver
+    # preloads the calling script, and the workers never draw
+    from server.campaign.report import distribution_figure, worst_runs_figure, write_report
+
     seeds = set(spec.seeds)
     by_variant = {
         v.label: sorted(

@@ -13,7 +13,6 @@ import math
 from typing import Any
 
 import numpy as np
-from scipy import stats
 
 METRICS = ("rms_position_error_m", "max_position_error_m", "max_tilt_deg", "energy_Wh")
 
@@ -22,6 +21,8 @@ def clopper_pearson(k: int, n: int, confidence: float = 0.95) -> tuple[float, fl
     """Exact binomial interval of a rate with ``k`` events in ``n`` trials."""
     if n <= 0:
         return (0.0, 1.0)
+    from scipy import stats  # here, not at import: ~0.5 s the workers' forkserver skips
+
     a = 1.0 - confidence
     lo = 0.0 if k == 0 else float(stats.beta.ppf(a / 2.0, k, n - k + 1))
     hi = 1.0 if k == n else float(stats.beta.ppf(1.0 - a / 2.0, k + 1, n - k))
@@ -68,6 +69,8 @@ def paired(rows_a: list[dict[str, Any]], rows_b: list[dict[str, Any]]) -> dict[s
     d = d[np.isfinite(d)]
     p = math.nan
     if d.size >= 5 and np.any(d != 0):
+        from scipy import stats
+
         p = float(stats.wilcoxon(d).pvalue)
     return {
         "paired_seeds": len(seeds),

@@ -1,13 +1,13 @@
 """The compiled closed loop: 500 Hz cascade + RK4 physics, one call per stretch of flight.
 
 ``run_segment`` advances a flight from control step ``k0`` to ``k1`` in place: for each
-control period it runs :func:`~sim.annular.controller.control_step` on the state (the
-estimator issue will put an estimate here), holds the motor voltages for
-``substeps`` RK4 steps of the physics, advances the aeroelastic noise (17) once per
-physics step from pre-drawn standard normals (drawn by the caller from a seeded
-``numpy.random.Generator``), records a row every ``rec_every`` control steps, and stops
-early on a crash. The same kernel serves the offline ``twin fly`` (one call) and the
-real-time server (one call per tick).
+control period it runs :func:`~sim.annular.controller.control_step` on the state (or the
+EKF's estimate), holds the motor voltages for ``substeps`` RK4 steps of the physics,
+advances the aeroelastic noise (17) at its own period ``T_s`` = 1 ms of (23) from pre-drawn
+standard normals (drawn by the caller from a seeded ``numpy.random.Generator``; a physics
+step sees the noise of the tick it ends in), records a row every ``rec_every`` control
+steps, and stops early on a crash. The same kernel serves the offline ``twin fly`` (one
+call) and the real-time server (one call per tick).
 """
 
 from __future__ import annotations
@@ -69,6 +69,12 @@ def record_layout(n_rotors: int) -> list[tuple[str, int]]:
 
 
 @nb.njit(cache=True)
+def noise_ticks_per_control_step(M, G) -> int:
+    """Ticks of the aeroelastic noise sequence (period ``T_s``, (23)) per control period."""
+    return max(1, round(G.dt / M.eta_Ts))
+
+
+@nb.njit(cache=True)
 def run_segment(
     M,
     G,
@@ -112,6 +118,7 @@ def run_segment(
     clog = np.empty(12 + n)
     aux = np.empty(7 + n)
     sd = math.sqrt(M.eta_u_var)
+    n_eta = noise_ticks_per_control_step(M, G)
     for k in range(k0, k1):
         phase = ref_phase[k]
         # land detector: once the vehicle touches down while landing, the motors stop
@@ -175,8 +182,12 @@ def run_segment(
             j = k * substeps + s
             wind, wrot = wind_at(wind_mean, wind_seq, j, x[2])
             if noise_on:
-                for c in range(3):
-                    eta[c] = eta_step(M, eta[c], sd * eta_normals[j, c], h)
+                # the noise sequence (17), (23) ticks at its own T_s (1 ms), whatever the
+                # physics step: advance it to the tick this physics step ends in, hold it
+                m1 = k * n_eta + ((s + 1) * n_eta) // substeps
+                for m in range(k * n_eta + (s * n_eta) // substeps, m1):
+                    for c in range(3):
+                        eta[c] = eta_step(M, eta[c], sd * eta_normals[m, c], M.eta_Ts)
             if M.fx_on:  # states of concealed plant effects (sim.effects.kernel)
                 advance_states(M, x, wind, eta, h)
             rk4_step(M, x, u, wind, wrot, eta, h, work)

@@ -16,7 +16,6 @@ from __future__ import annotations
 import math
 
 import numba as nb
-import numpy as np
 
 from sim.annular.allocation_inner import inner_allocation
 from sim.annular.allocation_outer import outer_allocation
@@ -75,6 +74,18 @@ def reset_memory(cs, n: int) -> None:
 
 
 @nb.njit(cache=True)
+def _pid_axis(G, cs, k: int, e: float, e_dot: float, dt: float) -> float:
+    """One axis of the position PID (36), the integral clamped at ``G.int_lim``."""
+    e_int = cs[CS_INT + k] + e * dt
+    if e_int > G.int_lim:
+        e_int = G.int_lim
+    elif e_int < -G.int_lim:
+        e_int = -G.int_lim
+    cs[CS_INT + k] = e_int
+    return G.k_pp * e + G.k_pi * e_int + G.k_pd * e_dot
+
+
+@nb.njit(cache=True)
 def control_step(
     M, G, xhat, ref_p, ref_v, ref_a, psi_ref: float, phase: int, mode: int, cs, u_out, clog, scratch
 ) -> None:
@@ -98,29 +109,24 @@ def control_step(
     if G.wo_on:
         wind_observer_step(M, G, xhat, cs[CS_WIND : CS_WIND + 11], xhat[2] < G.wo_min_h, dt)
     # (36) position PID
-    a_cmd = np.empty(3)
-    for k in range(3):
-        e = ref_p[k] - xhat[k]
-        e_int = cs[CS_INT + k] + e * dt
-        if e_int > G.int_lim:
-            e_int = G.int_lim
-        elif e_int < -G.int_lim:
-            e_int = -G.int_lim
-        cs[CS_INT + k] = e_int
-        a_cmd[k] = G.k_pp * e + G.k_pi * e_int + G.k_pd * (ref_v[k] - xhat[3 + k])
+    ax = _pid_axis(G, cs, 0, ref_p[0] - xhat[0], ref_v[0] - xhat[3], dt)
+    ay = _pid_axis(G, cs, 1, ref_p[1] - xhat[1], ref_v[1] - xhat[4], dt)
+    az = _pid_axis(G, cs, 2, ref_p[2] - xhat[2], ref_v[2] - xhat[5], dt)
     # limit the feedback part of (36) (not in the paper): far from the reference the PID
     # would otherwise ask for hundreds of m/s^2 and saturate every rotor
-    a_fb = math.sqrt(a_cmd[0] ** 2 + a_cmd[1] ** 2 + a_cmd[2] ** 2)
+    a_fb = math.sqrt(ax**2 + ay**2 + az**2)
     if a_fb > G.a_fb_max:
         s = G.a_fb_max / a_fb
-        for k in range(3):
-            a_cmd[k] *= s
-    for k in range(3):
-        a_cmd[k] += ref_a[k]
+        ax *= s
+        ay *= s
+        az *= s
+    ax += ref_a[0]
+    ay += ref_a[1]
+    az += ref_a[2]
     # never command the total force m (a + g) to point down (not in the paper): it would
     # turn the vehicle upside down to descend faster than free fall
-    if a_cmd[2] < G.az_min:
-        a_cmd[2] = G.az_min
+    if az < G.az_min:
+        az = G.az_min
     # air velocity of the reference: v_ref in still air (Sec. 3.3), v_ref - w_hat otherwise,
     # blended in with the reference speed (in hover the paper's no-wing solution is kept)
     sp = math.sqrt(ref_v[0] ** 2 + ref_v[1] ** 2 + ref_v[2] ** 2)
@@ -134,7 +140,7 @@ def control_step(
     # (37)-(43) for the command
     T_cmd, k_cmd, alpha_cmd, res = outer_allocation(
         M,
-        (a_cmd[0], a_cmd[1], a_cmd[2]),
+        (ax, ay, az),
         v_ref,
         cs[CS_TCMD],
         cs[CS_TCMD + 1],

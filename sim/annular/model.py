@@ -40,6 +40,7 @@ class Model(NamedTuple):
     cp_a: float
     eta_tau: float
     eta_u_var: float
+    eta_Ts: float
     R: float
     k_rot: float  # rho (pi R)^2 / 2, eqs. (28)-(33)
     cT0: float
@@ -134,7 +135,7 @@ def pack(p: AnnularParams, effects: np.ndarray | None = None) -> Model:
         cl_a0=w.c_l_alpha_0, cl_a1=w.c_l_alpha_1, cl_a2=w.c_l_alpha_2, cl_01=w.c_l_0_1,
         cl_02=w.c_l_0_2, al0=w.alpha_l_0, al1=w.alpha_l_1, cd_a0=w.c_d_alpha_0,
         cd_a1=w.c_d_alpha_1, cd_0=w.c_d_0, cd_1=w.c_d_1, ad0=w.alpha_d_0, cp_a=w.c_p_alpha,
-        eta_tau=w.eta_tau_s, eta_u_var=w.eta_u_var,
+        eta_tau=w.eta_tau_s, eta_u_var=w.eta_u_var, eta_Ts=w.eta_Ts_s,
         R=p.rotor_radius_m, k_rot=0.5 * p.rho_kgpm3 * (math.pi * p.rotor_radius_m) ** 2,
         cT0=r.c_PT_0, cTlc=r.c_PT_lc, cTmu2=r.c_PT_mu2, cTlc2=r.c_PT_lc2, cHmu=r.c_PH_mu,
         cQ0=r.c_PQ_0, cQlc=r.c_PQ_lc, cQmu2=r.c_PQ_mu2, cQlc2=r.c_PQ_lc2, cRmu=r.c_PR_mu,

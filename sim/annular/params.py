@@ -61,6 +61,7 @@ class WingCoefficients:
     )
     eta_tau_s: float = _f("s", "Table 2 (tau of the AR(1) noise (18))")
     eta_u_var: float = _f("-", "Table 2 (Var[eta_u])")
+    eta_Ts_s: float = _f("s", "Sec. 2.2.1 below (23): sampling period T_s of the noise sequence")
 
 
 WHITE_WING_PRINTED = {
@@ -77,6 +78,7 @@ BLUE_WING_PRINTED = {
 
 ETA_TAU_S = 0.02  # Table 2
 ETA_U_VAR = 100.0  # Table 2
+ETA_TS_S = 0.001  # Sec. 2.2.1, below (23)
 C_P_ALPHA = -0.05  # estimate, see WingCoefficients.c_p_alpha
 
 
@@ -114,6 +116,7 @@ def continuous_wing(printed: dict[str, float]) -> WingCoefficients:
         c_p_alpha=C_P_ALPHA,
         eta_tau_s=ETA_TAU_S,
         eta_u_var=ETA_U_VAR,
+        eta_Ts_s=ETA_TS_S,
     )
 
 

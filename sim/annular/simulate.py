@@ -24,6 +24,7 @@ from sim.annular.closed_loop import (
     FL_MAX_IMPACT,
     N_FLAGS,
     initial_state,
+    noise_ticks_per_control_step,
     record_layout,
     record_width,
     run_segment,
@@ -82,7 +83,9 @@ class FlightOptions:
 
     allocation: str = "algorithm1"
     aeroelastic_noise: bool = True
-    physics_rate_hz: float = 1000.0
+    # RK4 step of the physics: one per control period; the flown trajectory is within
+    # 2 um of a 4 kHz integration (tests/sim/annular/test_integration_step.py)
+    physics_rate_hz: float = 500.0
     record_rate_hz: float = 100.0
     wind: WindInput | None = field(default=None, compare=False)
     initial_state: np.ndarray | None = field(default=None, compare=False)
@@ -146,9 +149,9 @@ class AnnularSession:
         self.G = pack_gains(gains, opts.wind_observer)
         n = params.n_rotors
         self.n_ctrl = len(ref)
-        n_phys = self.n_ctrl * self.substeps
+        n_eta = self.n_ctrl * noise_ticks_per_control_step(self.M, self.G)
         self.eta_normals = (
-            rng.standard_normal((n_phys, 3)) if opts.aeroelastic_noise else np.zeros((1, 3))
+            rng.standard_normal((n_eta, 3)) if opts.aeroelastic_noise else np.zeros((1, 3))
         )
         if opts.initial_state is not None:
             self.x = np.array(opts.initial_state, dtype=np.float64)

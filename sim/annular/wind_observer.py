@@ -65,6 +65,11 @@ def aero_force_W(M, q_WB: Quat, v_WB_W: Vec3, w_WB_B: Vec3, omega, wind_W: Vec3)
 
 
 @nb.njit(cache=True)
+def _dot3(a: Vec3, b: Vec3) -> float:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+@nb.njit(cache=True)
 def _solve3(A, b):
     """Solve the 3x3 system ``A x = b`` by Cramer's rule (A symmetric positive definite)."""
     a, bb, c = A[0][0], A[0][1], A[0][2]
@@ -113,31 +118,39 @@ def wind_observer_step(M, G, xhat, st, frozen: bool, dt: float) -> None:
         st[9] = 1.0
         return
     kf = dt / G.wo_tau_f
-    r = [0.0, 0.0, 0.0]
+    # residual m a_f - F_f + m g e_z (tuples, not lists: this runs in the 500 Hz kernel)
+    r0, r1, r2 = 0.0, 0.0, 0.0
     for j in range(3):
         a_f = (v[j] - st[3 + j]) / G.wo_tau_f
         st[3 + j] += kf * (v[j] - st[3 + j])
         st[6 + j] += kf * (F0[j] - st[6 + j])
-        r[j] = M.m * a_f - st[6 + j]
-    r[2] += M.m * M.g
-    # J = dF/dw by forward differences (columns j)
-    J = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
-    for j in range(3):
-        wp = [wh[0], wh[1], wh[2]]
-        wp[j] += _FD_STEP_MPS
-        Fp = aero_force_W(M, q, v, w_B, omega, (wp[0], wp[1], wp[2]))
-        for i in range(3):
-            J[i][j] = (Fp[i] - F0[i]) / _FD_STEP_MPS
+        rj = M.m * a_f - st[6 + j]
+        if j == 0:
+            r0 = rj
+        elif j == 1:
+            r1 = rj
+        else:
+            r2 = rj + M.m * M.g
+    # J = dF/dw by forward differences, column j from the wind stepped along axis j
+    h = _FD_STEP_MPS
+    Fx = aero_force_W(M, q, v, w_B, omega, (wh[0] + h, wh[1], wh[2]))
+    Fy = aero_force_W(M, q, v, w_B, omega, (wh[0], wh[1] + h, wh[2]))
+    Fz = aero_force_W(M, q, v, w_B, omega, (wh[0], wh[1], wh[2] + h))
+    c0 = ((Fx[0] - F0[0]) / h, (Fx[1] - F0[1]) / h, (Fx[2] - F0[2]) / h)
+    c1 = ((Fy[0] - F0[0]) / h, (Fy[1] - F0[1]) / h, (Fy[2] - F0[2]) / h)
+    c2 = ((Fz[0] - F0[0]) / h, (Fz[1] - F0[1]) / h, (Fz[2] - F0[2]) / h)
+    # damped normal equations (J^T J + lambda^2 I) dw = J^T r
     lam2 = G.wo_lambda * G.wo_lambda
-    A = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
-    b = [0.0, 0.0, 0.0]
-    for i in range(3):
-        for j in range(3):
-            s = 0.0
-            for k in range(3):
-                s += J[k][i] * J[k][j]
-            A[i][j] = s + (lam2 if i == j else 0.0)
-        b[i] = J[0][i] * r[0] + J[1][i] * r[1] + J[2][i] * r[2]
+    a01 = _dot3(c0, c1)
+    a02 = _dot3(c0, c2)
+    a12 = _dot3(c1, c2)
+    A = (
+        (_dot3(c0, c0) + lam2, a01, a02),
+        (a01, _dot3(c1, c1) + lam2, a12),
+        (a02, a12, _dot3(c2, c2) + lam2),
+    )
+    r = (r0, r1, r2)
+    b = (_dot3(c0, r), _dot3(c1, r), _dot3(c2, r))
     dw = _solve3(A, b)
     kw = dt / G.wo_tau_w
     lim = G.wo_max_mps

@@ -5,13 +5,15 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from scipy.stats import chi2
 
 NAV_DOF = 9  # position, velocity, attitude error states in the NEES
 
 
 def nees_bounds(dof: int = NAV_DOF, level: float = 0.95) -> tuple[float, float]:
     """Two-sided chi-square bounds of a single NEES sample."""
+    from scipy.stats import chi2  # imported here: scipy.stats costs ~0.5 s to import, and
+    # every campaign worker imports this module but only flights with an EKF need it
+
     a = 0.5 * (1.0 - level)
     return float(chi2.ppf(a, dof)), float(chi2.ppf(1.0 - a, dof))
 

@@ -38,7 +38,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.signal import tf2ss
 
 from sim.wind.mil import TurbulenceScales
 
@@ -107,11 +106,22 @@ class StateSpace:
 
 
 def _ss(num: list[float], den: list[float]) -> Block:
-    """Controllable realisation of num(s)/den(s) (ascending powers of s), strictly proper."""
-    A, B, C, D = tf2ss(np.array(num[::-1], dtype=float), np.array(den[::-1], dtype=float))
-    if np.any(np.abs(D) > 0.0):
+    """Controllable canonical realisation of num(s)/den(s) (ascending powers of s), strictly
+    proper: the realisation ``scipy.signal.tf2ss`` returns (tested against it), written
+    out because importing scipy.signal costs ~0.6 s of every campaign's start-up."""
+    n = len(den) - 1
+    if n < 1 or len(num) > n:
         raise ValueError("forming filter must be strictly proper")
-    return np.atleast_2d(A), np.atleast_2d(B), np.atleast_2d(C)
+    a = np.array(den[::-1], dtype=float)  # descending powers
+    a = a / a[0]
+    b = np.zeros(n)
+    b[n - len(num) :] = np.array(num[::-1], dtype=float) / den[-1]
+    A = np.zeros((n, n))
+    A[0, :] = -a[1:]
+    A[1:, :-1] = np.eye(n - 1)
+    B = np.zeros((n, 1))
+    B[0, 0] = 1.0
+    return A, B, b.reshape(1, n)
 
 
 def _with_derivative(A: np.ndarray, B: np.ndarray, C: np.ndarray, T_s: float, gain: float) -> Block:

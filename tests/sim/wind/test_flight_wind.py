@@ -16,10 +16,11 @@ def test_recorded_wind_is_the_generated_wind():
     f = fly(load_mission(LINE), "white", seed=3, wind=load_scenario("light"))
     w = f.options.wind
     c = f.result.columns
-    # WHEN we look up the generated sequence at each recorded time (one row per 1 ms
-    # physics step; the row of t is step t / 1 ms, or the one before, depending on whether
-    # the recorder samples the wind at the start or the end of a control period)
-    j = np.clip(np.round(c["t_s"] / 1e-3).astype(int), 1, w.seq.shape[0] - 1)
+    # WHEN we look up the generated sequence at each recorded time (one row per physics
+    # step h; the row of t is step t / h, or the one before, depending on whether the
+    # recorder samples the wind at the start or the end of a control period)
+    h = 1.0 / f.options.physics_rate_hz
+    j = np.clip(np.round(c["t_s"] / h).astype(int), 1, w.seq.shape[0] - 1)
     # THEN (no mean wind in this scenario) the recorded wind is that sequence, exactly
     for col, i in (("wind_W_mps_x", 0), ("wind_W_mps_y", 1), ("wind_W_mps_z", 2)):
         rec = c[col]
