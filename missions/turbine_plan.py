@@ -130,12 +130,19 @@ def inspection_flight_metrics(
     vehicle_radius_m: float,
     columns: dict[str, Any],
     crashed: bool,
+    plan: InspectionPlan | None = None,
+    camera: Any = None,
 ) -> dict[str, Any]:
     """Turbine metrics of a flown mission (:func:`sim.turbine.metrics.turbine_flight_metrics`)
-    plus ``failed`` / ``failure_reason``: a crash or a clearance below 3 m fails the flight."""
+    plus ``failed`` / ``failure_reason``: a crash or a clearance below 3 m fails the flight.
+
+    ``plan``: the inspection plan on the flight's clock (None: :func:`plan_mission`, the
+    annular wing's); ``camera``: a :class:`~sim.turbine.camera.CameraModel` (None: the
+    annular wing's)."""
     from sim.turbine.metrics import turbine_flight_metrics
 
-    out = turbine_flight_metrics(columns, plan_mission(m, envelope), vehicle_radius_m)
+    pl = plan_mission(m, envelope) if plan is None else plan
+    out = turbine_flight_metrics(columns, pl, vehicle_radius_m, camera)
     reason = ""
     if crashed:
         reason = "crashed"

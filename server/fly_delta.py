@@ -130,9 +130,18 @@ def run_fly_delta(
                 transition_figure(runs[0][1]),
             )
         )
+    secs = sections(primary, summary)
+    if kind == "turbine_inspection":  # hover-mode-transit comparison, inspection figures
+        from server.turbine_fly import turbine_report
+
+        t_figs, t_secs = turbine_report(
+            primary, out, summary, write_delta_recording, wind=wind, estimator="truth"
+        )
+        extra.extend(t_figs)
+        secs = [*t_secs, *secs]
     report = write_flight_report(
         out, runs, summary, f"{name} — airframe delta ({alloc}), seed {seed}",
-        sections=sections(primary, summary), extra_figures=extra,
+        sections=secs, extra_figures=extra,
     )  # fmt: skip
     summary["recording"] = str(paths[0])
     summary["report"] = str(report)

@@ -17,6 +17,7 @@ import numpy as np
 from missions.scenarios.schema import WindScenario
 from missions.schema import TurbineInspectionMission
 from missions.turbine_plan import plan_mission
+from sim.delta.params import DeltaParams
 from sim.flight import Flight, fly
 from sim.report.fig_turbine import (
     plot_clearance,
@@ -52,6 +53,17 @@ def _cols_p(flight: Flight) -> np.ndarray:
     return np.stack([c["p_W_m_x"], c["p_W_m_y"], c["p_W_m_z"]], axis=1)
 
 
+def _vehicle(flight: Flight) -> tuple[float, CameraModel, str]:
+    """Bounding radius (m), camera and a description of its mounting, per airframe."""
+    af = flight.airframe
+    if isinstance(af, DeltaParams):
+        from sim.delta.turbine import DELTA_CAMERA
+
+        return 0.5 * af.span_m, DELTA_CAMERA, "under the belly (aimed in azimuth by the heading)"
+    radius = 0.5 * float(getattr(af, "wing_diameter_m", 0.0))
+    return radius, CameraModel(), "on the body i axis (aimed in azimuth by the twist psi)"
+
+
 def turbine_report(
     primary: Flight,
     out: Path,
@@ -81,13 +93,12 @@ def turbine_report(
     hov_km = hov.metrics["transit_energy_Wh_per_km"]
     summary["hover_transit_comparison"] = {k: hov.metrics[k] for k in _COMPARED}
     summary["transit_energy_per_km_ratio_forward_to_hover"] = fwd_km / hov_km
-    env = primary.airframe.envelope
-    plan = plan_mission(mission, env)
+    plan = primary.inspection or plan_mission(mission, primary.airframe.envelope)
     c = primary.result.columns
     p = _cols_p(primary)
-    radius = 0.5 * float(getattr(primary.airframe, "wing_diameter_m", 0.0))
+    radius, cam, mount = _vehicle(primary)
     clear = plan.clearance.distance_m(p) - radius
-    patches, seen = coverage(c, plan)
+    patches, seen = coverage(c, plan, cam)
     figs = [
         BuiltFigure(
             "turbine_farm_3d",
@@ -137,7 +148,6 @@ def turbine_report(
                 f"{h['energy_Wh']:.2f}",
             )
         )
-    cam = CameraModel()
     cov = m["coverage_by_surface"]
     st = plan.settings
     secs = [
@@ -153,8 +163,8 @@ def turbine_report(
             f"{'FAILED: ' + m['failure_reason'] if m['failed'] else 'no violation'}.\n\n"
             f"Camera: field of view half-angle {np.degrees(cam.half_fov_rad):.0f} deg, range "
             f"{cam.range_m:g} m, incidence limit {np.degrees(cam.incidence_max_rad):.0f} deg, "
-            "on a stabilised pitch-roll gimbal on the body i axis (aimed in azimuth by the "
-            "twist psi; with a pitch-only gimbal the blade coverage would be "
+            f"on a stabilised pitch-roll gimbal {mount}; with a pitch-only gimbal the blade "
+            "coverage would be "
             f"{100 * m['coverage_fraction_pitch_only_gimbal']:.1f} %). Blade "
             f"surface imaged: {100 * m['coverage_fraction']:.1f} % (leading edge "
             f"{100 * cov['leading_edge']:.1f} %, trailing edge {100 * cov['trailing_edge']:.1f} %, "

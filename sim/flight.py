@@ -91,6 +91,8 @@ class Flight:
     result: FlightResult
     metrics: dict[str, Any]
     wind_info: dict[str, Any] = field(default_factory=dict)
+    # turbine_inspection: the inspection plan on this flight's clock (InspectionPlan)
+    inspection: Any = None
 
 
 @dataclass(frozen=True)
@@ -169,16 +171,18 @@ def fly(
     result = simulate(params, ref, opts, rng)
     metrics = flight_metrics(result, params.mass_kg, mission)
     metrics.update(sensor_fault_metrics(result.columns, sensors))
+    inspection = None
     if isinstance(mission, TurbineInspectionMission):  # clearance, coverage, transit energy
-        from missions.turbine_plan import inspection_flight_metrics
+        from missions.turbine_plan import inspection_flight_metrics, plan_mission
 
+        inspection = plan_mission(mission, params.envelope)
         metrics.update(
             inspection_flight_metrics(
                 mission, params.envelope, 0.5 * params.wing_diameter_m, result.columns,
                 result.crashed,
             )
         )  # fmt: skip
-    return Flight(params, mission, ref, opts, seed, result, metrics, wind_info)
+    return Flight(params, mission, ref, opts, seed, result, metrics, wind_info, inspection)
 
 
 def _fly_delta(
@@ -209,7 +213,18 @@ def _fly_delta(
     metrics = flight_metrics(result, params.mass_kg, mission)
     metrics["feedback"] = feedback
     metrics.update(scenario_metrics(plan, result, record_rate_hz))
-    return Flight(params, mission, ref, opts, seed, result, metrics, wind_info)
+    if isinstance(mission, TurbineInspectionMission):  # clearance, coverage, transit energy
+        from missions.turbine_plan import inspection_flight_metrics
+        from sim.delta.turbine import DELTA_CAMERA
+
+        metrics.update(
+            inspection_flight_metrics(
+                mission, params.envelope, 0.5 * params.span_m, result.columns, result.crashed,
+                plan.info["inspection"], DELTA_CAMERA,  # type: ignore[arg-type]
+            )
+        )  # fmt: skip
+    inspection = plan.info.get("inspection")
+    return Flight(params, mission, ref, opts, seed, result, metrics, wind_info, inspection)
 
 
 def _vec(cols: dict[str, np.ndarray], group: str, comps: str = "xyz") -> np.ndarray:

@@ -115,7 +115,8 @@ class Footprint:
             return None
         c = np.asarray(p_W_m, dtype=float).reshape(1, 3)
         R = quat_to_rotmat(np.asarray(q_WB_wxyz, dtype=float).reshape(1, 4))
-        a = optical_axis_W(R, self.plan.elevation_rad(t), self.camera.gimbal)
+        cam = self.camera
+        a = optical_axis_W(R, self.plan.elevation_rad(t), cam.gimbal, cam.look_B, cam.up_B)
         near = np.asarray(self._tree.query_ball_point(c[0], self.camera.range_m), dtype=int)
         if near.size == 0:
             return np.zeros((0, 3)), np.zeros((0, 3)), a[0]

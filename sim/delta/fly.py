@@ -21,6 +21,7 @@ from missions.schema import (
     HoverRollMission,
     LevelSpeedChangeMission,
     LineMission,
+    TurbineInspectionMission,
 )
 from sim.annular.simulate import FlightResult
 from sim.delta.attitude import vertical_euler
@@ -71,10 +72,16 @@ def build_plan(p: DeltaParams, mission: AnyMission, feedback: bool = True) -> De
                 value=mission.top_speed_mps,
             )
         return plan
+    if isinstance(mission, TurbineInspectionMission):
+        from sim.delta.turbine import plan_delta_inspection
+
+        di = plan_delta_inspection(p, mission, feedback)
+        di.plan.info["inspection"] = di.inspection
+        return di.plan
     kind = getattr(mission, "kind", "?")
     raise MissionError(
-        f"kind '{kind}' is not supported by airframe 'delta' yet (line and the "
-        "Chapter 5 scenarios are)",
+        f"kind '{kind}' is not supported by airframe 'delta' yet (line, "
+        "turbine_inspection and the Chapter 5 scenarios are)",
         field="kind",
         value=kind,
     )

@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 
 from sim.delta import closed_loop as cl
 from sim.delta.design import Design, design
-from sim.delta.flatness import forward_feedforward, hover_feedforward
+from sim.delta.flatness import FlatSample, forward_feedforward, hover_feedforward
 from sim.delta.minsnap import min_snap
 from sim.delta.model import pack
 from sim.delta.params import DeltaParams
@@ -80,14 +80,28 @@ def hover_plan(
     kind: str = "hover",
 ) -> DeltaPlan:
     """Hover/vertical scenario: min-snap through (N, E, D, phi) waypoints at ``times_s``."""
-    M = pack(p)
     n = round(duration_s * CONTROL_RATE_HZ) + 1
     t = np.arange(n) / CONTROL_RATE_HZ
     pp = min_snap(np.asarray(waypoints_NEDphi, dtype=float), np.asarray(times_s, dtype=float))
     d = pp.derivatives(t, 4)  # (5, n, 4)
-    trim = solve_hover(p, -float(waypoints_NEDphi[0][2]))
-    ff = hover_feedforward(M, d[:, :, 0:3], d[0:3, :, 3], trim.u)
-    ref = base_rows(ff.x, ff.u, d[1, :, 0:3], ff.R_bo, feedback)
+    ref, ff = hover_rows(p, d[:, :, 0:3], d[0:3, :, 3], feedback)
+    return DeltaPlan(
+        t, ref, ff.x[0].copy(), d[2, :, 0:3].copy(), np.full(n, 2, dtype=np.int64), kind,
+        targets={"altitude_ref_m": -d[0, :, 2], "roll_ref_rad": ff.angles[:, 0]},
+        info={"flat_input_residual_max": float(ff.residual.max())},
+    )  # fmt: skip
+
+
+def hover_rows(p: DeltaParams, d: A, phi: A, feedback: bool = True) -> tuple[A, FlatSample]:
+    """Reference rows of the hover flatness (Sec. 3.4, flat outputs x, y, z, phi) with the
+    hover design of Sec. 5.1.2 and the missions' outer position loop.
+
+    ``d``: (5, n, 3) position (NED) and its derivatives up to snap; ``phi``: (3, n) the
+    vertical-Euler roll (minus the heading of the belly z_B, NED) and two derivatives."""
+    M = pack(p)
+    trim = solve_hover(p, -float(d[0, 0, 2]))
+    ff = hover_feedforward(M, d, phi, trim.u)
+    ref = base_rows(ff.x, ff.u, d[1], ff.R_bo, feedback)
     ref[:, cl.R_CPOS] = 1.0
     # outer position loop of the missions (wind: bounded horizontal drift; calm: no effect
     # beyond the ~1e-10 m the feedback already leaves)
@@ -98,11 +112,7 @@ def hover_plan(
     ref[:, cl.R_INVN] = 1.0 / p.g_mps2
     ref[:, cl.R_BLEND] = 1.0
     fill_design(ref, design(M, trim.x, trim.u, 1.0, 0.0))
-    return DeltaPlan(
-        t, ref, ff.x[0].copy(), d[2, :, 0:3].copy(), np.full(n, 2, dtype=np.int64), kind,
-        targets={"altitude_ref_m": -d[0, :, 2], "roll_ref_rad": ff.angles[:, 0]},
-        info={"flat_input_residual_max": float(ff.residual.max())},
-    )  # fmt: skip
+    return ref, ff
 
 
 def level_plan(

@@ -52,10 +52,20 @@ class CameraModel:
     """Largest angle between the surface normal and the line of sight, rad."""
     gimbal: str = "pitch-roll"
     """Gimbal model, ``"pitch-roll"`` or ``"pitch"`` (:func:`optical_axis_W`)."""
+    look_B: tuple[float, float, float] = (1.0, 0.0, 0.0)
+    """Body axis whose heading aims the camera (the annular wing's i_B; the delta wing's
+    belly, -z of its recorded FLU frame)."""
+    up_B: tuple[float, float, float] = (0.0, 0.0, 1.0)
+    """Body axis that points up in hover (the pitch-only gimbal turns about their cross
+    product): the annular wing's k_B, the delta wing's nose x_B."""
 
 
 def optical_axis_W(
-    R_WB: FloatArray, elevation_rad: FloatArray, gimbal: str = "pitch-roll"
+    R_WB: FloatArray,
+    elevation_rad: FloatArray,
+    gimbal: str = "pitch-roll",
+    look_B: tuple[float, float, float] = (1.0, 0.0, 0.0),
+    up_B: tuple[float, float, float] = (0.0, 0.0, 1.0),
 ) -> FloatArray:
     """Axis of the camera on a stabilised gimbal (module docstring), in W, shape (n, 3).
 
@@ -76,9 +86,13 @@ def optical_axis_W(
         Body-to-world rotations, shape (n, 3, 3).
     elevation_rad : FloatArray
         Commanded camera elevation above the horizon, rad, shape (n,).
+    look_B, up_B : tuple of float
+        :attr:`CameraModel.look_B` and :attr:`CameraModel.up_B` (defaults: the annular
+        wing's i_B and k_B).
     """
     el = np.asarray(elevation_rad, dtype=float)
-    i_B, k_B = R_WB[:, :, 0], R_WB[:, :, 2]
+    i_B = R_WB @ np.asarray(look_B, dtype=float)  # the look axis (i_B of the annular wing)
+    k_B = R_WB @ np.asarray(up_B, dtype=float)
     if gimbal == "pitch-roll":
         head = np.arctan2(i_B[:, 1], i_B[:, 0])
         ce = np.cos(el)

@@ -56,6 +56,7 @@ def camera_frames(
     plan: InspectionPlan,
     rate_hz: float = FRAME_RATE_HZ,
     gimbal: str = "pitch-roll",
+    camera: CameraModel | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Frame times (s), camera positions (m) and optical axes of the flown inspection."""
     t = c["t_s"]
@@ -64,7 +65,8 @@ def camera_frames(
     step = max(1, round(1.0 / (rate_hz * float(np.median(np.diff(t))))))
     idx = np.flatnonzero(insp)[::step]
     R = quat_to_rotmat(_vec(c, "q_WB", "wxyz")[idx])
-    axis = optical_axis_W(R, plan.elevation_rad(t[idx]), gimbal)
+    cam = camera or CameraModel()
+    axis = optical_axis_W(R, plan.elevation_rad(t[idx]), gimbal, cam.look_B, cam.up_B)
     return t[idx], _vec(c, "p_W_m")[idx], axis
 
 
@@ -74,7 +76,7 @@ def coverage(
     """Surface samples of the farm and which of them the flown camera imaged."""
     cam = camera or CameraModel()
     patches = farm_patches(plan)
-    _, pos, axis = camera_frames(c, plan, gimbal=cam.gimbal)
+    _, pos, axis = camera_frames(c, plan, gimbal=cam.gimbal, camera=cam)
     return patches, imaged_mask(patches, pos, axis, cam)
 
 

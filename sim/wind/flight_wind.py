@@ -9,6 +9,7 @@ noise, and the same mission + scenario + seed + airframe always gives the same w
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -54,6 +55,10 @@ def conditions_from_reference(
     )
 
 
+WIND_RATE_HZ = 1000.0
+"""Rate at which a flight's stochastic wind is drawn, Hz (:func:`flight_wind`)."""
+
+
 def wind_for_flight(
     scenario: WindScenario,
     ref: ReferenceTrajectory,
@@ -83,14 +88,25 @@ def flight_wind(
     physics_rate_hz: float,
     seed: int,
 ) -> tuple[WindInput | None, dict[str, Any]]:
-    """:func:`wind_for_flight` for :func:`sim.flight.fly`; ``(None, {})`` without a scenario."""
+    """:func:`wind_for_flight` for :func:`sim.flight.fly`; ``(None, {})`` without a scenario.
+
+    The wind is drawn at :data:`WIND_RATE_HZ` whatever the physics step and sampled at the
+    physics steps (every k-th row when ``physics_rate_hz`` divides it; the samples of an
+    exactly discretised process are its exact discretisation at the coarser step), so a
+    scenario and seed give the same gusts to every integrator step."""
     if scenario is None:
         return None, {}
-    return wind_for_flight(
+    k = round(WIND_RATE_HZ / physics_rate_hz)
+    if k < 1 or abs(k * physics_rate_hz - WIND_RATE_HZ) > 1e-6:
+        k = 1
+    w, info = wind_for_flight(
         scenario,
         ref,
         altitude_m=altitude_m,
         span_m=span_of(params),
-        dt_s=1.0 / physics_rate_hz,
+        dt_s=1.0 / (k * physics_rate_hz),
         seed=seed,
     )
+    if k > 1 and w.seq.shape[0] > 1:
+        w = replace(w, seq=np.ascontiguousarray(w.seq[::k]))
+    return w, info
