@@ -46,8 +46,8 @@ from sim.delta.wingborne import (
     _enu,
     _from_ref,
     _leg,
-    _Piece,
     design_leg,
+    from_rest,
 )
 from sim.trajectory.reference import (
     PHASE_HOVER,
@@ -140,14 +140,6 @@ def _derivs(P: A, V: A, Acc: A, dt: float) -> A:
     return np.stack([P, V, Acc, j, s])
 
 
-@dataclass
-class _Block:
-    rows: A  # (n, N_REF)
-    a_I: A  # (n, 3) NED
-    phase: NDArray[np.int64]
-    acts: list[tuple[str, str, float, int, float, float]]  # kind, label, elev, turbine, length, dur
-
-
 def _hover_block(
     p: DeltaParams, P: A, V: A, Acc: A, phi: A, phase: NDArray[np.int64], feedback: bool
 ) -> tuple[A, A, NDArray[np.int64], A]:
@@ -169,7 +161,6 @@ def _transit_block(
     start_NED: A,
     end_NED: A,
     V: float,
-    hover_s: float,
     descent_rate_mps: float,
     max_accel_mps2: float,
     jerk_pulse_s: float,
@@ -190,14 +181,9 @@ def _transit_block(
             field="transit_speed_mps",
             value=V,
         )
-    out = _leg(leg, start_NED, chi, L, dt)
-    first = _Piece(
-        np.vstack([start_NED, out.P]), np.vstack([np.zeros(3), out.V]),
-        np.vstack([np.zeros(3), out.Acc]), np.concatenate([[PHASE_HOVER], out.phase]),
-        np.vstack([np.full(3, np.nan), out.Z]), np.concatenate([[np.nan], out.chi]),
-    )  # fmt: skip
+    first = from_rest(start_NED, _leg(leg, start_NED, chi, L, dt))
     t_flare_end = (first.P.shape[0] - 1) * dt
-    top = _enu(out.P[-1])
+    top = _enu(first.P[-1])
     target = _enu(end_NED)
     psi = 0.5 * math.pi - chi  # ENU azimuth of the course (only used by the segment helpers)
     mid = sample_segments(
@@ -309,7 +295,7 @@ def plan_delta_inspection(
         phi_cur = None
         if wingborne and nxt is not None and nxt.kind == "transit":
             tb, chi, t_fl = _transit_block(
-                p, P[idx(nxt.t0_s)], P[idx(nxt.t1_s)], V, m.hover_s, m.descent_rate_mps,
+                p, P[idx(nxt.t0_s)], P[idx(nxt.t1_s)], V, m.descent_rate_mps,
                 m.max_accel_mps2, m.jerk_pulse_s, feedback,
             )  # fmt: skip
             dur = add(tb.ref, tb.a_ref_I, tb.phase)

@@ -260,6 +260,15 @@ def _leg(d: LegDesign, start_NED: A, chi: float, length_m: float, dt: float) -> 
     return _Piece(P, V, Acc, np.concatenate(ph), Z, course)
 
 
+def from_rest(start_NED: A, leg: _Piece) -> _Piece:
+    """``leg`` (from :func:`_leg`) preceded by its start sample, at rest in hover."""
+    return _Piece(np.vstack([start_NED, leg.P]), np.vstack([np.zeros(3), leg.V]),
+                  np.vstack([np.zeros(3), leg.Acc]),
+                  np.concatenate([[PHASE_HOVER], leg.phase]),
+                  np.vstack([np.full(3, np.nan), leg.Z]),
+                  np.concatenate([[np.nan], leg.chi]))  # fmt: skip
+
+
 def _enu(a: A) -> tuple[float, float, float]:
     return (float(a[1]), float(a[0]), float(-a[2]))
 
@@ -331,11 +340,7 @@ def wingborne_reference(
     pieces = [_from_ref(pre)]
     start = pieces[0].P[-1].copy()
     out = _leg(leg, start, chi, m.length_m, dt)
-    pieces.append(_Piece(np.vstack([start, out.P]), np.vstack([np.zeros(3), out.V]),
-                         np.vstack([np.zeros(3), out.Acc]),
-                         np.concatenate([[PHASE_HOVER], out.phase]),
-                         np.vstack([np.full(3, np.nan), out.Z]),
-                         np.concatenate([[np.nan], out.chi])))  # fmt: skip
+    pieces.append(from_rest(start, out))
     far = _enu(out.P[-1])
     far_low = (far[0], far[1], h_start)
     mid = sample_segments([
@@ -346,11 +351,7 @@ def wingborne_reference(
     pieces.append(_from_ref(mid))
     start2 = pieces[-1].P[-1].copy()
     back = _leg(leg, start2, chi + math.pi, m.length_m, dt)
-    pieces.append(_Piece(np.vstack([start2, back.P]), np.vstack([np.zeros(3), back.V]),
-                         np.vstack([np.zeros(3), back.Acc]),
-                         np.concatenate([[PHASE_HOVER], back.phase]),
-                         np.vstack([np.full(3, np.nan), back.Z]),
-                         np.concatenate([[np.nan], back.chi])))  # fmt: skip
+    pieces.append(from_rest(start2, back))
     end = _enu(back.P[-1])
     post = sample_segments([
         hold(end, m.hover_s, PHASE_HOVER, psi),
