@@ -197,8 +197,9 @@ def _fly_delta(
     """The delta wing (seed 001): flatness feedforward + SVD-PID (:mod:`sim.delta.fly`)."""
     from sim.delta.fly import build_plan, reference_of, scenario_metrics
     from sim.delta.simulate import simulate_plan
+    from sim.wind.build import mean_parameters
 
-    plan = build_plan(params, mission, feedback)
+    plan = build_plan(params, mission, feedback, None if wind is None else mean_parameters(wind))
     ref = reference_of(plan)
     alt = float(getattr(mission, "altitude_m", getattr(mission, "altitude_start_m", 10.0)))
     wind_input, wind_info = flight_wind(wind, ref, alt, params, 1000.0, seed)

@@ -126,31 +126,53 @@ def solve_inputs(M: Model, X, T, mode: int, u0, U, res) -> None:
     n = X.shape[0]
     u = u0.copy()
     r = np.empty(4)
-    r2 = np.empty(4)
-    Jm = np.empty((4, 4))
     for k in range(n):
-        for _it in range(30):
-            _residual(M, X[k], u, T[k], mode, r)
-            nr = math.sqrt(r[0] ** 2 + r[1] ** 2 + r[2] ** 2 + r[3] ** 2)
-            if nr < 1e-12:
-                break
+        _newton(M, X[k], T[k], mode, u, r)
+        if not _in_range(M, u):
+            # a far root (the elevon terms are even in the deflection): restart from u0
+            u_far = u.copy()
             for j in range(4):
-                h = 1e-7
-                up = u.copy()
-                up[j] += h
-                _residual(M, X[k], up, T[k], mode, r2)
-                um = u.copy()
-                um[j] -= h
-                _residual(M, X[k], um, T[k], mode, Jm[:, j])
-                for i in range(4):
-                    Jm[i, j] = (r2[i] - Jm[i, j]) / (2.0 * h)
-            du = np.linalg.solve(Jm, r)
-            for j in range(4):
-                u[j] -= du[j]
+                u[j] = u0[j]
+            _newton(M, X[k], T[k], mode, u, r)
+            if not _in_range(M, u):
+                for j in range(4):
+                    u[j] = u_far[j]
         _residual(M, X[k], u, T[k], mode, r)
         res[k] = math.sqrt(r[0] ** 2 + r[1] ** 2 + r[2] ** 2 + r[3] ** 2)
         for j in range(4):
             U[k, j] = u[j]
+
+
+@nb.njit(cache=True)
+def _in_range(M: Model, u) -> bool:
+    """Inputs within the actuator ranges (the feedforward must leave the feedback room)."""
+    return (abs(u[0]) <= M.de_max and abs(u[1]) <= M.de_max and M.w_min <= u[2] <= M.w_max
+            and M.w_min <= u[3] <= M.w_max)  # fmt: skip
+
+
+@nb.njit(cache=True)
+def _newton(M: Model, x, t, mode: int, u, r) -> None:
+    """Newton iterations on the input map of one sample, from (and into) ``u``."""
+    r2 = np.empty(4)
+    Jm = np.empty((4, 4))
+    for _it in range(30):
+        _residual(M, x, u, t, mode, r)
+        nr = math.sqrt(r[0] ** 2 + r[1] ** 2 + r[2] ** 2 + r[3] ** 2)
+        if nr < 1e-12:
+            break
+        for j in range(4):
+            h = 1e-7
+            up = u.copy()
+            up[j] += h
+            _residual(M, x, up, t, mode, r2)
+            um = u.copy()
+            um[j] -= h
+            _residual(M, x, um, t, mode, Jm[:, j])
+            for i in range(4):
+                Jm[i, j] = (r2[i] - Jm[i, j]) / (2.0 * h)
+        du = np.linalg.solve(Jm, r)
+        for j in range(4):
+            u[j] -= du[j]
 
 
 def _mrp_batch(R_bo: A) -> A:
@@ -165,9 +187,18 @@ def _mrp_batch(R_bo: A) -> A:
 
 
 def flat_state_and_inputs(
-    M: Model, d: A, R: jt.MatJet, mode: int, u0: A, Fx: A | None = None
+    M: Model,
+    d: A,
+    R: jt.MatJet,
+    mode: int,
+    u0: A,
+    Fx: A | None = None,
+    v_air: A | None = None,
 ) -> FlatSample:
-    """State, required loads and inputs from position derivatives d and attitude jet R."""
+    """State, required loads and inputs from position derivatives d and attitude jet R.
+
+    ``v_air`` (n, 3, NED): the air-relative velocity the loads of the input solve see
+    (default ``d[1]``, still air); the returned state keeps the inertial velocity."""
     n = d.shape[1]
     R_bo = R.R
     w, wd = R.body_rates()
@@ -197,11 +228,15 @@ def flat_state_and_inputs(
     T[:, 1:4] = tau
     U = np.zeros((n, 4))
     res = np.zeros(n)
-    solve_inputs(M, X, T, mode, np.asarray(u0, dtype=np.float64), U, res)
+    Xs = X
+    if v_air is not None:
+        Xs = X.copy()
+        Xs[:, 3:6] = np.einsum("nji,nj->ni", R_bo, v_air)
+    solve_inputs(M, Xs, T, mode, np.asarray(u0, dtype=np.float64), U, res)
     return FlatSample(X, U, R_bo, F_B, tau, np.zeros((n, 3)), res)
 
 
-def hover_feedforward(M: Model, d: A, phi: A, u0: A) -> FlatSample:
+def hover_feedforward(M: Model, d: A, phi: A, u0: A, v_air: A | None = None) -> FlatSample:
     """Hover/vertical flatness feedforward (Sec. 3.4).
 
     Parameters
@@ -212,10 +247,68 @@ def hover_feedforward(M: Model, d: A, phi: A, u0: A) -> FlatSample:
         Roll (vertical Euler) angle and its first two derivatives, rad, rad/s, rad/s^2.
     u0 : (4,)
         First guess of the inputs (e.g. the hover trim).
+    v_air : (n, 3), optional
+        Air-relative velocity (NED, m/s) for the inputs: the reference velocity minus the
+        forecast mean wind. The attitude stays the flat map's (3.60)-(3.62), which has no
+        aerodynamic force; the elevons then balance the wind's pitching moment.
     """
-    R, _F, ang = hover_attitude(M, d, jt.Jet(phi[0], phi[1], phi[2]))
-    s = flat_state_and_inputs(M, d, R, MODE_HOVER, u0)
+    jphi = jt.Jet(phi[0], phi[1], phi[2])
+    R, _F, ang = hover_attitude(M, d, jphi)
+    s = flat_state_and_inputs(M, d, R, MODE_HOVER, u0, v_air=v_air)
+    if v_air is None or s.residual.max() > WIND_SOLVE_TOL:
+        return FlatSample(s.x, s.u, s.R_bo, s.force_B, s.torque_B, ang, s.residual)
+    # In wind the wing's force normal to the thrust axis, (0, F_y, F_z) in B, is not small:
+    # tilt the thrust axis so that R (F_x, F_y, F_z) = m (a - g e3), i.e. the flat map
+    # (3.60)-(3.62) on a_eff = a - R (0, F_y, F_z) / m (fixed point). The tilt's own rate is
+    # left out of the attitude jet (its derivatives would feed the elevon forces back into
+    # the torque targets and amplify the differencing noise); in a steady wind it is the
+    # rate at which the heading turns the wing in the wind, a few hundredths of a rad/s.
+    d_eff = d.copy()
+    for _ in range(HOVER_WIND_PASSES):
+        Xs = s.x.copy()
+        Xs[:, 3:6] = np.einsum("nji,nj->ni", s.R_bo, v_air)
+        F_B = np.zeros((Xs.shape[0], 3))
+        _body_forces(M, Xs, s.u, F_B)
+        F_B[:, 0] = 0.0
+        c = np.einsum("nij,nj->ni", s.R_bo, F_B) / M.m
+        d_eff[2] = d[2] - c
+        R, _F, ang_new = hover_attitude(M, d_eff, jphi)
+        try:
+            s_new = flat_state_and_inputs(M, d, R, MODE_HOVER, s.u[0], v_air=v_air)
+        except np.linalg.LinAlgError:
+            break
+        if (
+            not np.all(np.isfinite(s_new.residual))
+            or s_new.residual.max() > WIND_SOLVE_TOL
+            or np.abs(s_new.u[:, 0:2]).max() > M.de_max
+            or s_new.u[:, 2:4].min() < M.w_min
+            or s_new.u[:, 2:4].max() > M.w_max
+        ):
+            break  # keep the last pass that solved within the actuator ranges
+        s, ang = s_new, ang_new
     return FlatSample(s.x, s.u, s.R_bo, s.force_B, s.torque_B, ang, s.residual)
+
+
+WIND_SOLVE_TOL = 1e-6
+"""Largest input-solve residual a wind pass may leave (N, N m) to be kept."""
+HOVER_WIND_PASSES = 3
+
+"""Fixed-point passes of the wind-force tilt in :func:`hover_feedforward`."""
+
+
+@nb.njit(cache=True)
+def _body_forces(M: Model, X, U, out) -> None:
+    """Non-gravity force in B (thrust + aerodynamics, listing A.2) per sample."""
+    mg = M.m * M.g
+    for k in range(X.shape[0]):
+        x = X[k]
+        R = mrp_dcm(x[6], x[7], x[8])
+        F, _tau, _aux = loads(M, R, (x[3], x[4], x[5]), (x[9], x[10], x[11]),
+                              (U[k, 0], U[k, 1], U[k, 2], U[k, 3]))  # fmt: skip
+        # loads() includes the weight R_o^b (0, 0, m g)
+        out[k, 0] = F[0] - R[2] * mg
+        out[k, 1] = F[1] - R[5] * mg
+        out[k, 2] = F[2] - R[8] * mg
 
 
 def forward_feedforward(M: Model, d: A, alpha: A, u0: A) -> FlatSample:

@@ -41,8 +41,18 @@ FF_RESIDUAL_LIMIT = 1e-6
 """A feedforward whose input solve leaves more than this (scaled) is not flyable."""
 
 
-def build_plan(p: DeltaParams, mission: AnyMission, feedback: bool = True) -> DeltaPlan:
-    """The plan of a mission or Chapter 5 scenario (raises MissionError if not flyable)."""
+def build_plan(
+    p: DeltaParams,
+    mission: AnyMission,
+    feedback: bool = True,
+    wind_mean: np.ndarray | None = None,
+) -> DeltaPlan:
+    """The plan of a mission or Chapter 5 scenario (raises MissionError if not flyable).
+
+    ``wind_mean``: the scenario's mean wind (layout ``MEAN_*`` of :mod:`sim.wind.kernel`),
+    known before the flight like a forecast. The turbine inspection plans air-relative
+    (:mod:`sim.delta.turbine`); the other plans ignore it (hover plans are weathervaned by
+    :func:`sim.delta.simulate.simulate_plan`)."""
     if isinstance(mission, HoverClimbMission):
         wp = np.array([[0.0, 0.0, -mission.altitude_start_m, 0.0],
                        [0.0, 0.0, -mission.altitude_end_m, 0.0]])  # fmt: skip
@@ -75,7 +85,7 @@ def build_plan(p: DeltaParams, mission: AnyMission, feedback: bool = True) -> De
     if isinstance(mission, TurbineInspectionMission):
         from sim.delta.turbine import plan_delta_inspection
 
-        di = plan_delta_inspection(p, mission, feedback)
+        di = plan_delta_inspection(p, mission, feedback, wind_mean)
         di.plan.info["inspection"] = di.inspection
         return di.plan
     kind = getattr(mission, "kind", "?")

@@ -19,14 +19,16 @@ import math
 from typing import Final
 
 import numpy as np
+from numpy.typing import NDArray
+from scipy.ndimage import uniform_filter1d
 
 from missions.compile import compile_mission
 from missions.schema import LineMission
 from sim.delta import closed_loop as cl
 from sim.delta.design import design
-from sim.delta.model import body_loads, pack
+from sim.delta.model import Model, body_loads, pack
 from sim.delta.params import DeltaParams
-from sim.delta.plan import DeltaPlan, base_rows, fill_design
+from sim.delta.plan import DeltaPlan, base_rows, fill_design, scale_pitch_gains
 from sim.delta.transition import (
     course_profile,
     longitudinal_feedforward,
@@ -37,8 +39,22 @@ from sim.delta.trim import solve_level
 from sim.delta.wingborne import WingborneReference
 from sim.trajectory.reference import ReferenceTrajectory
 
+A = NDArray[np.float64]
+
 SCHEDULE_MPS: Final = (0.0, 2.0, 4.0, 6.0, 8.0)
 """Airspeeds of the gain schedule (all on the thrust-supported branch of the trim family)."""
+HOVER_PITCH_GAIN_SCALE: Final = 0.5
+"""Scale on the pitch PID of the hover-family designs (Sec. 5.1.2 at the thrust-supported
+trims) in missions; the Chapter 5 scenarios keep the thesis's gains. Measured (calm hover,
+0.05 rad/s pitch-rate kick, 500 Hz control, 600 deg/s elevon rate): the thesis's design
+diverges with its pitch gains times 1.2 (~1 dB of gain margin, taken by the elevon rate
+limit: with 6000 deg/s it holds 3x); halved it holds 2x. The other three channels hold 3x,
+the cruise designs 3x in every channel. In paper-outdoor the 1x hover diverged in a 2 m/s
+orbit at 155 m and in the flare of a crosswind transit (docs/delta-model.md "Wind")."""
+MANOEUVRE_DESIGN_STEP: Final = 25
+"""Samples between the designs along a manoeuvre (50 ms at 500 Hz; 0.6 ms per design)."""
+SCHEDULE_BLEND_SAMPLES: Final = 251
+"""Moving-average window of the scheduled feedback, samples (0.5 s)."""
 OUTER_KP: Final = 1.5  # 1/s^2: outer position loop, natural frequency ~1.2 rad/s
 OUTER_KD: Final = 2.0  # 1/s
 CRUISE_SCHEDULE_MPS: Final = (10.0, 12.0, 14.0, 16.0, 18.0, 20.0, 22.5, 25.0, 30.0)
@@ -88,6 +104,7 @@ def mission_plan(p: DeltaParams, ref: ReferenceTrajectory, feedback: bool = True
         rows = which == i
         if rows.any():
             fill_design(refrows, design(M, fam.x[i], fam.u[i], 1.0, 0.0), rows)
+            scale_pitch_gains(refrows, HOVER_PITCH_GAIN_SCALE, rows)
     x0 = x[0].copy()
     x0[3:6] = 0.0
     x0[9:12] = 0.0
@@ -101,6 +118,43 @@ def mission_plan(p: DeltaParams, ref: ReferenceTrajectory, feedback: bool = True
     )  # fmt: skip
 
 
+def design_along_manoeuvres(
+    M: Model, refrows: A, x: A, u: A, fixed: NDArray[np.bool_], hover: NDArray[np.bool_]
+) -> None:
+    """Sec. 5.1 design at the reference state itself, every :data:`MANOEUVRE_DESIGN_STEP`
+    samples of the manoeuvres (forward transition, flare), instead of at the nearest trim.
+
+    The manoeuvres pass through states far from every trim of the schedule (the flare
+    crosses pitch 50 deg at ~12 m/s, decelerating at 0.3 g): the 8 m/s hover-family or the
+    10 m/s cruise design there left the flare of a headwind transit in paper-outdoor to
+    diverge (turbulence x0.5 already), designed along the flare it held x1.5. ``x`` holds
+    the air-relative body velocity (the linearisation sees the air the wing meets); the
+    pitch PID is scaled by :data:`HOVER_PITCH_GAIN_SCALE` where the nose is on the hover
+    branch, as the family's designs."""
+    idx = np.flatnonzero(fixed)
+    if idx.size == 0:
+        return
+    keys = idx[::MANOEUVRE_DESIGN_STEP]
+    for j, k in enumerate(keys):
+        end = keys[j + 1] if j + 1 < len(keys) else idx[-1] + 1
+        rows = np.zeros(refrows.shape[0], dtype=bool)
+        rows[k:end] = True
+        rows &= fixed
+        fill_design(refrows, design(M, x[k], u[k], 1.0, 0.0), rows)
+        scale_pitch_gains(refrows, HOVER_PITCH_GAIN_SCALE, rows & hover)
+
+
+def blend_schedule(refrows: A) -> None:
+    """Blend the scheduled feedback (outer-loop pitch gain, decoupler, PID gains and filter)
+    over :data:`SCHEDULE_BLEND_SAMPLES` instead of switching between designs: a switch with
+    the PID states non-zero steps the actuators (measured: the crosswind transit of the
+    turbine inspection diverged at the hover/cruise design switch in turbulence)."""
+    cols = slice(cl.R_INVN, cl.R_TL + 1)
+    refrows[:, cols] = uniform_filter1d(
+        refrows[:, cols], SCHEDULE_BLEND_SAMPLES, axis=0, mode="nearest"
+    )
+
+
 def wing_weight_fraction(p: DeltaParams, speed_mps: float) -> float:
     """Share of the weight the wing carries at the level trim (2.58): 1 - T sin(theta) / (m g)
     with T the total thrust (2.46) and theta the pitch (= alpha in level flight)."""
@@ -110,13 +164,23 @@ def wing_weight_fraction(p: DeltaParams, speed_mps: float) -> float:
     return float(1.0 - (aux[4] + aux[5]) * math.sin(tr.alpha_rad) / (p.mass_kg * p.g_mps2))
 
 
-def wingborne_plan(p: DeltaParams, wr: WingborneReference, feedback: bool = True) -> DeltaPlan:
+def wingborne_plan(
+    p: DeltaParams, wr: WingborneReference, feedback: bool = True, wind_NED: A | None = None
+) -> DeltaPlan:
     """Plan of a wing-borne line (:mod:`sim.delta.wingborne`): manoeuvre samples carry their
     own feedforward, the rest is the unified map; gains scheduled by branch and airspeed,
-    the outer loop's pitch gain by the normal-acceleration sensitivity of the reference."""
+    the outer loop's pitch gain by the normal-acceleration sensitivity of the reference.
+
+    ``wind_NED`` (n, 3): the forecast mean wind at the reference samples. The feedforward,
+    course, schedule and n_theta then see the air-relative velocity ``V - wind`` (exact for
+    a uniform steady wind: the air-mass frame moves at constant velocity), the reference
+    rows keep the ground position and velocity the feedback tracks. A reference built in
+    the air mass and drifted with the wind (:mod:`sim.delta.turbine`) keeps the manoeuvres'
+    own feedforward exact."""
     M = pack(p)
     dt = float(wr.t_s[1] - wr.t_s[0])
-    P, V, Acc = wr.P, wr.V, wr.Acc
+    P, V_ground, Acc = wr.P, wr.V, wr.Acc
+    V = V_ground if wind_NED is None else V_ground - wind_NED
     # the manoeuvres keep their leg's course even where the flare's along-track velocity
     # passes through zero (an overshoot near its end): course from a unit velocity there
     V_course = V.copy()
@@ -129,7 +193,7 @@ def wingborne_plan(p: DeltaParams, wr: WingborneReference, feedback: bool = True
     chid = np.gradient(chi, dt)
     x[:, 9] += -np.sin(ff.theta) * chid
     x[:, 11] += np.cos(ff.theta) * chid
-    refrows = base_rows(x, ff.u, V, ff.R_bo, feedback)
+    refrows = base_rows(x, ff.u, V_ground, ff.R_bo, feedback)
     refrows[:, cl.R_CPOS] = 1.0
     refrows[:, cl.R_KPO] = OUTER_KP if feedback else 0.0
     refrows[:, cl.R_KDO] = OUTER_KD
@@ -149,6 +213,7 @@ def wingborne_plan(p: DeltaParams, wr: WingborneReference, feedback: bool = True
         rows = hover_rows & (which == i)
         if rows.any():
             fill_design(refrows, design(M, fam.x[i], fam.u[i], 1.0, 0.0), rows)
+            scale_pitch_gains(refrows, HOVER_PITCH_GAIN_SCALE, rows)
     cs = np.array(CRUISE_SCHEDULE_MPS)
     which_c = np.argmin(np.abs(speed[:, None] - cs[None, :]), axis=1)
     for i, vc in enumerate(CRUISE_SCHEDULE_MPS):
@@ -156,6 +221,8 @@ def wingborne_plan(p: DeltaParams, wr: WingborneReference, feedback: bool = True
         if rows.any():
             tr = solve_level(p, vc)
             fill_design(refrows, design(M, tr.x, tr.u, 1.0, 0.0), rows)
+    design_along_manoeuvres(M, refrows, x, ff.u, wr.fixed, hover_rows)
+    blend_schedule(refrows)
     x0 = x[0].copy()
     x0[3:6] = 0.0
     x0[9:12] = 0.0

@@ -35,6 +35,15 @@ Loads, as listing A.2 (equation numbers of the prose in brackets):
   Likewise the propeller's axial inflow in the slipstream (2.52) is ``v_x`` (the listing's
   ``v_a cos(alpha)``, equal when ``v_y = 0``; with spanwise flow it jumps between
   ``+-v_a`` as v_x changes sign).
+- beyond the listing (wind): the side force ``Fy_a`` (full ``v_a^2``) is carried into the
+  body x and z axes by ``R_a^b`` with ``cos(alpha) sin(beta)`` and ``sin(alpha) sin(beta)``;
+  in spanwise flow alpha is the direction of two near-zero components, so that share of the
+  side force flipped direction with every gust (measured: a hover moving edge-on to the
+  relative wind diverged at exactly the edge-on heading, held 0.5 deg either side). Its
+  ``(cos alpha, sin alpha)`` is ``(v_x, v_z) / sqrt(v_x^2 + v_z^2 + v_f^2)``, ``v_f =``
+  :data:`SPANWISE_FADE_MPS`: zero in pure spanwise flow, the listing's within
+  ``(v_f / v_l)^2 / 2`` (0.1 % at 20 m/s) otherwise, and identical whenever ``v_y = 0``
+  (then ``sin(beta) = 0``: every case of the thesis).
 - side force (2.39), l.108; moments (2.35), (2.40), (2.41) as l.129-134 (reference length c
   for all three, C_nr multiplying p as printed in both (2.41) and l.131).
 - thrust per propeller ``0.5 rho S_prop C_prop ((k_motor w)^2 - v_a^2)`` along x_B (2.46)-(2.47).
@@ -162,6 +171,12 @@ def mrp_dcm(s1: float, s2: float, s3: float):
     return (r00, r01, r02, r10, r11, r12, r20, r21, r22)
 
 
+SPANWISE_FADE_MPS = 1.0
+"""Symmetry-plane airspeed (m/s) below which the side force's x/z share fades out (see the
+module docstring); of the order of the turbulence (sigma_u ~ 0.3-0.4 m/s in paper-outdoor),
+far below the cruise."""
+
+
 @nb.njit(cache=True)
 def lift_coefficient(M: Model, alpha: float, va: float) -> float:
     """C_L(alpha, Re) of (2.26)-(2.30): sigmoid blend with alpha_0 Reynolds-scaled (2.29).
@@ -259,9 +274,13 @@ def loads(M: Model, R, va_b, w_b, u):
     ca, sa = math.cos(alpha), math.sin(alpha)
     cb, sb = math.cos(beta), math.sin(beta)
     ax, ay, az = -Fx_a, Fy_a, -Fz_a
-    Fbx = ca * cb * ax - ca * sb * ay - sa * az
+    # the side force's share in the symmetry plane turns with alpha, undefined in spanwise
+    # flow: its (cos, sin) alpha fade out below SPANWISE_FADE_MPS of symmetry-plane flow
+    rl = 1.0 / math.sqrt(vl2 + SPANWISE_FADE_MPS * SPANWISE_FADE_MPS)
+    cy, sy = va_b[0] * rl, va_b[2] * rl
+    Fbx = ca * cb * ax - cy * sb * ay - sa * az
     Fby = sb * ax + cb * ay
-    Fbz = sa * cb * ax - sa * sb * ay + ca * az
+    Fbz = sa * cb * ax - sy * sb * ay + ca * az
     mg = M.m * M.g
     Fx = -Fx_w + Fbx + T + R[2] * mg
     Fy = Fby + R[5] * mg

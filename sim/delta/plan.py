@@ -27,6 +27,7 @@ from sim.delta.flatness import FlatSample, forward_feedforward, hover_feedforwar
 from sim.delta.minsnap import min_snap
 from sim.delta.model import pack
 from sim.delta.params import DeltaParams
+from sim.delta.transition import normal_sensitivity_R
 from sim.delta.trim import solve_hover, solve_level
 
 A = NDArray[np.float64]
@@ -92,15 +93,33 @@ def hover_plan(
     )  # fmt: skip
 
 
-def hover_rows(p: DeltaParams, d: A, phi: A, feedback: bool = True) -> tuple[A, FlatSample]:
+def hover_rows(
+    p: DeltaParams,
+    d: A,
+    phi: A,
+    feedback: bool = True,
+    wind_NED: A | None = None,
+    pitch_gain_scale: float = 1.0,
+) -> tuple[A, FlatSample]:
     """Reference rows of the hover flatness (Sec. 3.4, flat outputs x, y, z, phi) with the
     hover design of Sec. 5.1.2 and the missions' outer position loop.
 
     ``d``: (5, n, 3) position (NED) and its derivatives up to snap; ``phi``: (3, n) the
-    vertical-Euler roll (minus the heading of the belly z_B, NED) and two derivatives."""
+    vertical-Euler roll (minus the heading of the belly z_B, NED) and two derivatives;
+    ``wind_NED`` (n, 3): the forecast mean wind at the reference (None: still air).
+    ``pitch_gain_scale`` multiplies the pitch PID (channel 2: KP, KI, KD) of the Sec. 5.1.2
+    design (1: the thesis's design, used by the Chapter 5 scenarios).
+
+    The outer loop's pitch gain is ``1 / n_theta`` with ``n_theta`` the normal-acceleration
+    sensitivity of the reference (:func:`sim.delta.transition.normal_sensitivity_R`) in the
+    air-relative flow, as on the wing-borne plans: thrust tilt alone gives ``g``, but a
+    climb or a wind adds the wing's lift slope (2 m/s climb: 14.3 m/s^2/rad). With ``1/g``
+    the loop is 1.4x too stiff there, and a 0.3 m/s wind on the wing face during the 2 m/s
+    take-off climb diverged (pitch limit cycle, elevons 30 deg to 30 deg in 0.1 s)."""
     M = pack(p)
     trim = solve_hover(p, -float(d[0, 0, 2]))
-    ff = hover_feedforward(M, d, phi, trim.u)
+    v_air = d[1] if wind_NED is None else d[1] - wind_NED
+    ff = hover_feedforward(M, d, phi, trim.u, v_air=None if wind_NED is None else v_air)
     ref = base_rows(ff.x, ff.u, d[1], ff.R_bo, feedback)
     ref[:, cl.R_CPOS] = 1.0
     # outer position loop of the missions (wind: bounded horizontal drift; calm: no effect
@@ -109,10 +128,23 @@ def hover_rows(p: DeltaParams, d: A, phi: A, feedback: bool = True) -> tuple[A, 
 
     ref[:, cl.R_KPO] = OUTER_KP if feedback else 0.0
     ref[:, cl.R_KDO] = OUTER_KD
-    ref[:, cl.R_INVN] = 1.0 / p.g_mps2
+    n_th = np.zeros(d.shape[1])
+    R_ob = np.ascontiguousarray(np.transpose(ff.R_bo, (0, 2, 1)).reshape(-1, 9))
+    normal_sensitivity_R(M, R_ob, np.ascontiguousarray(v_air), np.ascontiguousarray(ff.u), n_th)
+    ref[:, cl.R_INVN] = np.maximum(n_th, 0.0) / np.maximum(n_th, p.g_mps2) ** 2
     ref[:, cl.R_BLEND] = 1.0
     fill_design(ref, design(M, trim.x, trim.u, 1.0, 0.0))
+    scale_pitch_gains(ref, pitch_gain_scale)
     return ref, ff
+
+
+def scale_pitch_gains(ref: A, scale: float, rows: slice | NDArray[np.bool_] | None = None) -> None:
+    """Multiply the pitch PID (channel 2: KP, KI, KD) of ``ref`` rows by ``scale``."""
+    if scale == 1.0:
+        return
+    sel = slice(None) if rows is None else rows
+    for col in (cl.R_KP, cl.R_KI, cl.R_KD):
+        ref[sel, col + 2] *= scale
 
 
 def level_plan(

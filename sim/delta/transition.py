@@ -264,3 +264,35 @@ def normal_sensitivity(M: Model, V, chi, theta, u, out) -> None:
             FI2 = R[2] * F[0] + R[5] * F[1] + R[8] * F[2]
             acc += sgn * (R0[6] * FI0 + R0[7] * FI1 + R0[8] * FI2)
         out[k] = -acc / (2.0 * h * M.m)
+
+
+@nb.njit(cache=True)
+def normal_sensitivity_R(M: Model, R_ob, V_air, u, out) -> None:
+    """n_theta of :func:`normal_sensitivity` for any attitude (the hover flatness's 3-D
+    references): the pitch is perturbed about the body y axis, ``R_b^o R_y(+-h)``.
+
+    ``R_ob`` (n, 9) row-major R_o^b, ``V_air`` (n, 3) air-relative velocity (NED), ``u``
+    (n, 4) the inputs; writes ``out`` (n,), m/s^2 per rad."""
+    h = 1e-5
+    ch, sh = math.cos(h), math.sin(h)
+    for k in range(V_air.shape[0]):
+        R0 = R_ob[k]
+        acc = 0.0
+        for sgn in (-1.0, 1.0):
+            s = sgn * sh
+            # R_o^b' = R_y(s)^T R_o^b: rows 0 and 2 rotate about the body y axis
+            R = (
+                ch * R0[0] - s * R0[6], ch * R0[1] - s * R0[7], ch * R0[2] - s * R0[8],
+                R0[3], R0[4], R0[5],
+                s * R0[0] + ch * R0[6], s * R0[1] + ch * R0[7], s * R0[2] + ch * R0[8],
+            )  # fmt: skip
+            v = V_air[k]
+            vb = (R[0] * v[0] + R[1] * v[1] + R[2] * v[2],
+                  R[3] * v[0] + R[4] * v[1] + R[5] * v[2],
+                  R[6] * v[0] + R[7] * v[1] + R[8] * v[2])  # fmt: skip
+            F, _t, _a = loads(M, R, vb, (0.0, 0.0, 0.0), (u[k, 0], u[k, 1], u[k, 2], u[k, 3]))
+            FI0 = R[0] * F[0] + R[3] * F[1] + R[6] * F[2]
+            FI1 = R[1] * F[0] + R[4] * F[1] + R[7] * F[2]
+            FI2 = R[2] * F[0] + R[5] * F[1] + R[8] * F[2]
+            acc += sgn * (R0[6] * FI0 + R0[7] * FI1 + R0[8] * FI2)
+        out[k] = -acc / (2.0 * h * M.m)

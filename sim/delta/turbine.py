@@ -36,13 +36,12 @@ from numpy.typing import NDArray
 from missions.errors import MissionError
 from missions.schema import TurbineInspectionMission
 from missions.turbine_plan import plan_mission
-from sim.delta.mission import wingborne_plan
+from sim.delta.mission import HOVER_PITCH_GAIN_SCALE, wingborne_plan
 from sim.delta.params import DeltaParams
 from sim.delta.plan import CONTROL_RATE_HZ, DeltaPlan, hover_rows
 from sim.delta.wingborne import (
     WINGBORNE_MIN_MPS,
     WingborneReference,
-    _cat,
     _enu,
     _from_ref,
     _leg,
@@ -57,6 +56,7 @@ from sim.trajectory.reference import (
 )
 from sim.turbine.camera import CameraModel
 from sim.turbine.planner import Activity, InspectionPlan, _proof
+from sim.wind.kernel import MEAN_DIR_X, MEAN_DIR_Y, MEAN_SPEED, mean_speed_at
 
 A = NDArray[np.float64]
 
@@ -76,6 +76,20 @@ TURN_MIN_S: Final = 1.0
 """Shortest hover turn, s."""
 DESCENT_HOLD_S: Final = 2.0
 """Hover after the flare and after the descent back to the transit altitude, s."""
+DRIFT_ACCEL_MPS2: Final = 0.5
+"""Peak acceleration of the drift ramps around a wing-borne transit in wind, m/s^2 (the
+hover-mode repositioning's order)."""
+DRIFT_MIN_S: Final = 2.0
+"""Shortest drift ramp, s."""
+FREE_KINDS: Final = ("ground", "takeoff", "hover", "reposition", "transit", "landing", "landed")
+"""Planner activities that do not image: in wind the delta flies them edge-on to the air it
+meets (:func:`edge_on_profile`); the others aim the camera with the heading."""
+TURN_SKIP_RAD: Final = 1e-6
+"""Heading changes below this (rad) need no hover turn between blocks."""
+EDGE_MIN_AIR_MPS: Final = 0.3
+"""Below this air speed (m/s) the edge-on heading holds its last value."""
+AIR_CRUISE_MIN_S: Final = 1.0
+"""Shortest cruise of a wing-borne transit in the air mass, s."""
 DELTA_CAMERA: Final = CameraModel(look_B=(0.0, 0.0, -1.0), up_B=(1.0, 0.0, 0.0))
 """The delta's camera in the recorded body frame (FLU): out of the belly (-z), the nose
 (+x) up in hover."""
@@ -120,6 +134,70 @@ def _septic(n: int) -> tuple[A, A, A]:
     return y, dy, ddy
 
 
+def wind_NED(wind_mean: A | None, P_NED: A) -> A | None:
+    """Forecast mean wind (n, 3, NED, m/s) at the reference positions, None in still air."""
+    if wind_mean is None or float(wind_mean[MEAN_SPEED]) <= 0.0:
+        return None
+    U = np.array([mean_speed_at(wind_mean, float(-d)) for d in P_NED[:, 2]])
+    out = np.zeros((P_NED.shape[0], 3))
+    out[:, 0] = U * float(wind_mean[MEAN_DIR_Y])  # ENU y = north
+    out[:, 1] = U * float(wind_mean[MEAN_DIR_X])
+    return out
+
+
+def _drift(p_NED: A, w_NED: A, up: bool, dt: float) -> tuple[A, A, A]:
+    """Hover ramp between rest over the ground and rest in the air mass (drifting at the
+    mean wind ``w_NED``): ``v = s(t) w`` with ``s`` the degree-7 step (``up``: 0 -> 1) or its
+    reverse; position, velocity, acceleration (n, 3) starting at ``p_NED``."""
+    w = np.array([w_NED[0], w_NED[1], 0.0])
+    T = max(DRIFT_MIN_S, 35.0 / 16.0 * float(np.hypot(*w[:2])) / DRIFT_ACCEL_MPS2)
+    n = round(T / dt) + 1
+    T = (n - 1) * dt
+    y, dy, _ddy = _septic(n)
+    s, sd = (y, dy / T) if up else (1.0 - y, -dy / T)
+    dist = np.concatenate([[0.0], np.cumsum(0.5 * (s[1:] + s[:-1]) * dt)])
+    return p_NED + dist[:, None] * w, s[:, None] * w, sd[:, None] * w
+
+
+def air_course(
+    p: DeltaParams, start_NED: A, end_NED: A, V: float, w_NED: A, dt: float
+) -> tuple[float, float, float]:
+    """Course (rad, NED) and along-track length (m) of the wing-borne leg in the air mass
+    that, drifted with the uniform wind ``w_NED``, joins ``start`` to ``end`` over the
+    ground; and the distance (m) to back off along ``-e(chi)`` before the transit when even
+    the shortest leg (:data:`AIR_CRUISE_MIN_S` of cruise) would overshoot.
+
+    The ground displacement is ``L e(chi) + w (T_leg(L) + T_ramps)`` with
+    ``T_leg = T_fixed + (L - L_min) / V``; solved by fixed-point iteration (the map
+    contracts by ``|w| / V``, 0.14 at 2.7 m/s and 20 m/s)."""
+    leg = design_leg(p, V, dt)
+    D = end_NED[:2] - start_NED[:2]
+    w = np.asarray(w_NED[:2], dtype=np.float64)
+    ramps = 0.0
+    if float(np.hypot(*w)) > 0.0:
+        for up in (True, False):
+            P, _v, _a = _drift(start_NED, w_NED, up, dt)
+            ramps += float(np.hypot(*(P[-1, :2] - P[0, :2]))) / float(np.hypot(*w))
+    T_fix = (
+        leg.forward.duration_s + leg.decel_s + leg.flare.duration_s
+        - leg.min_length_m / V
+    )  # fmt: skip
+    L = float(np.hypot(*D))
+    r = D
+    for _ in range(60):
+        r = D - w * (T_fix + L / V + ramps)
+        L = float(np.hypot(*r))
+    L_min = leg.min_length_m + AIR_CRUISE_MIN_S * V
+    backoff = 0.0
+    if L < L_min and float(np.hypot(*w)) > 0.0:
+        # a tailwind drifts the vehicle over most of a short transit: back off (in hover,
+        # away from the destination) by what the shortest leg would overshoot
+        r = D - w * (T_fix + L_min / V + ramps)
+        backoff = L_min - float(np.hypot(*r))
+        L = L_min
+    return math.atan2(r[1], r[0]), L, backoff
+
+
 def _turn(p_NED: A, phi0: float, phi1: float, dt: float) -> tuple[A, A]:
     """A hover turn in place from heading-roll ``phi0`` to ``phi1`` (shortest way):
     position samples (n, 3) and phi with two derivatives (3, n)."""
@@ -141,11 +219,20 @@ def _derivs(P: A, V: A, Acc: A, dt: float) -> A:
 
 
 def _hover_block(
-    p: DeltaParams, P: A, V: A, Acc: A, phi: A, phase: NDArray[np.int64], feedback: bool
+    p: DeltaParams,
+    P: A,
+    V: A,
+    Acc: A,
+    phi: A,
+    phase: NDArray[np.int64],
+    feedback: bool,
+    wind_mean: A | None = None,
 ) -> tuple[A, A, NDArray[np.int64], A]:
-    """Rows of a hover-flatness block, its acceleration, phases and first flat state."""
+    """Rows of a hover-flatness block (inputs for the air-relative velocity in the forecast
+    ``wind_mean``), its acceleration, phases and first flat state."""
     dt = 1.0 / CONTROL_RATE_HZ
-    rows, ff = hover_rows(p, _derivs(P, V, Acc, dt), phi, feedback)
+    rows, ff = hover_rows(p, _derivs(P, V, Acc, dt), phi, feedback, wind_NED(wind_mean, P),
+                          HOVER_PITCH_GAIN_SCALE)  # fmt: skip
     return rows, Acc, phase, ff.x[0]
 
 
@@ -156,58 +243,162 @@ def _phi_of(psi: A, dt: float) -> A:
     return np.stack([phi, np.gradient(phi, dt), np.gradient(np.gradient(phi, dt), dt)])
 
 
-def _transit_block(
+def _transit_blocks(
     p: DeltaParams,
     start_NED: A,
     end_NED: A,
     V: float,
-    descent_rate_mps: float,
-    max_accel_mps2: float,
-    jerk_pulse_s: float,
+    m: TurbineInspectionMission,
+    w_NED: A,
+    wind_mean: A | None,
     feedback: bool,
-) -> tuple[DeltaPlan, float, float]:
-    """Wing-borne leg from ``start`` to ``end`` (both at rest, same altitude), descent back to
-    the altitude after the flare; returns the plan, the leg's course chi (rad, NED) and the
-    time at which the flare ends (s from the block start)."""
+) -> tuple[list[tuple[str, str, A, A, NDArray[np.int64]]], float, float]:
+    """A transit from ``start`` to ``end`` (both at rest, same altitude) in the forecast mean
+    wind ``w_NED`` (zeros in still air); returns the blocks ``(kind, label, rows, a_ref,
+    phase)`` and the heading-rolls its hover parts begin and end with (rad; the hover turns
+    before and after aim at them): edge-on to the wind (:func:`edge_on_phi`), in still air
+    along the course. In wind the vehicle turns to the leg's course after the first ramp
+    and back after the flare, both at rest in the air mass (no air load).
+
+    1. drift ramp (hover flatness): from rest over the ground to rest in the air mass;
+    2. the wing-borne leg of :mod:`sim.delta.wingborne`, designed in the air mass (course and
+       length from :func:`air_course`) and drifted with the wind, so that its manoeuvres'
+       exact feedforward sees the designed air-relative motion;
+    3. drift ramp back to rest over the ground;
+    4. hover descent from the flare's height to ``end``.
+    """
     dt = 1.0 / CONTROL_RATE_HZ
-    d = end_NED[:2] - start_NED[:2]
-    L = float(np.hypot(*d))
-    chi = math.atan2(d[1], d[0])
+    chi, L, backoff = air_course(p, start_NED, end_NED, V, w_NED, dt)
     leg = design_leg(p, V, dt)
     if L < leg.min_length_m + V * dt:
         raise MissionError(
-            f"leaves {L:.1f} m between turbines, too short for a wing-borne transit at "
-            f"{V:g} m/s (its transitions need {leg.min_length_m:.1f} m)",
+            f"leaves {L:.1f} m (in the air mass) between turbines, too short for a wing-borne "
+            f"transit at {V:g} m/s (its transitions need {leg.min_length_m:.1f} m)",
             field="transit_speed_mps",
             value=V,
         )
-    first = from_rest(start_NED, _leg(leg, start_NED, chi, L, dt))
-    t_flare_end = (first.P.shape[0] - 1) * dt
-    top = _enu(first.P[-1])
-    target = _enu(end_NED)
+    windy = float(np.hypot(w_NED[0], w_NED[1])) > 0.0
+    phi_leg = -chi
+    phi = edge_on_phi(w_NED, chi) if windy else phi_leg
+    blocks: list[tuple[str, str, A, A, NDArray[np.int64]]] = []
+
+    def hover(kind: str, label: str, P: A, Vel: A, Acc: A, ph: NDArray[np.int64],
+              phis: A | None = None) -> None:  # fmt: skip
+        if phis is None:
+            z = np.zeros(P.shape[0])
+            phis = np.stack([np.full(P.shape[0], phi), z, z])
+        r, aa, ph2, _x = _hover_block(p, P, Vel, Acc, phis, ph, feedback, wind_mean)
+        blocks.append((kind, label, r, aa, ph2))
+
+    def drifting_turn(p0: A, phi0: float, phi1: float, label: str) -> A:
+        """Turn in place in the air mass (no air load), drifting at the wind."""
+        tp, tphi = _turn(p0, phi0, phi1, dt)
+        t = np.arange(tp.shape[0]) * dt
+        w3 = np.array([w_NED[0], w_NED[1], 0.0])
+        P = tp + t[:, None] * w3
+        hover("aim", label, P, np.tile(w3, (P.shape[0], 1)), np.zeros_like(P),
+              _hover_phase(P), tphi)  # fmt: skip
+        return P[-1].copy()
+
+    start = start_NED.copy()
     psi = 0.5 * math.pi - chi  # ENU azimuth of the course (only used by the segment helpers)
-    mid = sample_segments(
+    phi_in = phi
+    if backoff > 0.0:
+        e_back = -np.array([math.cos(chi), math.sin(chi), 0.0])
+        back = start + backoff * e_back
+        pre = _from_ref(sample_segments(
+            [straight_move(_enu(start), _enu(back), DELTA_REPOSITION_MPS, DRIFT_ACCEL_MPS2,
+                           m.jerk_pulse_s, psi)],
+            CONTROL_RATE_HZ,
+        ))  # fmt: skip
+        # edge-on to the air the move itself meets (wind minus the move's top speed)
+        phi_in = edge_on_phi(w_NED - DELTA_REPOSITION_MPS * e_back, chi)
+        z = np.zeros(pre.P.shape[0])
+        hover("reposition", "back off upwind of the transit", pre.P, pre.V, pre.Acc, pre.phase,
+              np.stack([np.full(pre.P.shape[0], phi_in), z, z]))  # fmt: skip
+        start = pre.P[-1].copy()
+        tp, tphi = _turn(start, phi_in, phi, dt)
+        zz = np.zeros_like(tp)
+        hover("aim", "turn edge-on to the wind", tp, zz, zz, _hover_phase(tp), tphi)
+    if windy:
+        P, Vel, Acc = _drift(start, w_NED, True, dt)
+        hover("reposition", "drift with the wind before the transit", P, Vel, Acc,
+              _hover_phase(P))  # fmt: skip
+        start = drifting_turn(P[-1].copy(), phi, phi_leg, "turn to the course in the air mass")
+    air = from_rest(start, _leg(leg, start, chi, L, dt))
+    n = air.P.shape[0]
+    t = np.arange(n, dtype=np.float64) * dt
+    w3 = np.array([w_NED[0], w_NED[1], 0.0])
+    Pg = air.P + t[:, None] * w3
+    Vg = air.V + w3
+    fixed = ~np.isnan(air.Z[:, 0])
+    wr = WingborneReference(t, Pg, Vg, air.Acc, air.phase, fixed, np.nan_to_num(air.Z),
+                            air.chi, leg)  # fmt: skip
+    tb = wingborne_plan(p, wr, feedback, np.tile(w3, (n, 1)) if windy else None)
+    blocks.append(("transit", "", tb.ref, tb.a_ref_I, tb.phase))
+    top = Pg[-1].copy()
+    if windy:
+        top = drifting_turn(top, phi_leg, phi, "turn edge-on to the wind after the flare")
+        P, Vel, Acc = _drift(top, w_NED, False, dt)
+        hover("reposition", "stop drifting after the flare", P, Vel, Acc, _hover_phase(P))
+        top = P[-1].copy()
+    mid = _from_ref(sample_segments(
         [
-            hold(top, DESCENT_HOLD_S, PHASE_HOVER, psi),
-            straight_move(top, target, descent_rate_mps, max_accel_mps2, jerk_pulse_s, psi),
-            hold(target, DESCENT_HOLD_S, PHASE_HOVER, psi),
+            hold(_enu(top), DESCENT_HOLD_S, PHASE_HOVER, psi),
+            straight_move(_enu(top), _enu(end_NED), m.descent_rate_mps, m.max_accel_mps2,
+                          m.jerk_pulse_s, psi),
+            hold(_enu(end_NED), DESCENT_HOLD_S, PHASE_HOVER, psi),
         ],
         CONTROL_RATE_HZ,
-    )
-    allp = _cat([first, _from_ref(mid)])
-    n = allp.P.shape[0]
-    fixed = ~np.isnan(allp.Z[:, 0])
-    wr = WingborneReference(
-        np.arange(n, dtype=np.float64) * dt, allp.P, allp.V, allp.Acc, allp.phase, fixed,
-        np.nan_to_num(allp.Z), allp.chi, leg,
-    )  # fmt: skip
-    return wingborne_plan(p, wr, feedback), chi, t_flare_end
+    ))  # fmt: skip
+    hover("reposition", "descend after the flare", mid.P, mid.V, mid.Acc, mid.phase)
+    return blocks, phi_in, phi
+
+
+def edge_on_profile(w_NED: A, V_NED: A, phi_near: float, dt: float) -> A:
+    """Heading-roll phi (3, n) with two derivatives that keeps the span along the air the
+    vehicle meets, ``w - V`` (the forecast mean wind minus the reference velocity, NED); of
+    the two edge-on headings the one nearer ``phi_near``; held where the air is slower than
+    :data:`EDGE_MIN_AIR_MPS`."""
+    r = w_NED[:, :2] - V_NED[:, :2]
+    ok = np.hypot(r[:, 0], r[:, 1]) >= EDGE_MIN_AIR_MPS
+    n = r.shape[0]
+    if not ok.any():
+        return np.stack([np.full(n, phi_near), np.zeros(n), np.zeros(n)])
+    a = np.arctan2(r[:, 1], r[:, 0])
+    idx = np.where(ok, np.arange(n), 0)
+    np.maximum.accumulate(idx, out=idx)
+    first = int(np.flatnonzero(ok)[0])
+    idx[:first] = first
+    a = np.unwrap(a[idx])
+    belly = -phi_near
+    cands = (a[0] + 0.5 * math.pi, a[0] - 0.5 * math.pi)
+    side = min(cands, key=lambda h: abs((h - belly + math.pi) % (2 * math.pi) - math.pi))
+    phi = -(a + (side - a[0]))
+    phi += 2 * math.pi * round((phi_near - phi[0]) / (2 * math.pi))
+    d1 = np.gradient(phi, dt) if n > 2 else np.zeros(n)
+    d2 = np.gradient(d1, dt) if n > 2 else np.zeros(n)
+    return np.stack([phi, d1, d2])
+
+
+def edge_on_phi(w_NED: A, chi: float) -> float:
+    """Heading-roll (rad) that puts the span along the wind ``w_NED`` (the hover's strong
+    direction, docs/delta-model.md "Wind"): the belly perpendicular to the wind, on the
+    side nearer the course ``chi`` (the belly's NED heading is ``-phi``)."""
+    a_w = math.atan2(float(w_NED[1]), float(w_NED[0]))
+    best = min((a_w + math.pi / 2, a_w - math.pi / 2),
+               key=lambda h: abs((h - chi + math.pi) % (2 * math.pi) - math.pi))  # fmt: skip
+    return -best
 
 
 def plan_delta_inspection(
-    p: DeltaParams, m: TurbineInspectionMission, feedback: bool = True
+    p: DeltaParams,
+    m: TurbineInspectionMission,
+    feedback: bool = True,
+    wind_mean: A | None = None,
 ) -> DeltaInspection:
-    """Plan ``m`` for the delta (module docstring).
+    """Plan ``m`` for the delta (module docstring) in the forecast mean wind ``wind_mean``
+    (layout ``MEAN_*`` of :mod:`sim.wind.kernel`; None: still air).
 
     Raises
     ------
@@ -216,6 +407,7 @@ def plan_delta_inspection(
         reference that does not keep ``standoff_m - clearance_margin_m`` from the structure.
     """
     V = transit_speed_mps(m)
+    wm = wind_mean
     upd = {
         # hover-mode transits at most at the repositioning speed (same pitch-loop limit)
         "transit_speed_mps": V if V >= WINGBORNE_MIN_MPS else min(V, DELTA_REPOSITION_MPS),
@@ -251,36 +443,45 @@ def plan_delta_inspection(
         new_acts.append(Activity(kind, label, clock, clock + dur, el, ti, length))
         clock += dur
 
+    def turn(p_NED: A, phi0: float, phi1: float, label: str) -> float:
+        """A hover turn in place (skipped when already there); returns the final phi."""
+        if abs((phi1 - phi0 + math.pi) % (2 * math.pi) - math.pi) < TURN_SKIP_RAD:
+            return phi0
+        tp, tphi = _turn(p_NED, phi0, phi1, dt)
+        z = np.zeros_like(tp)
+        r, aa, ph, _x = _hover_block(p, tp, z, z, tphi, _hover_phase(tp), feedback, wm)
+        act("aim", label, add(r, aa, ph))
+        return float(tphi[0, -1])
+
     def hover_span(a: Activity, phi_in: float | None, phi_out: float | None) -> float:
         """Fly the planner's samples of ``a``; turns from ``phi_in`` before, to ``phi_out``
-        after; returns the heading-roll at the end."""
+        after; returns the heading-roll at the end. In wind, the activities that do not
+        image (:data:`FREE_KINDS`) keep the span along the air the vehicle meets."""
         i0, i1 = idx(a.t0_s), idx(a.t1_s)
         sl = slice(i0, i1 + 1)
-        phi = phi_all[:, sl].copy()
+        w_sl = wind_NED(wm, P[sl])
+        if w_sl is not None and a.kind in FREE_KINDS:
+            near = float(phi_all[0, i0]) if phi_in is None else phi_in
+            phi = edge_on_profile(w_sl, Vel[sl], near, dt)
+        else:
+            phi = phi_all[:, sl].copy()
         if phi_in is not None:
-            # keep the planner's heading profile, shifted by whole turns to the entry side
+            # keep the heading profile, shifted by whole turns to the entry side
             k = round((phi_in - phi[0, 0]) / (2 * math.pi))
             phi[0] += 2 * math.pi * k
-            tp, tphi = _turn(P[i0], phi_in, float(phi[0, 0]), dt)
-            z = np.zeros_like(tp)
-            r, aa, ph, _x = _hover_block(p, tp, z, z, tphi, _hover_phase(tp), feedback)
-            act("aim", f"turn from the transit course before {a.label}", add(r, aa, ph))
+            turn(P[i0], phi_in, float(phi[0, 0]), f"turn before {a.label}")
         r, aa, ph, x_first = _hover_block(
-            p, P[sl], Vel[sl], Acc[sl], phi, ref.phase[sl].astype(np.int64), feedback
+            p, P[sl], Vel[sl], Acc[sl], phi, ref.phase[sl].astype(np.int64), feedback, wm
         )
         if not x0:
             x0.append(x_first)
         act(a.kind, a.label, add(r, aa, ph), a)
         end = float(phi[0, -1])
         if phi_out is not None:
-            tp, tphi = _turn(P[i1], end, phi_out, dt)
-            z = np.zeros_like(tp)
-            r, aa, ph, _x = _hover_block(p, tp, z, z, tphi, _hover_phase(tp), feedback)
-            act("aim", f"turn to the course after {a.label}", add(r, aa, ph))
-            end = float(tphi[0, -1])
+            end = turn(P[i1], end, phi_out, f"turn to the course after {a.label}")
         return end
 
-    phi_cur: float | None = None  # heading-roll after a transit (None: follow the planner)
+    phi_cur: float | None = None  # heading-roll at the end of the last block
     n_act = len(acts)
     wingborne = V >= WINGBORNE_MIN_MPS  # else hover-mode transits (the planner's moves)
     for i, a in enumerate(acts):
@@ -288,20 +489,24 @@ def plan_delta_inspection(
             continue
         nxt = acts[i + 1] if i + 1 < n_act else None
         phi_out = None
+        leg_of = None
         if wingborne and nxt is not None and nxt.kind == "transit":
-            d = P[idx(nxt.t1_s), :2] - P[idx(nxt.t0_s), :2]
-            phi_out = -math.atan2(d[1], d[0])
-        hover_span(a, phi_cur, phi_out)
-        phi_cur = None
-        if wingborne and nxt is not None and nxt.kind == "transit":
-            tb, chi, t_fl = _transit_block(
-                p, P[idx(nxt.t0_s)], P[idx(nxt.t1_s)], V, m.descent_rate_mps,
-                m.max_accel_mps2, m.jerk_pulse_s, feedback,
-            )  # fmt: skip
-            dur = add(tb.ref, tb.a_ref_I, tb.phase)
-            act("transit", nxt.label, t_fl, nxt)
-            act("reposition", f"descend after the flare ({nxt.label})", dur - t_fl)
-            phi_cur = -chi
+            s0, s1 = P[idx(nxt.t0_s)], P[idx(nxt.t1_s)]
+            w = wind_NED(wm, s0[None, :])
+            w_NED = np.zeros(3) if w is None else w[0]
+            blocks, phi_in, phi_h = _transit_blocks(p, s0, s1, V, m, w_NED, wm, feedback)
+            leg_of = (blocks, phi_h)
+            phi_out = phi_in
+        phi_cur = hover_span(a, phi_cur, phi_out)
+        if leg_of is not None and nxt is not None:
+            blocks, phi_h = leg_of
+            for kind, label, r, aa, ph in blocks:
+                dur = add(r, aa, ph)
+                if kind == "transit":
+                    act("transit", nxt.label, dur, nxt)
+                else:
+                    act(kind, f"{label} ({nxt.label})", dur)
+            phi_cur = phi_h
     R = np.concatenate(rows)
     plan = DeltaPlan(
         np.arange(R.shape[0], dtype=np.float64) * dt, R, _at_rest(x0[0]), np.concatenate(a_I),

@@ -1,0 +1,61 @@
+"""Turbine inspection with the delta wing in paper-outdoor wind (issue 9 must-show).
+
+GIVEN missions/turbine_inspection.json, the delta wing and paper-outdoor (2 m/s at 10 m,
+      power law 1/7: 2.4-2.9 m/s over 40-150 m, Dryden W20 = 4 kt, three 1-3 m/s gusts), seed 1
+WHEN it is planned in the forecast mean wind (air-relative hover work and wing-borne legs
+     drifted with the air mass, sim/delta/turbine.py) and flown
+THEN it completes without crash or clearance failure, keeps >= 3 m from the structure,
+     images >= 95 % of the blade surface, transits at >= 18 m/s and the forward-flight
+     transit costs far less energy per km than hover-mode transit.
+Measured 2026-12-15 (`twin fly ... --airframe delta --wind paper-outdoor --seed 1`): RMS /
+max position error 0.118 / 1.84 m, clearance 5.61 m, coverage 0.999, transit 19.6 m/s
+(ground speed), 8.76 Wh/km vs hover mode (ratio 0.144), 360 Wh; seeds 2-5 also complete
+(max error 0.84-2.1 m).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from missions.scenarios.schema import load_scenario
+from missions.schema import load_mission
+from sim.flight import fly
+
+MISSION = load_mission("missions/turbine_inspection.json")
+
+
+@pytest.fixture(scope="module")
+def flight():
+    return fly(MISSION, "delta", seed=1, wind=load_scenario("paper-outdoor"))
+
+
+@pytest.mark.slow
+def test_delta_inspects_the_farm_in_paper_outdoor_wind(flight) -> None:
+    m = flight.metrics
+    assert not m["crashed"] and not m["failed"], m["failure_reason"]
+    assert m["min_clearance_m"] >= 3.0
+    assert m["coverage_fraction"] >= 0.95
+    assert m["transit_speed_mps"] >= 18.0
+    assert m["rms_position_error_m"] < 0.3
+    assert m["max_position_error_m"] < 3.0
+    assert m["transit_energy_per_km_ratio_forward_to_hover"] < 0.5
+
+
+@pytest.mark.slow
+def test_free_hover_work_meets_the_air_edge_on(flight) -> None:
+    # the hover work that does not image (take-off, repositioning, drift ramps, descent,
+    # landing) keeps the span along the air it meets: the air's component normal to the
+    # wing, (v - w) . z_B, stays below 1.5 m/s on almost all of it, while the camera's
+    # passes meet up to the full mean wind face-on (2.4-2.9 m/s)
+    c = flight.result.columns
+    kinds = flight.inspection.kinds(c["t_s"])
+    q = np.stack([c[f"q_WB_{k}"] for k in "wxyz"], axis=1)
+    w, x, y, z = q.T
+    z_B = np.stack([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)], axis=1)
+    air = np.stack([c[f"v_W_mps_{k}"] - c[f"wind_W_mps_{k}"] for k in "xyz"], axis=1)
+    normal = np.abs(np.einsum("ni,ni->n", air, z_B))
+    free = np.isin(kinds, ["reposition", "takeoff", "landing", "hover"])
+    camera = np.isin(kinds, ["blade_pass", "tower_scan"])
+    assert float(np.mean(normal[free] > 1.5)) < 0.05
+    assert float(np.percentile(normal[camera], 90)) > 2.0
