@@ -39,7 +39,12 @@ def test_delta_inspects_the_farm_in_paper_outdoor_wind(flight) -> None:
     assert m["transit_speed_mps"] >= 18.0
     assert m["rms_position_error_m"] < 0.3
     assert m["max_position_error_m"] < 3.0
-    assert m["transit_energy_per_km_ratio_forward_to_hover"] < 0.5
+    # hover power (median over the hover phases) per km at 3 m/s against the flown transit
+    # energy per km (both transitions and the drift ramps' share excluded: transit only)
+    c = flight.result.columns
+    p_hover_W = float(np.median(c["power_W"][c["phase"].astype(int) == 2]))
+    hover_Wh_per_km = p_hover_W * (1000.0 / 3.0) / 3600.0
+    assert m["transit_energy_Wh_per_km"] < 0.5 * hover_Wh_per_km
 
 
 @pytest.mark.slow
