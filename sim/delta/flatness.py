@@ -248,9 +248,10 @@ def hover_feedforward(M: Model, d: A, phi: A, u0: A, v_air: A | None = None) -> 
     u0 : (4,)
         First guess of the inputs (e.g. the hover trim).
     v_air : (n, 3), optional
-        Air-relative velocity (NED, m/s) for the inputs: the reference velocity minus the
-        forecast mean wind. The attitude stays the flat map's (3.60)-(3.62), which has no
-        aerodynamic force; the elevons then balance the wind's pitching moment.
+        Air-relative velocity (NED, m/s): the reference velocity minus the forecast mean
+        wind. The inputs are solved for it and the thrust axis is tilted against the wing's
+        normal and side force (fixed point below, :data:`HOVER_WIND_PASSES` passes; a pass
+        whose solve leaves the actuator ranges is not kept).
     """
     jphi = jt.Jet(phi[0], phi[1], phi[2])
     R, _F, ang = hover_attitude(M, d, jphi)
@@ -261,8 +262,8 @@ def hover_feedforward(M: Model, d: A, phi: A, u0: A, v_air: A | None = None) -> 
     # tilt the thrust axis so that R (F_x, F_y, F_z) = m (a - g e3), i.e. the flat map
     # (3.60)-(3.62) on a_eff = a - R (0, F_y, F_z) / m (fixed point). The tilt's own rate is
     # left out of the attitude jet (its derivatives would feed the elevon forces back into
-    # the torque targets and amplify the differencing noise); in a steady wind it is the
-    # rate at which the heading turns the wing in the wind, a few hundredths of a rad/s.
+    # the torque targets and amplify the differencing noise); the feedback takes up the
+    # rate at which the tilt changes as the air the wing meets changes.
     d_eff = d.copy()
     for _ in range(HOVER_WIND_PASSES):
         Xs = s.x.copy()

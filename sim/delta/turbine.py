@@ -19,6 +19,19 @@ delta:
   vehicle turns in hover so that its belly faces along the leg (the course of the
   longitudinal map, R_b^o = R_z(chi) R_y(theta)).
 
+In wind the plan is made in the scenario's **mean** wind (the forecast; turbulence and
+gusts are left to the feedback):
+
+- the hover work's inputs are solved for the air-relative velocity and its thrust axis is
+  tilted against the wing's normal and side force (:func:`sim.delta.flatness.
+  hover_feedforward`); the work that does not image (:data:`FREE_KINDS`) keeps the span
+  along the air it meets (:func:`edge_on_profile`), the passes keep the camera's heading;
+- each transit is designed in the air mass (:func:`air_course`) and flown from rest in the
+  air: a drift ramp (:func:`_drift`) from rest over the ground to rest in the air, a turn
+  to the air course, the calm-designed leg drifted with the wind (its manoeuvres' exact
+  feedforward sees the designed air-relative motion), a turn edge-on, a ramp back to rest
+  over the ground and the descent (:func:`_transit_blocks`).
+
 The re-timed reference is proved against the structure again (the wing-borne legs climb),
 and the plan's activities are re-timed so that the turbine metrics (clearance, coverage,
 per-phase energy) read the delta's flight on its own clock.
