@@ -7,7 +7,7 @@ WHEN it is planned (sim.delta.turbine) and flown
 THEN the transits cruise wing-borne at the default 20 m/s (>= 18 m/s, issue 9), the
      re-timed reference is proved >= standoff - margin = 6 m from the structure, the flight
      keeps >= 3 m, the belly camera images >= 95 % of the blade surface, and tracking stays
-     within centimetres (measured 2026-12-15: RMS 0.032 m, max 0.11 m, clearance 5.62 m,
+     within centimetres (measured 2026-12-15: RMS 0.036 m, max 0.14 m, clearance 5.62 m,
      coverage 0.999).
 """
 
