@@ -96,8 +96,10 @@ def fly_delta_spec(
     if sensors not in ("sensors", "truth"):
         raise ValueError(f"field 'sensors': value {sensors!r} (the delta wing has no EKF: "
                          "sensors or truth)")  # fmt: skip
+    from sim.wind.build import mean_parameters
+
     p = DeltaParams()
-    plan = build_plan(p, mission, True)
+    plan = build_plan(p, mission, True, None if wind is None else mean_parameters(wind))
     ref = reference_of(plan)
     alt = float(getattr(mission, "altitude_m", getattr(mission, "altitude_start_m", 10.0)))
     wind_input, _info = flight_wind(wind, ref, alt, p, 1000.0, seed)
