@@ -242,33 +242,8 @@ def trim_family(M: Model, speeds_mps: A) -> LongitudinalFF:
 
 
 @nb.njit(cache=True)
-def normal_sensitivity(M: Model, V, chi, theta, u, out) -> None:
-    """n_theta per sample: -d(F . z_b,ref)/d(theta) / m, the acceleration along the reference
-    body z axis per radian of pitch (thrust tilt in hover: ~g; lift slope in forward flight:
-    q S C_L_alpha / m; negative on the post-stall negative-lift-slope part). Used by the
-    outer position loop of :mod:`sim.delta.closed_loop` to turn a normal-acceleration demand
-    into a pitch increment."""
-    h = 1e-5
-    for k in range(V.shape[0]):
-        R0 = _R_ob(chi[k], theta[k])
-        acc = 0.0
-        for sgn in (-1.0, 1.0):
-            R = _R_ob(chi[k], theta[k] + sgn * h)
-            vb = (R[0] * V[k, 0] + R[1] * V[k, 1] + R[2] * V[k, 2],
-                  R[3] * V[k, 0] + R[4] * V[k, 1] + R[5] * V[k, 2],
-                  R[6] * V[k, 0] + R[7] * V[k, 1] + R[8] * V[k, 2])  # fmt: skip
-            F, _t, _a = loads(M, R, vb, (0.0, 0.0, 0.0), (u[k, 0], u[k, 1], u[k, 2], u[k, 3]))
-            # force in I (R^T F), projected on the reference body z axis (row 2 of R0)
-            FI0 = R[0] * F[0] + R[3] * F[1] + R[6] * F[2]
-            FI1 = R[1] * F[0] + R[4] * F[1] + R[7] * F[2]
-            FI2 = R[2] * F[0] + R[5] * F[1] + R[8] * F[2]
-            acc += sgn * (R0[6] * FI0 + R0[7] * FI1 + R0[8] * FI2)
-        out[k] = -acc / (2.0 * h * M.m)
-
-
-@nb.njit(cache=True)
 def normal_sensitivity_R(M: Model, R_ob, V_air, u, out) -> None:
-    """n_theta of :func:`normal_sensitivity` for any attitude (the hover flatness's 3-D
+    """n_theta (see :func:`normal_sensitivity`) for any attitude (the hover flatness's 3-D
     references): the pitch is perturbed about the body y axis, ``R_b^o R_y(+-h)``.
 
     ``R_ob`` (n, 9) row-major R_o^b, ``V_air`` (n, 3) air-relative velocity (NED), ``u``
@@ -296,3 +271,19 @@ def normal_sensitivity_R(M: Model, R_ob, V_air, u, out) -> None:
             FI2 = R[2] * F[0] + R[5] * F[1] + R[8] * F[2]
             acc += sgn * (R0[6] * FI0 + R0[7] * FI1 + R0[8] * FI2)
         out[k] = -acc / (2.0 * h * M.m)
+
+
+@nb.njit(cache=True)
+def normal_sensitivity(M: Model, V, chi, theta, u, out) -> None:
+    """n_theta per sample: -d(F . z_b,ref)/d(theta) / m, the acceleration along the reference
+    body z axis per radian of pitch (thrust tilt in hover: ~g; lift slope in forward flight:
+    q S C_L_alpha / m; negative on the post-stall negative-lift-slope part). Used by the
+    outer position loop of :mod:`sim.delta.closed_loop` to turn a normal-acceleration demand
+    into a pitch increment. Attitudes ``R_b^o = R_z(chi) R_y(theta)``."""
+    R_ob = np.empty((V.shape[0], 9))
+    for k in range(V.shape[0]):
+        R = _R_ob(chi[k], theta[k])
+        for i in range(9):
+            R_ob[k, i] = R[i]
+    # theta + h of R_z(chi) R_y(theta) is R_b^o R_y(h), the general body-y perturbation
+    normal_sensitivity_R(M, R_ob, V, u, out)

@@ -54,6 +54,7 @@ from sim.delta.params import DeltaParams
 from sim.delta.plan import CONTROL_RATE_HZ, DeltaPlan, hover_rows
 from sim.delta.wingborne import (
     WINGBORNE_MIN_MPS,
+    LegDesign,
     WingborneReference,
     _enu,
     _from_ref,
@@ -173,7 +174,7 @@ def _drift(p_NED: A, w_NED: A, up: bool, dt: float) -> tuple[A, A, A]:
 
 
 def air_course(
-    p: DeltaParams, start_NED: A, end_NED: A, V: float, w_NED: A, dt: float
+    leg: LegDesign, start_NED: A, end_NED: A, w_NED: A, dt: float
 ) -> tuple[float, float, float]:
     """Course (rad, NED) and along-track length (m) of the wing-borne leg in the air mass
     that, drifted with the uniform wind ``w_NED``, joins ``start`` to ``end`` over the
@@ -182,8 +183,8 @@ def air_course(
 
     The ground displacement is ``L e(chi) + w (T_leg(L) + T_ramps)`` with
     ``T_leg = T_fixed + (L - L_min) / V``; solved by fixed-point iteration (the map
-    contracts by ``|w| / V``, 0.14 at 2.7 m/s and 20 m/s)."""
-    leg = design_leg(p, V, dt)
+    contracts by ``|w| / V``, 0.14 at 2.7 m/s and 20 m/s; V the leg's cruise speed)."""
+    V = leg.cruise_mps
     D = end_NED[:2] - start_NED[:2]
     w = np.asarray(w_NED[:2], dtype=np.float64)
     ramps = 0.0
@@ -239,13 +240,13 @@ def _hover_block(
     phi: A,
     phase: NDArray[np.int64],
     feedback: bool,
-    wind_mean: A | None = None,
+    wind: A | None = None,
 ) -> tuple[A, A, NDArray[np.int64], A]:
     """Rows of a hover-flatness block (inputs for the air-relative velocity in the forecast
-    ``wind_mean``), its acceleration, phases and first flat state."""
+    mean wind ``wind``, (n, 3) NED at the samples, from :func:`wind_NED`), its
+    acceleration, phases and first flat state."""
     dt = 1.0 / CONTROL_RATE_HZ
-    rows, ff = hover_rows(p, _derivs(P, V, Acc, dt), phi, feedback, wind_NED(wind_mean, P),
-                          HOVER_PITCH_GAIN_SCALE)  # fmt: skip
+    rows, ff = hover_rows(p, _derivs(P, V, Acc, dt), phi, feedback, wind, HOVER_PITCH_GAIN_SCALE)
     return rows, Acc, phase, ff.x[0]
 
 
@@ -258,9 +259,9 @@ def _phi_of(psi: A, dt: float) -> A:
 
 def _transit_blocks(
     p: DeltaParams,
+    leg: LegDesign,
     start_NED: A,
     end_NED: A,
-    V: float,
     m: TurbineInspectionMission,
     w_NED: A,
     wind_mean: A | None,
@@ -281,8 +282,8 @@ def _transit_blocks(
     4. hover descent from the flare's height to ``end``.
     """
     dt = 1.0 / CONTROL_RATE_HZ
-    chi, L, backoff = air_course(p, start_NED, end_NED, V, w_NED, dt)
-    leg = design_leg(p, V, dt)
+    chi, L, backoff = air_course(leg, start_NED, end_NED, w_NED, dt)
+    V = leg.cruise_mps
     if L < leg.min_length_m + V * dt:
         raise MissionError(
             f"leaves {L:.1f} m (in the air mass) between turbines, too short for a wing-borne "
@@ -300,7 +301,7 @@ def _transit_blocks(
         if phis is None:
             z = np.zeros(P.shape[0])
             phis = np.stack([np.full(P.shape[0], phi), z, z])
-        r, aa, ph2, _x = _hover_block(p, P, Vel, Acc, phis, ph, feedback, wind_mean)
+        r, aa, ph2, _x = _hover_block(p, P, Vel, Acc, phis, ph, feedback, wind_NED(wind_mean, P))
         blocks.append((kind, label, r, aa, ph2))
 
     def drifting_turn(p0: A, phi0: float, phi1: float, label: str) -> A:
@@ -384,10 +385,7 @@ def edge_on_profile(w_NED: A, V_NED: A, phi_near: float, dt: float) -> A:
     first = int(np.flatnonzero(ok)[0])
     idx[:first] = first
     a = np.unwrap(a[idx])
-    belly = -phi_near
-    cands = (a[0] + 0.5 * math.pi, a[0] - 0.5 * math.pi)
-    side = min(cands, key=lambda h: abs((h - belly + math.pi) % (2 * math.pi) - math.pi))
-    phi = -(a + (side - a[0]))
+    phi = -(a + (_edge_on_belly(float(a[0]), -phi_near) - a[0]))
     phi += 2 * math.pi * round((phi_near - phi[0]) / (2 * math.pi))
     d1 = np.gradient(phi, dt) if n > 2 else np.zeros(n)
     d2 = np.gradient(d1, dt) if n > 2 else np.zeros(n)
@@ -398,10 +396,14 @@ def edge_on_phi(w_NED: A, chi: float) -> float:
     """Heading-roll (rad) that puts the span along the wind ``w_NED`` (the hover's strong
     direction, docs/delta-model.md "Wind"): the belly perpendicular to the wind, on the
     side nearer the course ``chi`` (the belly's NED heading is ``-phi``)."""
-    a_w = math.atan2(float(w_NED[1]), float(w_NED[0]))
-    best = min((a_w + math.pi / 2, a_w - math.pi / 2),
-               key=lambda h: abs((h - chi + math.pi) % (2 * math.pi) - math.pi))  # fmt: skip
-    return -best
+    return -_edge_on_belly(math.atan2(float(w_NED[1]), float(w_NED[0])), chi)
+
+
+def _edge_on_belly(a_air: float, near: float) -> float:
+    """Of the two belly headings perpendicular to the air's azimuth ``a_air`` (NED, rad),
+    the one nearer ``near``."""
+    return min((a_air + math.pi / 2, a_air - math.pi / 2),
+               key=lambda h: abs((h - near + math.pi) % (2 * math.pi) - math.pi))  # fmt: skip
 
 
 def plan_delta_inspection(
@@ -420,7 +422,6 @@ def plan_delta_inspection(
         reference that does not keep ``standoff_m - clearance_margin_m`` from the structure.
     """
     V = transit_speed_mps(m)
-    wm = wind_mean
     upd = {
         # hover-mode transits at most at the repositioning speed (same pitch-loop limit)
         "transit_speed_mps": V if V >= WINGBORNE_MIN_MPS else min(V, DELTA_REPOSITION_MPS),
@@ -462,7 +463,9 @@ def plan_delta_inspection(
             return phi0
         tp, tphi = _turn(p_NED, phi0, phi1, dt)
         z = np.zeros_like(tp)
-        r, aa, ph, _x = _hover_block(p, tp, z, z, tphi, _hover_phase(tp), feedback, wm)
+        r, aa, ph, _x = _hover_block(
+            p, tp, z, z, tphi, _hover_phase(tp), feedback, wind_NED(wind_mean, tp)
+        )
         act("aim", label, add(r, aa, ph))
         return float(tphi[0, -1])
 
@@ -472,7 +475,7 @@ def plan_delta_inspection(
         image (:data:`FREE_KINDS`) keep the span along the air the vehicle meets."""
         i0, i1 = idx(a.t0_s), idx(a.t1_s)
         sl = slice(i0, i1 + 1)
-        w_sl = wind_NED(wm, P[sl])
+        w_sl = wind_NED(wind_mean, P[sl])
         if w_sl is not None and a.kind in FREE_KINDS:
             near = float(phi_all[0, i0]) if phi_in is None else phi_in
             phi = edge_on_profile(w_sl, Vel[sl], near, dt)
@@ -484,7 +487,7 @@ def plan_delta_inspection(
             phi[0] += 2 * math.pi * k
             turn(P[i0], phi_in, float(phi[0, 0]), f"turn before {a.label}")
         r, aa, ph, x_first = _hover_block(
-            p, P[sl], Vel[sl], Acc[sl], phi, ref.phase[sl].astype(np.int64), feedback, wm
+            p, P[sl], Vel[sl], Acc[sl], phi, ref.phase[sl].astype(np.int64), feedback, w_sl
         )
         if not x0:
             x0.append(x_first)
@@ -497,17 +500,18 @@ def plan_delta_inspection(
     phi_cur: float | None = None  # heading-roll at the end of the last block
     n_act = len(acts)
     wingborne = V >= WINGBORNE_MIN_MPS  # else hover-mode transits (the planner's moves)
+    leg = design_leg(p, V, dt) if wingborne else None  # the same transitions on every leg
     for i, a in enumerate(acts):
         if a.kind == "transit" and wingborne:
             continue
         nxt = acts[i + 1] if i + 1 < n_act else None
         phi_out = None
         leg_of = None
-        if wingborne and nxt is not None and nxt.kind == "transit":
+        if leg is not None and nxt is not None and nxt.kind == "transit":
             s0, s1 = P[idx(nxt.t0_s)], P[idx(nxt.t1_s)]
-            w = wind_NED(wm, s0[None, :])
+            w = wind_NED(wind_mean, s0[None, :])
             w_NED = np.zeros(3) if w is None else w[0]
-            blocks, phi_in, phi_h = _transit_blocks(p, s0, s1, V, m, w_NED, wm, feedback)
+            blocks, phi_in, phi_h = _transit_blocks(p, leg, s0, s1, m, w_NED, wind_mean, feedback)
             leg_of = (blocks, phi_h)
             phi_out = phi_in
         phi_cur = hover_span(a, phi_cur, phi_out)

@@ -22,7 +22,7 @@ from sim.delta.plan import DeltaPlan
 from sim.delta.simulate import simulate_plan
 from sim.delta.transition import _R_ob, normal_sensitivity, normal_sensitivity_R
 from sim.delta.trim import solve_hover
-from sim.delta.turbine import _at_rest, _hover_block, edge_on_profile
+from sim.delta.turbine import _at_rest, _hover_block, edge_on_profile, wind_NED
 from sim.wind.kernel import constant_wind
 
 P = DeltaParams()
@@ -40,7 +40,7 @@ def _hover(wind_toward_ENU: tuple[float, float, float], forecast: bool, scale: f
     m, seq = constant_wind(wind_toward_ENU)
     phase = np.full(N, 2, dtype=np.int64)
     r, a, ph, x0 = _hover_block(P, pos, z, z, np.zeros((3, N)), phase, True,
-                                m if forecast else None)  # fmt: skip
+                                wind_NED(m, pos) if forecast else None)  # fmt: skip
     r[:, cl.R_KP + 2] *= scale
     r[:, cl.R_KI + 2] *= scale
     r[:, cl.R_KD + 2] *= scale
@@ -95,16 +95,26 @@ def test_spanwise_flow_has_no_side_force_jump() -> None:
 def test_normal_sensitivity_for_any_attitude_equals_the_longitudinal_one(
     chi: float, theta: float, v: tuple[float, float, float]
 ) -> None:
-    # GIVEN R_b^o = R_z(chi) R_y(theta) (the unified map's attitudes) THEN the pitch
-    # perturbation about body y of normal_sensitivity_R is the theta perturbation of
-    # normal_sensitivity: the same n_theta; at hover about g (thrust tilt only)
+    # GIVEN R_b^o = R_z(chi) R_y(theta) (the unified map's attitudes) THEN the body-y
+    # perturbation of normal_sensitivity_R (and normal_sensitivity, which uses it) equals
+    # the derivative in theta written out here: -d/dtheta (z_B,ref . R^T F(theta)) / m by a
+    # central difference of the loads; at hover it is about g (thrust tilt only)
     V = np.array([v])
     u = np.array([[0.0, 0.0, 0.5, 0.5]])
     a = np.zeros(1)
     b = np.zeros(1)
     normal_sensitivity(M, V, np.array([chi]), np.array([theta]), u, a)
     normal_sensitivity_R(M, np.array([_R_ob(chi, theta)]), V, u, b)
-    assert b[0] == pytest.approx(a[0], rel=1e-9)
+    z_ref = np.array(_R_ob(chi, theta)).reshape(3, 3)[2]
+    h = 1e-5
+    proj = []
+    for th in (theta + h, theta - h):
+        R = np.array(_R_ob(chi, th)).reshape(3, 3)
+        F, _t, _a = loads(M, tuple(R.ravel()), tuple(R @ V[0]), (0.0, 0.0, 0.0), tuple(u[0]))
+        proj.append(z_ref @ (R.T @ np.array(F)))
+    expected = -(proj[0] - proj[1]) / (2.0 * h * M.m)
+    assert b[0] == pytest.approx(expected, rel=1e-6)
+    assert a[0] == pytest.approx(expected, rel=1e-6)
     if v == (0.0, 0.0, 0.0):
         assert b[0] == pytest.approx(P.g_mps2, rel=0.05)
 
