@@ -29,8 +29,13 @@ from sim.sensors.scenario import fault_records
 OTHER_ALLOCATION = {"algorithm1": "hover", "hover": "algorithm1"}
 
 
-def default_out_dir(mission_name: str, airframe: str, allocation: str, seed: int) -> Path:
-    return Path("out") / f"{mission_name}-{airframe}-{allocation}-seed{seed}"
+def default_out_dir(
+    mission_name: str, airframe: str, allocation: str, seed: int, wind: WindScenario | None
+) -> Path:
+    """``out/<mission>-<airframe>-<allocation>-seed<N>[-wind-<scenario>]``: a flight in wind
+    does not overwrite the calm one's report."""
+    name = f"{mission_name}-{airframe}-{allocation}-seed{seed}"
+    return Path("out") / (name if wind is None else f"{name}-wind-{wind.name}")
 
 
 def write_flight_recording(flight: Flight, path: Path) -> Path:
@@ -96,9 +101,7 @@ def run_fly(
             quiet=quiet, wind=wind, feedback=feedback,
         )  # fmt: skip
     console = Console(stderr=quiet)
-    out = out_dir or default_out_dir(mission.name, airframe, allocation, seed)
-    if wind is not None and out_dir is None:
-        out = out.with_name(f"{out.name}-wind-{wind.name}")
+    out = out_dir or default_out_dir(mission.name, airframe, allocation, seed, wind)
     out.mkdir(parents=True, exist_ok=True)
     flights = [
         fly(

@@ -84,7 +84,7 @@ def run_fly_delta(
     console = Console(stderr=quiet)
     alloc = "flatness-svdpid" if feedback else "flatness-ff"
     name = str(getattr(mission, "name", "mission"))
-    out = out_dir or default_out_dir(name, "delta", alloc, seed)
+    out = out_dir or default_out_dir(name, "delta", alloc, seed, wind)
     out.mkdir(parents=True, exist_ok=True)
     flights = [fly(mission, "delta", seed=seed, wind=wind, feedback=feedback)]
     if feedback:

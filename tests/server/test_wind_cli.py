@@ -72,3 +72,18 @@ def test_replay_is_bit_identical_across_processes(tmp_path: Path):
     assert digests[0] == digests[1]
     text = (tmp_path / "run0" / "recording.csv").read_text()
     assert '"wind_scenario":"paper-outdoor"' in text and '"wind_seed":7' in text
+
+
+def test_default_report_folder_keeps_calm_and_wind_flights_apart():
+    # GIVEN the same mission, airframe and seed flown calm and in paper-outdoor, for either
+    # airframe; WHEN no --out is given THEN the two reports go to different folders (the
+    # wind one suffixed with the scenario), so the wind flight does not overwrite the calm one
+    from missions.scenarios.schema import load_scenario
+    from server.fly_command import default_out_dir
+
+    wind = load_scenario("paper-outdoor")
+    for airframe, alloc in (("white", "algorithm1"), ("delta", "flatness-svdpid")):
+        calm = default_out_dir("turbine-inspection", airframe, alloc, 1, None)
+        windy = default_out_dir("turbine-inspection", airframe, alloc, 1, wind)
+        assert calm.name == f"turbine-inspection-{airframe}-{alloc}-seed1"
+        assert windy.name == f"{calm.name}-wind-paper-outdoor"
