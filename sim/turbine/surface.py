@@ -110,35 +110,47 @@ def blade_patches(
     outward normal along ``cos(theta)/a c + sin(theta)/b p``; its surface is the quadrant
     of the normal measured from the chord (|angle| < 45 deg: LE, > 135 deg: TE, else PS
     for the pressure side ``p``, SS opposite).
+
+    The split is by construction: the normal's angle is monotonic in theta and reaches
+    45 deg at ``theta_1 = atan2(b, a)``, so each section's four surfaces are the theta arcs
+    ``(-theta_1, theta_1)`` (LE), ``(theta_1, pi - theta_1)`` (PS),
+    ``(pi - theta_1, pi + theta_1)`` (TE) and ``(pi + theta_1, 2 pi - theta_1)`` (SS), and
+    each arc gets ``n_around / 4`` samples at the midpoints of equal sub-arcs. No sample lies
+    on a boundary, whatever the CPU's last bit of ``arctan2``.
     """
+    if n_around % 4 != 0 or n_around <= 0:
+        raise ValueError(f"n_around: {n_around} must be a positive multiple of 4 (one arc each)")
     par = turbine.params
     n_st = max(2, math.ceil((par.rotor_radius_m - par.hub_radius_m) / span_step_m) + 1)
     r = np.linspace(par.hub_radius_m, par.rotor_radius_m, n_st)
     sec = blade_sections(turbine, blade, r)
-    th = (np.arange(n_around) + 0.5) * 2.0 * math.pi / n_around
-    ct, st = np.cos(th)[None, :, None], np.sin(th)[None, :, None]
     a = sec.semi_chord_m[:, None, None]
     b = sec.semi_thickness_m[:, None, None]
+    th1 = np.arctan2(sec.semi_thickness_m, sec.semi_chord_m)  # (n_st,)
+    lo = np.stack([-th1, th1, math.pi - th1, math.pi + th1], axis=1)  # (n_st, 4)
+    hi = np.stack([th1, math.pi - th1, math.pi + th1, 2.0 * math.pi - th1], axis=1)
+    n_q = n_around // 4
+    frac = (np.arange(n_q) + 0.5) / n_q
+    th = (lo[:, :, None] + (hi - lo)[:, :, None] * frac[None, None, :]).reshape(n_st, n_around)
+    dth = np.repeat((hi - lo) / n_q, n_q, axis=1)  # (n_st, n_around) arc step, rad
+    ct, st = np.cos(th)[..., None], np.sin(th)[..., None]
     c = sec.chord_W[:, None, :]
     pn = sec.normal_W[:, None, :]
     pts = sec.centre_W_m[:, None, :] + a * ct * c + b * st * pn
     nrm = ct / a * c + st / b * pn
     nrm /= np.linalg.norm(nrm, axis=2, keepdims=True)
     # patch area: local perimeter element x span step
-    dth = 2.0 * math.pi / n_around
-    dl = np.sqrt((a * np.sin(th)[None, :, None]) ** 2 + (b * np.cos(th)[None, :, None]) ** 2)
+    dl = np.sqrt((a * st) ** 2 + (b * ct) ** 2)[..., 0]
     dr = np.full(n_st, r[1] - r[0])
     dr[[0, -1]] *= 0.5
-    area = (dl[..., 0] * dth) * dr[:, None]
-    ang = np.degrees(np.arctan2(st[..., 0] / b[..., 0], ct[..., 0] / a[..., 0]))
-    ang = np.broadcast_to(ang, area.shape)
-    surf = np.where(
-        np.abs(ang) < 45.0, SURF_LE, np.where(np.abs(ang) > 135.0, SURF_TE, SURF_PS)
-    ).astype(np.int16)
-    surf[(ang < -45.0) & (ang > -135.0)] = SURF_SS
+    area = (dl * dth) * dr[:, None]
+    surf = np.broadcast_to(
+        np.repeat(np.array([SURF_LE, SURF_PS, SURF_TE, SURF_SS], dtype=np.int16), n_q),
+        area.shape,
+    ).copy()
     n = area.size
     tb, pt, bl = _labels(n, turbine_index, PART_BLADE, blade)
-    max_perim_step = float(np.max(dl) * dth)
+    max_perim_step = float(np.max(dl * dth))
     spacing = 0.5 * math.hypot(max_perim_step, float(r[1] - r[0]))
     return SurfacePatches(
         pts.reshape(n, 3),

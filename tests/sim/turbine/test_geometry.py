@@ -9,7 +9,14 @@ import pytest
 
 from sim.turbine.geometry import PlacedTurbine, blade_section_table, blade_sections
 from sim.turbine.params import NREL_5MW
-from sim.turbine.surface import SURF_LE, SURF_TE, blade_patches, tower_patches
+from sim.turbine.surface import (
+    SURF_LE,
+    SURF_PS,
+    SURF_SS,
+    SURF_TE,
+    blade_patches,
+    tower_patches,
+)
 
 
 def test_hub_height_and_overhang_match_the_reference_turbine() -> None:
@@ -68,3 +75,50 @@ def test_patch_areas_add_up_to_the_surface() -> None:
     le = bp.area_m2[bp.surface == SURF_LE].sum()
     te = bp.area_m2[bp.surface == SURF_TE].sum()
     assert le == pytest.approx(te, rel=0.02)  # symmetric ellipse (up to the sampling)
+
+
+def _normal_angle_deg(t: PlacedTurbine, blade: int) -> tuple[np.ndarray, np.ndarray]:
+    """Each blade sample's normal angle from its section's chord (deg), and its surface label.
+
+    The angle is measured in the test from the returned normals and the section frame,
+    independently of how the product assigns the label.
+    """
+    par = t.params
+    bp = blade_patches(t, blade)
+    n_st = bp.area_m2.size // 36
+    r = np.linspace(par.hub_radius_m, par.rotor_radius_m, n_st)
+    sec = blade_sections(t, blade, r)
+    nrm = bp.n_W.reshape(n_st, 36, 3)
+    ang = np.degrees(
+        np.arctan2(
+            np.einsum("sak,sk->sa", nrm, sec.normal_W), np.einsum("sak,sk->sa", nrm, sec.chord_W)
+        )
+    )
+    return ang.reshape(-1), bp.surface
+
+
+def test_every_blade_sample_lies_strictly_inside_its_surface_quadrant() -> None:
+    # GIVEN the NREL 5 MW blade, whose circular root sections put the 45 deg quadrant
+    # boundary exactly on a uniform theta grid WHEN sampled THEN no sample is within
+    # 0.5 deg of a boundary and each label is the quadrant its normal points into
+    ang, surf = _normal_angle_deg(PlacedTurbine((0.0, 0.0, 0.0)), 0)
+    margin = np.min(np.abs(np.abs(ang)[:, None] - np.array([45.0, 135.0])[None, :]))
+    assert margin > 0.5
+    assert np.all((np.abs(ang) < 45.0) == (surf == SURF_LE))
+    assert np.all((np.abs(ang) > 135.0) == (surf == SURF_TE))
+    assert np.all(((ang > 45.0) & (ang < 135.0)) == (surf == SURF_PS))
+    assert np.all(((ang < -45.0) & (ang > -135.0)) == (surf == SURF_SS))
+
+
+def test_surface_split_survives_a_few_ulps_of_input() -> None:
+    # GIVEN two placements a few ulps apart in yaw WHEN sampled THEN the same labels and
+    # the same LE / TE areas (to rounding): the split does not hinge on the last bit
+    yaw = 0.3
+    yaw_ulps = float(np.nextafter(np.nextafter(np.nextafter(yaw, 1.0), 1.0), 1.0))
+    a = blade_patches(PlacedTurbine((0.0, 0.0, 0.0), yaw_rad=yaw), 1)
+    b = blade_patches(PlacedTurbine((0.0, 0.0, 0.0), yaw_rad=yaw_ulps), 1)
+    assert np.array_equal(a.surface, b.surface)
+    for s in (SURF_LE, SURF_TE):
+        assert a.area_m2[a.surface == s].sum() == pytest.approx(
+            b.area_m2[b.surface == s].sum(), rel=1e-12
+        )
