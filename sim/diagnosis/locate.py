@@ -9,12 +9,16 @@ state and inputs (:mod:`sim.diagnosis.models`), for the airborne samples.
 - significance: ``z = RMS(lowpass(r)) / noise level of lowpass`` (> 3: significant);
 - whereabouts: RMS of the low-passed residual in quintile bins of each envelope variable
   (airspeed, alpha, climb and advance ratio, rotor speed, height above ground, signs of the
-  vertical acceleration and of the body rates) and over time.
+  vertical acceleration and of the body rates) and over time;
+- airborne samples (:func:`airborne_mask`): ``contact`` < 0.5 where the recording has it (the
+  vehicle's own land detector and arming state for PX4/ArduPilot logs), else height above
+  ground > 0.3 m with height = world z (ENU) minus the ground height (0 unless the metadata
+  gives ``ground_height_m``), never "above the lowest point of the flight".
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
@@ -30,6 +34,7 @@ AXIS_WORDS = ("body-x force", "body-y force", "body-z (thrust-axis) force", "bod
               "body-y moment", "body-z (yaw) moment")  # fmt: skip
 AXIS_UNITS = ("N", "N", "N", "N m", "N m", "N m")
 Z_SIGNIFICANT = 3.0
+GROUND_CLEARANCE_M = 0.3  # without a contact column: airborne above this height
 ENVELOPE_UNITS = {
     "airspeed_mps": "m/s", "alpha_deg": "deg", "climb_ratio": "", "advance_ratio": "",
     "rotor_radps": "rad/s", "height_m": "m", "accel_z_sign": "", "rate_x_sign": "",
@@ -48,6 +53,53 @@ class Located:
     used: NDArray[np.bool_]  # mask over the recording's samples
     statements: list[str]
     where: list[dict]
+    ground: dict = field(default_factory=dict)  # airborne_mask's account of dropped samples
+
+
+def ground_height_m(rec: Recording) -> float | None:
+    """The ground height (world z, m) a recording's metadata gives, or None."""
+    for d in (rec.meta, rec.meta.get("extra") or {}):
+        v = d.get("ground_height_m") if isinstance(d, dict) else None
+        if isinstance(v, int | float) and not isinstance(v, bool) and np.isfinite(v):
+            return float(v)
+    return None
+
+
+def airborne_mask(rec: Recording) -> tuple[NDArray[np.bool_], float, dict]:
+    """Airborne samples, the ground height (world z, m) and an account of what was dropped.
+
+    With a ``contact`` column: airborne where contact < 0.5; the ground height is the median
+    z while in contact (or the metadata's ``ground_height_m``). Without: the ground is at the
+    metadata's ``ground_height_m`` (default z = 0, ENU) and a sample is airborne when its
+    height above it exceeds 0.3 m. Returns ``(air, ground_z, info)``; ``info["message"]``
+    says how many samples were dropped and why.
+    """
+    z = rec.vec("p_W_m")[:, 2]
+    meta_z = ground_height_m(rec)
+    n = len(z)
+    if "contact" in rec.columns:
+        c = rec.columns["contact"]
+        air = c < 0.5
+        on = ~air
+        ground_z = float(np.median(z[on])) if on.any() else (meta_z if meta_z is not None else 0.0)
+        why = "on the ground by the recording's contact column"
+        if rec.meta.get("extra", {}).get("contact"):
+            why += f" ({rec.meta['extra']['contact']})"
+    else:
+        ground_z = meta_z if meta_z is not None else 0.0
+        air = z - ground_z > GROUND_CLEARANCE_M
+        src = "the metadata's ground_height_m" if meta_z is not None else "ground at z = 0 (ENU)"
+        why = f"within {GROUND_CLEARANCE_M} m of the ground ({src}, no contact column)"
+    n_drop = int(n - air.sum())
+    info = {
+        "samples": n,
+        "airborne": int(air.sum()),
+        "dropped_ground": n_drop,
+        "ground_z_m": ground_z,
+        "reason": why,
+        "message": f"{n_drop} of {n} samples dropped: {why}",
+    }
+    return air, ground_z, info
 
 
 def _rotor_input(
@@ -115,14 +167,7 @@ def build_context(
     # duties become rotor speeds only if the model maps them (the twin's own motor model)
     is_speed = group != "rotor_cmd" or bool(getattr(model, "maps_duty_to_speed", False))
     acc = rec.vec("acc_B_mps2") if rec.has_vec("acc_B_mps2") else None
-    ground_z = float(np.min(p[:, 2]))
-    if "contact" in rec.columns:
-        air = rec.columns["contact"] < 0.5
-        on = rec.columns["contact"] > 0.5
-        if on.any():
-            ground_z = float(np.median(p[on, 2]))
-    else:
-        air = p[:, 2] > ground_z + 0.3
+    air, ground_z, _ = airborne_mask(rec)
     height = np.maximum(p[:, 2] - ground_z + getattr(model, "rest_height_m", 0.0), 0.0)
     implied, dw, src = implied_loads(
         mass_kg=model.mass_kg, J_B_kgm2=model.J_B_kgm2, J_P_kgm2=model.J_P_kgm2,
@@ -226,6 +271,23 @@ def _fmt(x: float) -> str:
     return f"{x:.3g}"
 
 
+def envelope_label(ctx: Context, name: str) -> tuple[str, str]:
+    """Printed name and unit of envelope variable ``name`` for this recording's input kind:
+    with normalised commands (0..1, not mapped to rotor speed) the rotor variable is a
+    command without unit and the advance/climb ratios are airspeeds in m/s (there is no tip
+    speed to divide by)."""
+    rot = ctx.envelope.get("rotor_radps")
+    is_cmd = ctx.rotor_source == "rotor_cmd" and (rot is None or float(np.max(rot)) <= 1.5)
+    if is_cmd:
+        cmd_labels = {"rotor_radps": ("rotor command", ""),
+                      "advance_ratio": ("horizontal airspeed", "m/s"),
+                      "climb_ratio": ("climb airspeed", "m/s")}  # fmt: skip
+        if name in cmd_labels:
+            return cmd_labels[name]
+    u = ENVELOPE_UNITS.get(name, "")
+    return (name.rsplit("_", 1)[0] if u else name), u
+
+
 def whereabouts(ctx: Context, r_lp_axis: NDArray[np.float64]) -> dict:
     """Where |low-passed residual| concentrates: best envelope bin and time span."""
     total = float(np.sqrt(np.mean(r_lp_axis**2)))
@@ -247,13 +309,13 @@ def whereabouts(ctx: Context, r_lp_axis: NDArray[np.float64]) -> dict:
             if m.sum() < 0.1 * len(x):
                 continue
             rms = float(np.sqrt(np.mean(r_lp_axis[m] ** 2)))
-            u = ENVELOPE_UNITS.get(name, "")
+            lab, u = envelope_label(ctx, name)
             if b == 0:
-                desc = f"{name.rsplit('_', 1)[0] if u else name} < {_fmt(qs[1])} {u}".strip()
+                desc = f"{lab} < {_fmt(qs[1])} {u}".strip()
             elif b == 4:
-                desc = f"{name.rsplit('_', 1)[0] if u else name} > {_fmt(qs[4])} {u}".strip()
+                desc = f"{lab} > {_fmt(qs[4])} {u}".strip()
             else:
-                desc = f"{_fmt(qs[b])} < {name.rsplit('_', 1)[0] if u else name} < {_fmt(qs[b + 1])} {u}".strip()  # noqa: E501
+                desc = f"{_fmt(qs[b])} < {lab} < {_fmt(qs[b + 1])} {u}".strip()
             best.append((rms / max(total, 1e-12), name, desc))
     best.sort(reverse=True)
     t = ctx.t_s
@@ -277,6 +339,7 @@ def locate(
 ) -> Located:
     """Residuals, noise floor, significance and plain-language statements."""
     ctx, used = build_context(rec, model, wind_known, wind_offset_W)
+    _, _, ground = airborne_mask(rec)
     r = ctx.implied - ctx.pred
     floor, lp_noise, r_lp = noise_levels(r, ctx.dt_s)
     rms_lp = np.sqrt(np.mean(r_lp**2, axis=0))
@@ -294,4 +357,7 @@ def locate(
                 f"{AXIS_WORDS[a]} residual of {_fmt(rms_lp[a])} {AXIS_UNITS[a]} RMS, "
                 f"{z[a]:.1f}x its noise level ({_fmt(lp_noise[a])} {AXIS_UNITS[a]}),{tail}"
             )
-    return Located(ctx, r, r_lp, floor, lp_noise, z, used, statements, where)
+    ground["dropped_transitions"] = int(ground["airborne"] - used.sum())
+    ground["message"] += (f"; {ground['dropped_transitions']} more around take-off/touch-down and"
+                          " at the record's edges (filter transients)")  # fmt: skip
+    return Located(ctx, r, r_lp, floor, lp_noise, z, used, statements, where, ground)

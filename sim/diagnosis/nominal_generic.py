@@ -163,6 +163,22 @@ class GenericNominal:
         return d
 
 
+WING_KEYS = ("area_m2", "cl_alpha_per_rad", "cd0", "cd_alpha2")
+
+
+def _wing(wing: Any, where: str) -> dict[str, float] | None:
+    """The optional flat-wing block: one line naming a missing or bad key."""
+    if wing is None:
+        return None
+    if not isinstance(wing, dict):
+        raise GenericFileError(f"{where}: field 'wing': must be a mapping with {', '.join(WING_KEYS)}")
+    for k in WING_KEYS:
+        if k not in wing:
+            raise GenericFileError(f"{where}: field 'wing.{k}': missing (the wing block needs "
+                                   f"{', '.join(WING_KEYS)})")  # fmt: skip
+    return {k: _num(wing, k, f"{where} wing") for k in WING_KEYS}
+
+
 def parse_generic(d: dict[str, Any], where: str) -> GenericNominal:
     """Validate a ``kind: multirotor`` airframe file."""
     rotors = d.get("rotors")
@@ -211,7 +227,7 @@ def parse_generic(d: dict[str, Any], where: str) -> GenericNominal:
         exponent=float(th.get("exponent", 2.0)),
         k_m=_num(d.get("torque") or {"k_m": 0.0}, "k_m", where + " torque"),
         J_P_kgm2=float(d.get("rotor_inertia_kgm2", 0.0)),
-        wing=None if wing is None else {k: float(wing[k]) for k in ("area_m2", "cl_alpha_per_rad", "cd0", "cd_alpha2")},  # noqa: E501
+        wing=_wing(wing, where),
         effects={k: {n: float(x) for n, x in v.items()} for k, v in eff.items()},
         source=d,
     )  # fmt: skip

@@ -11,12 +11,20 @@ twin recording. The diagnosis needs at least:
   (normalised command in [0, 1]) or ``rotor_cmd_radps_<i>`` (commanded speed, rad/s).
 
 Optional: ``acc_B_mps2_{x,y,z}`` (specific force, m/s^2, +g along k_B at hover),
-``battery_V``, ``elevon_rad_<i>``, ``wind_W_mps_{x,y,z}``, ``contact``.
+``battery_V``, ``battery_A``, ``elevon_rad_<i>``, ``wind_W_mps_{x,y,z}``, ``contact``.
+
+Quaternions must be unit: a norm off by more than :data:`QUAT_REFUSE` (0.05) is refused
+naming the column (a wrong convention or a scaled export, not rounding); off by more than
+:data:`QUAT_RENORMALISE` (1e-3) it is renormalised, with a warning naming the norm (an
+unnormalised q scales every rotation by |q|^2: a norm of 1.013 scales them by 1.026).
 """
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
+
+import numpy as np
 
 from sim.recording import Recording, read_recording
 
@@ -31,8 +39,47 @@ ROTOR_GROUPS: tuple[str, ...] = ("rotor_radps", "rotor_cmd_radps", "rotor_cmd")
 """Per-rotor input groups, in order of preference (measured speed first)."""
 
 
+QUAT_RENORMALISE = 1e-3
+QUAT_REFUSE = 0.05
+
+
 class ContractError(ValueError):
     """A recording does not satisfy the CSV contract; the message names the field."""
+
+
+class ContractWarning(UserWarning):
+    """A recording was repaired on import (e.g. quaternions renormalised)."""
+
+
+def check_quaternion(rec: Recording, group: str = "q_WB") -> str | None:
+    """Refuse (|1 - |q|| > 0.05) or renormalise in place (> 1e-3) ``group``; returns the
+    warning line when renormalised (also issued as :class:`ContractWarning` and kept in
+    ``rec.meta["extra"]["import_warnings"]``), else None."""
+    names = [f"{group}_{c}" for c in "wxyz"]
+    q = np.stack([rec.columns[n] for n in names], axis=1)
+    norm = np.linalg.norm(q, axis=1)
+    if not np.all(np.isfinite(norm)):
+        i = int(np.argmax(~np.isfinite(norm)))
+        raise ContractError(f"field {names[0]!r}: row {i} is not a finite quaternion")
+    dev = np.abs(norm - 1.0)
+    i = int(np.argmax(dev))
+    if dev[i] > QUAT_REFUSE:
+        raise ContractError(
+            f"field {names[0]!r}: quaternion norm {norm[i]:.4f} at row {i} (t_s = "
+            f"{rec.t_s[i]:.3f}) is not 1 (> {QUAT_REFUSE} off): refused, check the "
+            "quaternion convention and scaling"
+        )
+    if dev[i] > QUAT_RENORMALISE:
+        for k, n in enumerate(names):
+            rec.columns[n] = q[:, k] / norm
+        msg = (f"field {names[0]!r}: quaternion norm up to {norm[i]:.4f} (row {i}); "
+               "renormalised to 1")  # fmt: skip
+        warnings.warn(msg, ContractWarning, stacklevel=2)
+        extra = rec.meta.setdefault("extra", {})
+        if isinstance(extra, dict):
+            extra.setdefault("import_warnings", []).append(msg)
+        return msg
+    return None
 
 
 def rotor_group(rec: Recording) -> str:
@@ -59,8 +106,6 @@ def check_contract(rec: Recording) -> str:
         raise ContractError(
             f"field 't_s': {rec.n_samples} samples in {rec.source}; need at least 50"
         )
-    import numpy as np
-
     dt = np.diff(rec.t_s)
     if not np.all(dt > 0):
         i = int(np.argmax(~(dt > 0)))
@@ -68,6 +113,7 @@ def check_contract(rec: Recording) -> str:
             f"field 't_s': value {rec.t_s[i + 1]!r} at row {i + 1} is not after the previous"
             " sample (times must increase)"
         )
+    check_quaternion(rec)
     return rotor_group(rec)
 
 

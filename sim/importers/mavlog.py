@@ -2,7 +2,20 @@
 
 Dataflash messages: ``XKQ`` (EKF3 quaternion NED<-FRD; falls back to ``ATT`` Euler angles
 in deg), ``XKF1`` (PN, PE, PD, VN, VE, VD; falls back to ``NKF1``), ``IMU`` (GyrX..Z rad/s,
-AccX..Z m/s^2, FRD, instance 0), ``RCOU`` (C1..Cn PWM), ``BAT`` (Volt).
+AccX..Z m/s^2, FRD, instance 0), ``RCOU`` (C1..Cn PWM), ``BAT`` (Volt, Curr -> ``battery_V``,
+``battery_A``), ``PARM`` (parameters), ``EV`` / ``ARM`` (land state and arming -> ``contact``).
+
+Rotor outputs: the ``RCOU`` channels whose ``SERVO<n>_FUNCTION`` is 33..40 (Motor 1..8), in
+motor order (else the channels that carry a PWM). Command = (PWM - MOT_PWM_MIN) /
+(MOT_PWM_MAX - MOT_PWM_MIN) (ArduCopter AP_MotorsMulticopter; when those are 0 the throttle
+channel's ``RC<n>_MIN/MAX``, n = ``RCMAP_THROTTLE``, default 3; else 1000-2000 us).
+``contact`` = 1 while disarmed or landed: ``EV`` ids (AP_Logger LogStructure.h ``LogEvent``)
+ARMED 10, DISARMED 11, LAND_COMPLETE_MAYBE 17 and LAND_COMPLETE 18 (landed), NOT_LANDED 28
+(airborne), and ``ARM.ArmState``; the state before the first event is the opposite of it
+(a log that starts with DISARMED started armed; one whose first land event is LAND_COMPLETE
+started airborne).
+``AHRS_TRIM_X/Y`` (rad; the AHRS attitude is trimmed by them, the logged IMU is not) and
+``INS_POS*``, ``FRAME_CLASS/TYPE``, ``MOT_THST_HOVER/EXPO`` go into metadata, not applied.
 Telemetry (``.tlog``): ``ATTITUDE_QUATERNION`` (or ``ATTITUDE``), ``LOCAL_POSITION_NED``,
 ``ATTITUDE.roll/pitch/yawspeed`` for rates, ``RAW_IMU``/``SCALED_IMU`` (mg -> m/s^2),
 ``SERVO_OUTPUT_RAW``, ``SYS_STATUS.voltage_battery`` (mV).
@@ -19,19 +32,26 @@ from typing import Any
 import numpy as np
 
 import sim
-from sim.importers.actuators import add_actuator_columns
+from sim.importers.actuators import PWM_MAX_US, PWM_MIN_US, add_actuator_columns, contact_from_states
 from sim.importers.frames import (
     euler_ned_to_quat_enu_flu,
     frd_to_flu,
     ned_to_enu,
     quat_ned_frd_to_enu_flu,
 )
-from sim.importers.resample import interp, interp_quat, time_grid
+from sim.importers.resample import interp, interp_quat, time_grid, topic_rate_hz
 from sim.recording import Recording, make_metadata
 
 G0 = 9.80665
+EV_ARMED, EV_DISARMED = 10, 11
+EV_LANDED = (17, 18)  # LAND_COMPLETE_MAYBE, LAND_COMPLETE
+EV_NOT_LANDED = 28
+MOTOR_FUNCTION_FIRST = 33  # SERVO<n>_FUNCTION 33..40 = Motor 1..8
+RECORDED_PARAMS = ("FRAME_CLASS", "FRAME_TYPE", "MOT_THST_HOVER", "MOT_THST_EXPO",
+                   "MOT_PWM_MIN", "MOT_PWM_MAX", "MOT_SPIN_MIN", "MOT_SPIN_MAX", "BATT_CAPACITY",
+                   "AHRS_TRIM_X", "AHRS_TRIM_Y", "AHRS_TRIM_Z", "AHRS_ORIENTATION")  # fmt: skip
 
-_WANT_BIN = {"XKQ", "XKF1", "NKF1", "ATT", "IMU", "RCOU", "BAT", "NKQ"}
+_WANT_BIN = {"XKQ", "XKF1", "NKF1", "ATT", "IMU", "RCOU", "BAT", "NKQ", "PARM", "EV", "ARM"}
 _WANT_TLOG = {
     "ATTITUDE_QUATERNION", "ATTITUDE", "LOCAL_POSITION_NED", "RAW_IMU", "SCALED_IMU",
     "SCALED_IMU2", "HIGHRES_IMU", "SERVO_OUTPUT_RAW", "SYS_STATUS",
@@ -65,8 +85,45 @@ def _instance0(rows: list[dict[str, Any]], key: str) -> list[dict[str, Any]]:
     return [r for r in rows if int(r.get(key, 0)) == 0]
 
 
-def _from_bin(m: dict[str, list[dict[str, Any]]]) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-    s: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+def bin_params(m: dict[str, list[dict[str, Any]]]) -> dict[str, float]:
+    """Parameters of a dataflash log (``PARM`` Name -> Value, last value wins)."""
+    return {str(r["Name"]): float(r["Value"]) for r in m.get("PARM", [])}
+
+
+def pwm_limits(params: dict[str, float], n: int) -> tuple[np.ndarray, np.ndarray, str]:
+    """Motor PWM (min, max) in us for ``n`` outputs and where they came from."""
+    lo, hi = params.get("MOT_PWM_MIN", 0.0), params.get("MOT_PWM_MAX", 0.0)
+    src = "MOT_PWM_MIN/MAX"
+    if not (lo > 0 and hi > lo):
+        ch = int(params.get("RCMAP_THROTTLE", 3))
+        lo, hi = params.get(f"RC{ch}_MIN", 0.0), params.get(f"RC{ch}_MAX", 0.0)
+        src = f"RC{ch}_MIN/MAX"
+    if not (lo > 0 and hi > lo):
+        lo, hi, src = PWM_MIN_US, PWM_MAX_US, "default 1000-2000 us"
+    return np.full(n, lo), np.full(n, hi), src
+
+
+def contact_events(m: dict[str, list[dict[str, Any]]]) -> tuple[np.ndarray, np.ndarray, float] | None:
+    """``contact`` events from ``EV`` and ``ARM`` (see module docstring), or None."""
+    ev = [(float(r["TimeUS"]) * 1e-6, int(r["Id"])) for r in m.get("EV", [])]
+    arm = [(t, 1.0 - float(i == EV_ARMED)) for t, i in ev if i in (EV_ARMED, EV_DISARMED)]
+    arm += [(float(r["TimeUS"]) * 1e-6, 1.0 - float(r["ArmState"])) for r in m.get("ARM", [])]
+    land = [(t, 1.0 if i in EV_LANDED else 0.0) for t, i in ev if i in (*EV_LANDED, EV_NOT_LANDED)]
+    states: dict[str, tuple[np.ndarray, np.ndarray, float]] = {}
+    for name, evs in (("disarmed", sorted(arm)), ("landed", sorted(land))):
+        if evs:
+            t = np.array([e[0] for e in evs])
+            y = np.array([e[1] for e in evs])
+            before = 1.0 - y[0] if name == "disarmed" else (0.0 if y[0] > 0.5 else 1.0)
+            states[name] = (t, y, before)
+    if not states:
+        return None
+    return contact_from_states(np.zeros(0), states)
+
+
+def _from_bin(m: dict[str, list[dict[str, Any]]]) -> dict[str, Any]:
+    s: dict[str, Any] = {}
+    params = bin_params(m)
     kq = _instance0(m.get("XKQ", []) or m.get("NKQ", []), "C")
     if kq:
         t = _arr(kq, ["TimeUS"])[:, 0] * 1e-6
@@ -91,16 +148,38 @@ def _from_bin(m: dict[str, list[dict[str, Any]]]) -> dict[str, tuple[np.ndarray,
         t = _arr(rc, ["TimeUS"])[:, 0] * 1e-6
         ch = [k for k in (f"C{i}" for i in range(1, 17)) if k in rc[0]]
         pwm = _arr(rc, ch)
-        used = [j for j in range(pwm.shape[1]) if np.max(pwm[:, j]) >= 900.0]
-        s["cmd"] = (t, pwm[:, used] if used else pwm[:, :1])
+        motors = sorted((int(params[f"SERVO{j + 1}_FUNCTION"]), j) for j in range(len(ch))
+                        if MOTOR_FUNCTION_FIRST <= params.get(f"SERVO{j + 1}_FUNCTION", 0)
+                        < MOTOR_FUNCTION_FIRST + 8)  # fmt: skip
+        used = [j for _, j in motors] or [
+            j for j in range(pwm.shape[1]) if np.max(pwm[:, j]) >= 900.0
+        ] or [0]
+        s["cmd"] = (t, pwm[:, used])
+        lo, hi, src = pwm_limits(params, len(used))
+        s["pwm_limits"] = (lo, hi)
+        s["_outputs"] = used
+        s["_pwm_source"] = src
     bat = _instance0(m.get("BAT", []), "Inst")
     if bat:
-        s["bat"] = (_arr(bat, ["TimeUS"])[:, 0] * 1e-6, _arr(bat, ["Volt"])[:, 0])
+        tb = _arr(bat, ["TimeUS"])[:, 0] * 1e-6
+        s["bat"] = (tb, _arr(bat, ["Volt"])[:, 0])
+        if "Curr" in bat[0]:
+            s["bat_A"] = (tb, _arr(bat, ["Curr"])[:, 0])
+    c = contact_events(m)
+    if c is not None:
+        s["contact"] = c
+    s["_params"] = params
+    s["_rates"] = {k: topic_rate_hz(_arr(_instance0(m[k], "C" if k[0] in "XN" else "I")
+                                          if k in ("XKQ", "XKF1", "NKF1", "NKQ", "IMU")
+                                          else (_instance0(m[k], "Inst") if k == "BAT" else m[k]),
+                                          ["TimeUS"])[:, 0] * 1e-6)
+                   for k in ("XKQ", "NKQ", "ATT", "XKF1", "NKF1", "IMU", "RCOU", "BAT")
+                   if m.get(k)}  # fmt: skip
     return s
 
 
-def _from_tlog(m: dict[str, list[dict[str, Any]]]) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-    s: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+def _from_tlog(m: dict[str, list[dict[str, Any]]]) -> dict[str, Any]:
+    s: dict[str, Any] = {}
     if m.get("ATTITUDE_QUATERNION"):
         a = m["ATTITUDE_QUATERNION"]
         s["q"] = (_arr(a, ["_t"])[:, 0], quat_ned_frd_to_enu_flu(_arr(a, ["q1", "q2", "q3", "q4"])))
@@ -156,6 +235,9 @@ def import_mavlog(path: str | Path, rate_hz: float = 25.0) -> Recording:
     for j, c in enumerate("wxyz"):
         cols[f"q_WB_{c}"] = q[:, j]
     n = max(add_actuator_columns(t, s, cols), 1)
+    params = s.get("_params", {})
+    rates = s.get("_rates", {})
+    lim = s.get("pwm_limits", (np.full(n, 1000.0), np.full(n, 2000.0)))
     meta = make_metadata(
         airframe="ardupilot" if not is_tlog else "mavlink-tlog",
         n_rotors=n,
@@ -165,7 +247,19 @@ def import_mavlog(path: str | Path, rate_hz: float = 25.0) -> Recording:
             "importer": "sim.importers.mavlog",
             "source_file": p.name,
             "frames": "converted from NED/FRD to ENU/FLU",
-            "rotor_cmd": "(PWM - 1000 us) / 1000 us, clipped to [0, 1]",
+            "log_format": "ardupilot-tlog" if is_tlog else "ardupilot-dataflash",
+            "rotor_cmd": "(PWM - min) / (max - min), clipped to [0, 1]",
+            "rotor_cmd_outputs": s.get("_outputs"),
+            "pwm_limits_us": {"min": np.asarray(lim[0]).tolist(), "max": np.asarray(lim[1]).tolist(),
+                              "source": s.get("_pwm_source", "default 1000-2000 us")},
+            "board_trim_rad": {"x": params.get("AHRS_TRIM_X", 0.0),
+                               "y": params.get("AHRS_TRIM_Y", 0.0)},
+            "board_trim": "recorded, not applied: the AHRS attitude is trimmed, the IMU is not",
+            "contact": "EV/ARM land state and arming" if "contact" in s else None,
+            "ground_height_m": 0.0,
+            "topic_rates_hz": rates,
+            "actuator_rate_hz": rates.get("RCOU"),
+            "params": {k: params[k] for k in RECORDED_PARAMS if k in params},
             "t0_s": float(t[0]),
         },
     )

@@ -40,3 +40,25 @@ def interp_quat(t_new, t, q_wxyz):
     """nlerp of (N, 4) quaternions at ``t_new``."""
     q = interp(t_new, t, make_continuous(q_wxyz))
     return q / np.linalg.norm(q, axis=1, keepdims=True)
+
+
+def interp_hold(t_new: NDArray[np.float64], t: NDArray[np.float64], y: NDArray[np.float64],
+                before: float) -> NDArray[np.float64]:
+    """Zero-order hold of an event-driven state ``y`` (logged only when it changes) at
+    ``t_new``: the last value at or before each time, ``before`` ahead of the first event."""
+    t = np.asarray(t, dtype=np.float64)
+    y = np.asarray(y, dtype=np.float64)
+    order = np.argsort(t, kind="stable")
+    t, y = t[order], y[order]
+    t_new = np.asarray(t_new, dtype=np.float64)
+    if len(t) == 0:
+        return np.full(t_new.shape, float(before))
+    i = np.searchsorted(t, t_new, side="right") - 1
+    return np.where(i >= 0, y[np.clip(i, 0, None)], float(before)).astype(np.float64)
+
+
+def topic_rate_hz(t: NDArray[np.float64]) -> float:
+    """Mean logging rate of a topic from its sample times (s): (n - 1) / span, Hz."""
+    t = np.asarray(t, dtype=np.float64)
+    span = float(t.max() - t.min()) if len(t) > 1 else 0.0
+    return round((len(t) - 1) / span, 2) if span > 0 else 0.0
