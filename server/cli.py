@@ -10,6 +10,7 @@ JSON object):
 - ``twin wind-check SCENARIO`` turbulence statistics against the analytic spectra;
 - ``twin campaign MISSION --wind SCENARIO --seeds N`` Monte Carlo flights (local or Dask);
 - ``twin serve [--host H] [--port P] [--data-dir D]`` the real-time twin server;
+- ``twin airframe-from-log LOG [--out FILE]`` a starting multirotor airframe file from a log;
 - ``twin diagnose RECORDING [--airframe A|FILE] [--heldout F ...] [--out D]`` model-mismatch
   diagnosis (``--proof``: the concealed-effect proof suite).
 
@@ -186,13 +187,21 @@ def _cmd_diagnose(args: argparse.Namespace) -> int:
     else:
         if args.recording is None:
             _bad_input("field 'recording': missing (give a recording file or --proof)")
-        for p in [args.recording, *args.heldout]:
+        from server.diagnose_command import parse_window, split_heldout
+
+        try:
+            held = [split_heldout(h)[0] for h in args.heldout]
+            window = parse_window(args.window) if args.window else None
+        except ValueError as e:
+            _bad_input(str(e))
+        for p, what in [(args.recording, "recording"), *((h, "heldout") for h in held)]:
             if not Path(p).exists():
-                _bad_input(f"field 'recording': value {p!r} does not exist")
+                _bad_input(f"field {what!r}: value {str(p)!r} does not exist")
         try:
             out = run_diagnose(
-                Path(args.recording), args.airframe, [Path(h) for h in args.heldout],
+                Path(args.recording), args.airframe, list(args.heldout),
                 Path(args.out) if args.out else None, quiet=args.json, resim=not args.no_resim,
+                window=window,
             )  # fmt: skip
         except (RecordingFormatError, ValueError) as e:
             _bad_input(str(e).splitlines()[0])
@@ -201,6 +210,22 @@ def _cmd_diagnose(args: argparse.Namespace) -> int:
             {k: v for k, v in out.items() if k != "rows"}
             | ({"rows": out["rows"]} if "rows" in out else {})
         )
+    return 0
+
+
+def _cmd_airframe_from_log(args: argparse.Namespace) -> int:
+    from server.airframe_from_log_command import run_airframe_from_log
+    from sim.recording import RecordingFormatError
+
+    if not Path(args.log).exists():
+        _bad_input(f"field 'log': value {args.log!r} does not exist")
+    try:
+        out = run_airframe_from_log(Path(args.log), Path(args.out) if args.out else None,
+                                    args.mass_kg, args.arm_m, quiet=args.json)  # fmt: skip
+    except (RecordingFormatError, ValueError) as e:
+        _bad_input(str(e).splitlines()[0])
+    if args.json:
+        _print_json(out)
     return 0
 
 
@@ -300,12 +325,25 @@ def build_parser() -> argparse.ArgumentParser:
     dg.add_argument("recording", nargs="?", default=None, help=".csv | .ulg | .bin | .tlog")
     dg.add_argument("--airframe", default=None, help="white | blue | airframe file (default: "
                     "the recording's airframe)")  # fmt: skip
-    dg.add_argument("--heldout", nargs="*", default=[], help="held-out recordings")
+    dg.add_argument("--heldout", nargs="*", default=[], help="held-out recordings, each FILE or "
+                    "FILE@T0:T1 (a window of it; the main file with another window works)")
+    dg.add_argument("--window", default=None, help="fit only T0:T1 (s of the recording's t_s)")
     dg.add_argument("--out", default=None, help="output directory (default out/diagnose-<name>)")
     dg.add_argument("--json", action="store_true", help="last stdout line is the JSON result")
     dg.add_argument("--proof", action="store_true", help="run the concealed-effect proof suite")
     dg.add_argument("--no-resim", action="store_true", help="do not re-fly twin recordings")
     dg.set_defaults(func=_cmd_diagnose)
+
+    af = sub.add_parser("airframe-from-log", help="write a kind: multirotor airframe file from "
+                        "a PX4 .ulg or ArduPilot .bin log")  # fmt: skip
+    af.add_argument("log", help=".ulg | .bin")
+    af.add_argument("--out", default=None, help="airframe file (default <log stem>.airframe.yaml)")
+    af.add_argument("--mass-kg", type=float, default=None, help="vehicle mass (default 1.5 kg, "
+                    "an estimate; the thrust map scales with it)")  # fmt: skip
+    af.add_argument("--arm-m", type=float, default=None, help="arm length for frame-table "
+                    "geometry (default 0.225 m, an estimate)")  # fmt: skip
+    af.add_argument("--json", action="store_true", help="last stdout line is the JSON result")
+    af.set_defaults(func=_cmd_airframe_from_log)
     return p
 
 

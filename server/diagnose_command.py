@@ -1,8 +1,9 @@
 """``twin diagnose``: locate, explain and model the mismatch between a recording and the twin.
 
-``twin diagnose RECORDING [--airframe A|FILE] [--heldout FILE ...] [--out DIR] [--json]``
-reads a native recording, a CSV-contract file (+ sidecar), a PX4 ULog or an ArduPilot /
-MAVLink log, diagnoses it against the nominal airframe and writes ``diagnosis.json``,
+``twin diagnose RECORDING [--airframe A|FILE] [--window T0:T1] [--heldout FILE[@T0:T1] ...]
+[--out DIR] [--json]`` reads a native recording, a CSV-contract file (+ sidecar), a PX4 ULog
+or an ArduPilot / MAVLink log, diagnoses it against the nominal airframe and writes
+``diagnosis.json``,
 ``correction.json`` (an airframe file the twin can fly) and ``report.html`` into DIR.
 For twin recordings that carry their mission, the mission is re-flown with the same wind
 scenario and seed with the nominal and the corrected airframe.
@@ -21,6 +22,125 @@ from typing import Any
 import numpy as np
 
 from sim.effects.override import AirframeSpec, parse_airframe, save_airframe
+
+LOG_SUFFIXES = (".ulg", ".bin", ".log", ".tlog")
+BUILTIN_AIRFRAMES = ("white", "blue", "delta")
+AIRFRAME_SUFFIXES = ("", ".yaml", ".yml", ".json")
+MIN_AIRBORNE_S = 4.0  # less airborne time than this cannot be split into folds
+LAG_RESOLVE_FACTOR = 2.0  # a first-order lag below ~2 / actuator rate is not resolvable
+WINDOW_HELP = "T0:T1 (seconds of the recording's t_s)"
+
+
+def parse_window(text: str, field: str = "window") -> tuple[float, float]:
+    """``"T0:T1"`` -> (T0, T1) in s; one line naming ``field`` when malformed."""
+    parts = text.split(":")
+    try:
+        if len(parts) != 2:
+            raise ValueError
+        t0 = float(parts[0]) if parts[0].strip() else float("-inf")
+        t1 = float(parts[1]) if parts[1].strip() else float("inf")
+    except ValueError:
+        raise ValueError(f"field {field!r}: value {text!r} is not {WINDOW_HELP}") from None
+    if not t1 > t0:
+        raise ValueError(f"field {field!r}: value {text!r}: T1 must be after T0")
+    return t0, t1
+
+
+def split_heldout(arg: str) -> tuple[Path, tuple[float, float] | None]:
+    """``FILE`` or ``FILE@T0:T1`` -> (path, window or None)."""
+    if "@" in arg:
+        path, win = arg.rsplit("@", 1)
+        if ":" in win:
+            return Path(path), parse_window(win, "heldout")
+    return Path(arg), None
+
+
+def apply_window(rec: Any, window: tuple[float, float] | None, field: str = "window") -> Any:
+    """The samples of ``rec`` with T0 <= t_s <= T1, labelled ``source@T0:T1``."""
+    if window is None:
+        return rec
+    from sim.recording import Recording
+
+    t0, t1 = window
+    t = rec.t_s
+    part = rec.slice_time(t0, t1)
+    if part.n_samples < 50:
+        raise ValueError(
+            f"field {field!r}: window {t0:g}:{t1:g} s holds {part.n_samples} samples of "
+            f"{rec.source} (its t_s spans {t[0]:.3f} .. {t[-1]:.3f} s); need at least 50"
+        )
+    return Recording(part.meta, part.columns, f"{rec.source}@{t0:g}:{t1:g}")
+
+
+def resolve_airframe(recording: Path, airframe: str | None) -> str:
+    """The airframe name or file to diagnose against, checked before the (slow) import:
+    ``--airframe`` as given; else the sidecar's ``airframe`` name, resolved to a built-in
+    airframe or to an airframe file next to the recording (NAME, NAME.yaml/.yml/.json)."""
+    hint = f"write one with: twin airframe-from-log {recording} --out FILE"
+    if airframe is not None:
+        return airframe
+    if recording.suffix.lower() in LOG_SUFFIXES:
+        raise ValueError(
+            f"field 'airframe': a {recording.suffix} flight log names no airframe the twin "
+            f"knows; pass --airframe FILE ({hint})"
+        )
+    from sim.recording import sidecar_path
+
+    name = None
+    side = sidecar_path(recording)
+    if side.exists():
+        try:
+            name = json.loads(side.read_text()).get("airframe")
+        except (json.JSONDecodeError, AttributeError):
+            name = None
+    if name is None:  # a native recording carries its metadata in the header
+        from sim.recording import read_recording
+
+        name = read_recording(recording).meta.get("airframe")
+    name = str(name)
+    if name in BUILTIN_AIRFRAMES:
+        return name
+    for suf in AIRFRAME_SUFFIXES:
+        cand = recording.parent / f"{name}{suf}"
+        if cand.is_file():
+            return str(cand)
+    raise ValueError(
+        f"field 'airframe': value {name!r} (from the recording) is not a built-in airframe "
+        f"and no file {name}[.yaml|.json] is next to the recording; pass --airframe FILE "
+        f"({hint})"
+    )
+
+
+def input_notes(rec: Any) -> list[str]:
+    """Lines about what the import did and what the log can resolve: dropped ground samples,
+    repaired inputs, actuator rate."""
+    from sim.diagnosis.locate import airborne_mask
+
+    ex = rec.meta.get("extra") or {}
+    notes = list(ex.get("import_warnings") or [])
+    _, _, g = airborne_mask(rec)
+    notes.append(g["message"])
+    rate = ex.get("actuator_rate_hz")
+    if isinstance(rate, int | float) and rate > 0:
+        tau = LAG_RESOLVE_FACTOR / float(rate)
+        notes.append(f"actuator outputs logged at {rate:.3g} Hz: a motor lag or latency below "
+                     f"~{tau:.2g} s (2/rate) cannot be resolved")  # fmt: skip
+    return notes
+
+
+def check_airborne(rec: Any) -> None:
+    """Refuse a recording with less than MIN_AIRBORNE_S of airborne samples."""
+    import numpy as np
+
+    from sim.diagnosis.locate import airborne_mask
+
+    air, _, g = airborne_mask(rec)
+    dt = float(np.median(np.diff(rec.t_s)))
+    if air.sum() * dt < MIN_AIRBORNE_S:
+        raise ValueError(
+            f"field 'recording': {rec.source} has {air.sum() * dt:.1f} s airborne "
+            f"({g['message']}); the diagnosis needs at least {MIN_AIRBORNE_S:g} s of flight"
+        )
 
 
 def correction_spec(model_spec: AirframeSpec, result: dict[str, Any]) -> AirframeSpec:
@@ -81,12 +201,15 @@ def resimulate(rec: Any, nominal: AirframeSpec, corrected: AirframeSpec) -> dict
 def run_diagnose(
     recording: Path,
     airframe: str | None,
-    heldout: list[Path],
+    heldout: list[Path] | list[str],
     out_dir: Path | None,
     quiet: bool,
     resim: bool = True,
+    window: tuple[float, float] | None = None,
 ) -> dict[str, Any]:
-    """The command (see module docstring). Raises ValueError subclasses on bad input."""
+    """The command (see module docstring). ``heldout``: paths, or ``FILE@T0:T1`` strings
+    (a window of a file, possibly the main recording itself); ``window``: the part of the
+    main recording to fit. Raises ValueError subclasses on bad input."""
     from rich.console import Console
 
     from sim.diagnosis.diagnose import diagnose
@@ -95,29 +218,31 @@ def run_diagnose(
 
     console = Console(stderr=quiet)
     t0 = time.perf_counter()
-    rec = load_any(recording)
     from sim.diagnosis.models import load_model
 
-    name = airframe or str(rec.meta.get("airframe"))
-    try:
-        model, spec = load_model(name)
-    except ValueError as e:
-        if airframe is None:
-            raise ValueError(
-                f"field 'airframe': value {name!r} (from the recording) is not a built-in "
-                "airframe; pass --airframe NAME or an airframe file"
-            ) from None
-        raise e
+    name = resolve_airframe(recording, airframe)  # before the import: fail fast
+    model, spec = load_model(name)
+    held_args = [split_heldout(str(h)) for h in heldout]
+    rec = apply_window(load_any(recording), window)
+    check_airborne(rec)
     if model.n_rotors != rec.n_rotors:
         raise ValueError(
             f"field 'airframe': {model.name!r} has {model.n_rotors} rotors, the recording "
             f"{rec.n_rotors}"
         )
-    held = [load_any(h) for h in heldout]
+    held = []
+    for hp, hw in held_args:
+        h = apply_window(load_any(hp), hw, "heldout")
+        check_airborne(h)
+        held.append(h)
+    notes = input_notes(rec)
     D = diagnose(rec, model, held)
     r = D.result
     t1 = time.perf_counter()
     r["diagnose_wall_s"] = t1 - t0
+    r["input_notes"] = notes
+    if window is not None:
+        r["window_s"] = list(window)
     out = out_dir or Path("out") / f"diagnose-{Path(recording).stem}"
     out.mkdir(parents=True, exist_ok=True)
     rs = None
@@ -140,6 +265,8 @@ def run_diagnose(
 
     console.print(f"[bold]{Path(recording).name}[/] against [bold]{model.name}[/]: "
                   f"{r['samples_used']} samples, {r['diagnose_wall_s']:.1f} s")  # fmt: skip
+    for s in notes:
+        console.print("  [dim]input:[/] " + s)
     for s in r["statements"]:
         console.print("  " + s)
     tab = Table("effect", "axes", "parameters (95 % CI)", "var. expl.")

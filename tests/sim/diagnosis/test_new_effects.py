@@ -105,11 +105,11 @@ def test_inseparable_effects_are_warned_with_the_manoeuvre() -> None:
 
 
 @pytest.mark.skipif(not ULG.exists(), reason="real logs not present")
-def test_real_vtol_ulog_diagnoses_with_its_airframe_file(tmp_path: Path) -> None:
+def test_real_vtol_ulog_is_refused_as_ground_time_by_its_land_detector(tmp_path: Path) -> None:
+    """The VTOL ULog never leaves the ground by its own land detector (0.5 s of spin-up
+    airborne); its airframe file parses, and the diagnosis refuses the log with one line
+    naming the airborne time instead of fitting ground contact as flight."""
     from server.diagnose_command import run_diagnose
 
-    r = run_diagnose(ULG, str(VTOL), [], tmp_path, quiet=True, resim=False)
-    assert r["samples_used"] > 100
-    assert set(r["nrmse_before"]) == {"force_x", "force_y", "force_z", "moment_x", "moment_y",
-                                      "moment_z"}  # fmt: skip
-    assert (tmp_path / "correction.json").exists() and (tmp_path / "report.html").exists()
+    with pytest.raises(ValueError, match=r"field 'recording': .* 0\.\d s airborne"):
+        run_diagnose(ULG, str(VTOL), [], tmp_path, quiet=True, resim=False)
