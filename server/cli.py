@@ -325,8 +325,8 @@ def build_parser() -> argparse.ArgumentParser:
     dg.add_argument("recording", nargs="?", default=None, help=".csv | .ulg | .bin | .tlog")
     dg.add_argument("--airframe", default=None, help="white | blue | airframe file (default: "
                     "the recording's airframe)")  # fmt: skip
-    dg.add_argument("--heldout", nargs="*", default=[], help="held-out recordings, each FILE or "
-                    "FILE@T0:T1 (a window of it; the main file with another window works)")
+    dg.add_argument("--heldout", nargs="*", default=[], help="held-out recordings, each FILE "
+                    "or FILE@T0:T1 (a window; the main file again works)")  # fmt: skip
     dg.add_argument("--window", default=None, help="fit only T0:T1 (s of the recording's t_s)")
     dg.add_argument("--out", default=None, help="output directory (default out/diagnose-<name>)")
     dg.add_argument("--json", action="store_true", help="last stdout line is the JSON result")

@@ -171,7 +171,9 @@ def _wing(wing: Any, where: str) -> dict[str, float] | None:
     if wing is None:
         return None
     if not isinstance(wing, dict):
-        raise GenericFileError(f"{where}: field 'wing': must be a mapping with {', '.join(WING_KEYS)}")
+        raise GenericFileError(
+            f"{where}: field 'wing': must be a mapping with {', '.join(WING_KEYS)}"
+        )
     for k in WING_KEYS:
         if k not in wing:
             raise GenericFileError(f"{where}: field 'wing.{k}': missing (the wing block needs "

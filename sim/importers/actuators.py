@@ -67,7 +67,8 @@ def add_actuator_columns(
 
 
 def contact_from_states(
-    t_events: NDArray[np.float64], states: dict[str, tuple[NDArray[np.float64], NDArray[np.float64], float]]
+    t_events: NDArray[np.float64],
+    states: dict[str, tuple[NDArray[np.float64], NDArray[np.float64], float]],
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], float]:
     """Combine event-driven boolean states (each ``(t, value, value before the first
     event)``; 1 = on the ground, e.g. ``landed``, ``maybe_landed``, ``ground_contact``,

@@ -133,8 +133,10 @@ def airframe_from_recording(
         if kms:
             k_m = float(np.mean(kms))
             k_m_note = f"torque ratio k_m = {k_m:.4g} m from |CA_ROTOR<i>_KM|"
-        notes.append(f"rotors: CA_ROTOR_COUNT = {ca['count']}, positions/axes from CA_ROTOR<i>_P*/A* "
-                     "(FRD -> FLU), spin from the sign of CA_ROTOR<i>_KM (> 0: CCW from above)")
+        notes.append(
+            f"rotors: CA_ROTOR_COUNT = {ca['count']}, positions/axes from CA_ROTOR<i>_P*/A* "
+            "(FRD -> FLU), spin from the sign of CA_ROTOR<i>_KM (> 0: CCW from above)"
+        )
     elif fmt.startswith("ardupilot"):
         fc, ft = int(params.get("FRAME_CLASS", -1)), int(params.get("FRAME_TYPE", -1))
         if (fc, ft) not in ARDUPILOT_FRAMES:
@@ -149,8 +151,10 @@ def airframe_from_recording(
         arm = float(arm_m) if arm_m is not None else DEFAULT_ARM_M
         rotors = _ring(table, arm)
         lift = list(range(n))
-        notes.append(f"rotors: FRAME_CLASS {fc} / FRAME_TYPE {ft} = {name}, AP_MotorsMatrix motor "
-                     f"order and spins; arm length {arm} m is an ESTIMATE (--arm-m), edit")  # fmt: skip
+        notes.append(
+            f"rotors: FRAME_CLASS {fc} / FRAME_TYPE {ft} = {name}, AP_MotorsMatrix motor "
+            f"order and spins; arm length {arm} m is an ESTIMATE (--arm-m), edit"
+        )
     else:
         lift = _lift_outputs(rec)
         if len(lift) != 4:
@@ -192,10 +196,15 @@ def airframe_from_recording(
                                        f"{key} parameter to calibrate the thrust on")  # fmt: skip
         hover_cmd = float(params[key])
         k_N = m * 9.80665 / (len(lift) * hover_cmd**EXPONENT)
-        notes.append(f"thrust: the log has no airborne hover (by its land detector); k_N from the "
-                     f"hover-throttle parameter {key} = {hover_cmd:.3f} taken as the hover "
-                     "command (thrust = m g there): a ROUGH ESTIMATE, recalibrate on a flight")
-    L = float(np.mean([np.linalg.norm(rotors[i]["position_B_m"][:2]) for i in lift])) or DEFAULT_ARM_M
+        notes.append(
+            f"thrust: the log has no airborne hover (by its land detector); k_N from the "
+            f"hover-throttle parameter {key} = {hover_cmd:.3f} taken as the hover "
+            "command (thrust = m g there): a ROUGH ESTIMATE, recalibrate on a flight"
+        )
+    L = (
+        float(np.mean([np.linalg.norm(rotors[i]["position_B_m"][:2]) for i in lift]))
+        or DEFAULT_ARM_M
+    )
     J = [round(m * L**2 * f, 5) for f in (0.2, 0.2, 0.4)]
     notes.append(f"mass_kg {m} : ESTIMATE, edit (weigh the vehicle; --mass-kg)")
     notes.append(f"J_B_kgm2 {J} = m L^2 (0.2, 0.2, 0.4) with L = {L:.3f} m: ESTIMATE, edit")

@@ -32,7 +32,12 @@ from typing import Any
 import numpy as np
 
 import sim
-from sim.importers.actuators import PWM_MAX_US, PWM_MIN_US, add_actuator_columns, contact_from_states
+from sim.importers.actuators import (
+    PWM_MAX_US,
+    PWM_MIN_US,
+    add_actuator_columns,
+    contact_from_states,
+)
 from sim.importers.frames import (
     euler_ned_to_quat_enu_flu,
     frd_to_flu,
@@ -103,7 +108,9 @@ def pwm_limits(params: dict[str, float], n: int) -> tuple[np.ndarray, np.ndarray
     return np.full(n, lo), np.full(n, hi), src
 
 
-def contact_events(m: dict[str, list[dict[str, Any]]]) -> tuple[np.ndarray, np.ndarray, float] | None:
+def contact_events(
+    m: dict[str, list[dict[str, Any]]],
+) -> tuple[np.ndarray, np.ndarray, float] | None:
     """``contact`` events from ``EV`` and ``ARM`` (see module docstring), or None."""
     ev = [(float(r["TimeUS"]) * 1e-6, int(r["Id"])) for r in m.get("EV", [])]
     arm = [(t, 1.0 - float(i == EV_ARMED)) for t, i in ev if i in (EV_ARMED, EV_DISARMED)]
@@ -151,9 +158,11 @@ def _from_bin(m: dict[str, list[dict[str, Any]]]) -> dict[str, Any]:
         motors = sorted((int(params[f"SERVO{j + 1}_FUNCTION"]), j) for j in range(len(ch))
                         if MOTOR_FUNCTION_FIRST <= params.get(f"SERVO{j + 1}_FUNCTION", 0)
                         < MOTOR_FUNCTION_FIRST + 8)  # fmt: skip
-        used = [j for _, j in motors] or [
-            j for j in range(pwm.shape[1]) if np.max(pwm[:, j]) >= 900.0
-        ] or [0]
+        used = (
+            [j for _, j in motors]
+            or [j for j in range(pwm.shape[1]) if np.max(pwm[:, j]) >= 900.0]
+            or [0]
+        )
         s["cmd"] = (t, pwm[:, used])
         lo, hi, src = pwm_limits(params, len(used))
         s["pwm_limits"] = (lo, hi)
@@ -250,10 +259,15 @@ def import_mavlog(path: str | Path, rate_hz: float = 25.0) -> Recording:
             "log_format": "ardupilot-tlog" if is_tlog else "ardupilot-dataflash",
             "rotor_cmd": "(PWM - min) / (max - min), clipped to [0, 1]",
             "rotor_cmd_outputs": s.get("_outputs"),
-            "pwm_limits_us": {"min": np.asarray(lim[0]).tolist(), "max": np.asarray(lim[1]).tolist(),
-                              "source": s.get("_pwm_source", "default 1000-2000 us")},
-            "board_trim_rad": {"x": params.get("AHRS_TRIM_X", 0.0),
-                               "y": params.get("AHRS_TRIM_Y", 0.0)},
+            "pwm_limits_us": {
+                "min": np.asarray(lim[0]).tolist(),
+                "max": np.asarray(lim[1]).tolist(),
+                "source": s.get("_pwm_source", "default 1000-2000 us"),
+            },
+            "board_trim_rad": {
+                "x": params.get("AHRS_TRIM_X", 0.0),
+                "y": params.get("AHRS_TRIM_Y", 0.0),
+            },
             "board_trim": "recorded, not applied: the AHRS attitude is trimmed, the IMU is not",
             "contact": "EV/ARM land state and arming" if "contact" in s else None,
             "ground_height_m": 0.0,

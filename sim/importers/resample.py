@@ -42,8 +42,9 @@ def interp_quat(t_new, t, q_wxyz):
     return q / np.linalg.norm(q, axis=1, keepdims=True)
 
 
-def interp_hold(t_new: NDArray[np.float64], t: NDArray[np.float64], y: NDArray[np.float64],
-                before: float) -> NDArray[np.float64]:
+def interp_hold(
+    t_new: NDArray[np.float64], t: NDArray[np.float64], y: NDArray[np.float64], before: float
+) -> NDArray[np.float64]:
     """Zero-order hold of an event-driven state ``y`` (logged only when it changes) at
     ``t_new``: the last value at or before each time, ``before`` ahead of the first event."""
     t = np.asarray(t, dtype=np.float64)

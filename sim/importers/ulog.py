@@ -37,7 +37,12 @@ from typing import Any
 import numpy as np
 
 import sim
-from sim.importers.actuators import PWM_MAX_US, PWM_MIN_US, add_actuator_columns, contact_from_states
+from sim.importers.actuators import (
+    PWM_MAX_US,
+    PWM_MIN_US,
+    add_actuator_columns,
+    contact_from_states,
+)
 from sim.importers.frames import frd_to_flu, ned_to_enu, quat_ned_frd_to_enu_flu
 from sim.importers.resample import interp, interp_quat, time_grid, topic_rate_hz
 from sim.recording import Recording, make_metadata
@@ -97,7 +102,9 @@ def ca_rotors(params: dict[str, Any]) -> dict[str, Any] | None:
 def _rotor_outputs(params: dict[str, Any], outs: np.ndarray, n_rotors: int | None) -> list[int]:
     funcs = {c: int(params[f"PWM_MAIN_FUNC{c + 1}"]) for c in range(outs.shape[1])
              if f"PWM_MAIN_FUNC{c + 1}" in params}  # fmt: skip
-    motors = sorted((f, c) for c, f in funcs.items() if MOTOR_FUNC_FIRST <= f < MOTOR_FUNC_FIRST + 12)
+    motors = sorted(
+        (f, c) for c, f in funcs.items() if MOTOR_FUNC_FIRST <= f < MOTOR_FUNC_FIRST + 12
+    )
     if motors and n_rotors is None:
         return [c for _, c in motors]
     if n_rotors is not None:
