@@ -38,6 +38,7 @@ from sim.importers.actuators import (
     add_actuator_columns,
     contact_from_states,
 )
+from sim.importers.checks import check_conversion
 from sim.importers.frames import (
     euler_ned_to_quat_enu_flu,
     frd_to_flu,
@@ -277,4 +278,6 @@ def import_mavlog(path: str | Path, rate_hz: float = 25.0) -> Recording:
             "t0_s": float(t[0]),
         },
     )
-    return Recording.from_columns(meta, cols, source=str(p))
+    rec = Recording.from_columns(meta, cols, source=str(p))
+    check_conversion(rec)
+    return rec

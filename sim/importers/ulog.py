@@ -43,6 +43,7 @@ from sim.importers.actuators import (
     add_actuator_columns,
     contact_from_states,
 )
+from sim.importers.checks import check_conversion
 from sim.importers.frames import frd_to_flu, ned_to_enu, quat_ned_frd_to_enu_flu
 from sim.importers.resample import interp, interp_quat, time_grid, topic_rate_hz
 from sim.recording import Recording, make_metadata
@@ -243,4 +244,6 @@ def import_ulog(path: str | Path, rate_hz: float = 100.0, n_rotors: int | None =
             "t0_boot_s": float(t[0]),
         },
     )
-    return Recording.from_columns(meta, cols_out, source=str(path))
+    rec = Recording.from_columns(meta, cols_out, source=str(path))
+    check_conversion(rec)
+    return rec

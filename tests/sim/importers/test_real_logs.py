@@ -160,3 +160,24 @@ def test_battery_current_and_pwm_limits_imported() -> None:
     assert "battery_A" in u.columns and u.meta["extra"]["actuator_rate_hz"] == pytest.approx(
         10, abs=0.5
     )
+
+
+def test_wrong_conversions_are_refused() -> None:
+    """The checks every importer runs refuse the conversions a converter gets wrong: the
+    accelerometer left in FRD (z down), velocity left in NED beside ENU position."""
+    from sim.importers import ContractError
+    from sim.importers.checks import check_conversion
+    from sim.recording import Recording
+
+    rec = load_any(BIN)
+    check_conversion(rec)  # the importer's own output passes
+    frd = dict(rec.columns)
+    frd["acc_B_mps2_y"] = -frd["acc_B_mps2_y"]
+    frd["acc_B_mps2_z"] = -frd["acc_B_mps2_z"]
+    with pytest.raises(ContractError, match="field 'acc_B_mps2_z'"):
+        check_conversion(Recording(rec.meta, frd, "frd"))
+    ned = dict(rec.columns)
+    ned["v_W_mps_x"], ned["v_W_mps_y"] = rec.columns["v_W_mps_y"], rec.columns["v_W_mps_x"]
+    ned["v_W_mps_z"] = -rec.columns["v_W_mps_z"]
+    with pytest.raises(ContractError, match="field 'v_W_mps_x'"):
+        check_conversion(Recording(rec.meta, ned, "ned"))
