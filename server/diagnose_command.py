@@ -84,20 +84,21 @@ def resolve_airframe(recording: Path, airframe: str | None) -> str:
             f"field 'airframe': a {recording.suffix} flight log names no airframe the twin "
             f"knows; pass --airframe FILE ({hint})"
         )
-    from sim.recording import sidecar_path
+    from sim.recording import MAGIC, sidecar_path
 
-    name = None
+    meta_text = None
     side = sidecar_path(recording)
-    if side.exists():
-        try:
-            name = json.loads(side.read_text()).get("airframe")
-        except (json.JSONDecodeError, AttributeError):
-            name = None
-    if name is None:  # a native recording carries its metadata in the header
-        from sim.recording import read_recording
-
-        name = read_recording(recording).meta.get("airframe")
-    name = str(name)
+    with recording.open(encoding="utf-8-sig", errors="replace") as fh:
+        first = fh.readline()
+    if first.startswith(MAGIC.rstrip()):  # a native recording: metadata on its first line
+        meta_text = first[len(MAGIC.rstrip()) :]
+    elif side.exists():
+        meta_text = side.read_text(encoding="utf-8-sig")
+    try:
+        meta = json.loads(meta_text) if meta_text else {}
+    except json.JSONDecodeError:
+        meta = {}  # the import names the bad metadata
+    name = str(meta.get("airframe") if isinstance(meta, dict) else None)
     if name in BUILTIN_AIRFRAMES:
         return name
     for suf in AIRFRAME_SUFFIXES:

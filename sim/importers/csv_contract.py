@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sim.recording import Recording, read_recording
+from sim.recording import MAGIC, Recording, read_recording
 
 CONTRACT_REQUIRED: tuple[str, ...] = (
     "t_s",
@@ -118,7 +118,15 @@ def check_contract(rec: Recording) -> str:
 
 
 def load_contract_csv(path: str | Path) -> Recording:
-    """Read a native recording or a plain CSV + sidecar and check the contract."""
+    """Read a native recording or a plain CSV + sidecar and check the contract; a plain CSV
+    written by another tool also gets the frame and unit checks of
+    :func:`sim.importers.checks.check_conversion` (gravity, velocity vs position)."""
     rec = read_recording(path)
     check_contract(rec)
+    with Path(path).open(encoding="utf-8-sig", errors="replace") as fh:
+        native = fh.readline().startswith(MAGIC.rstrip())
+    if not native:
+        from sim.importers.checks import check_conversion
+
+        check_conversion(rec)
     return rec

@@ -18,9 +18,12 @@ started airborne).
 ``INS_POS*``, ``FRAME_CLASS/TYPE``, ``MOT_THST_HOVER/EXPO`` go into metadata, not applied.
 Telemetry (``.tlog``): ``ATTITUDE_QUATERNION`` (or ``ATTITUDE``), ``LOCAL_POSITION_NED``,
 ``ATTITUDE.roll/pitch/yawspeed`` for rates, ``RAW_IMU``/``SCALED_IMU`` (mg -> m/s^2),
-``SERVO_OUTPUT_RAW``, ``SYS_STATUS.voltage_battery`` (mV).
+``SERVO_OUTPUT_RAW``, ``SYS_STATUS.voltage_battery`` (mV) and ``current_battery`` (cA, -1 =
+unknown), ``PARAM_VALUE`` (the same PWM limits and motor functions as the dataflash
+parameters), ``contact`` from the vehicle's ``HEARTBEAT.base_mode`` (armed flag 128) and
+``EXTENDED_SYS_STATE.landed_state`` (1 on ground; 2 in air, 3 taking off, 4 landing).
 Everything goes onto one grid at ``rate_hz`` over the span the core signals share, in
-ENU / FLU (:mod:`sim.importers.frames`). ``rotor_cmd_<i>`` = (PWM - 1000) / 1000 in [0, 1].
+ENU / FLU (:mod:`sim.importers.frames`).
 """
 
 from __future__ import annotations
@@ -60,8 +63,12 @@ RECORDED_PARAMS = ("FRAME_CLASS", "FRAME_TYPE", "MOT_THST_HOVER", "MOT_THST_EXPO
 _WANT_BIN = {"XKQ", "XKF1", "NKF1", "ATT", "IMU", "RCOU", "BAT", "NKQ", "PARM", "EV", "ARM"}
 _WANT_TLOG = {
     "ATTITUDE_QUATERNION", "ATTITUDE", "LOCAL_POSITION_NED", "RAW_IMU", "SCALED_IMU",
-    "SCALED_IMU2", "HIGHRES_IMU", "SERVO_OUTPUT_RAW", "SYS_STATUS",
+    "SCALED_IMU2", "HIGHRES_IMU", "SERVO_OUTPUT_RAW", "SYS_STATUS", "PARAM_VALUE", "HEARTBEAT",
+    "EXTENDED_SYS_STATE",
 }  # fmt: skip
+MAV_MODE_FLAG_SAFETY_ARMED = 128
+MAV_LANDED_STATE_ON_GROUND = 1
+MAV_TYPE_GCS = 6
 
 
 def _collect(path: Path, want: set[str]) -> dict[str, list[dict[str, Any]]]:
@@ -212,15 +219,47 @@ def _from_tlog(m: dict[str, list[dict[str, Any]]]) -> dict[str, Any]:
             scale = 1.0 if name == "HIGHRES_IMU" else G0 / 1000.0  # mg -> m/s^2
             s["acc"] = (_arr(r, ["_t"])[:, 0], frd_to_flu(_arr(r, keys) * scale))
             break
+    params = {str(r["param_id"]).strip("\x00"): float(r["param_value"])
+              for r in m.get("PARAM_VALUE", [])}  # fmt: skip
     if m.get("SERVO_OUTPUT_RAW"):
         r = m["SERVO_OUTPUT_RAW"]
         ch = [f"servo{i}_raw" for i in range(1, 9)]
         pwm = _arr(r, ch)
-        used = [j for j in range(8) if np.max(pwm[:, j]) >= 900.0]
-        s["cmd"] = (_arr(r, ["_t"])[:, 0], pwm[:, used] if used else pwm[:, :1])
+        motors = sorted((int(params[f"SERVO{j + 1}_FUNCTION"]), j) for j in range(8)
+                        if MOTOR_FUNCTION_FIRST <= params.get(f"SERVO{j + 1}_FUNCTION", 0)
+                        < MOTOR_FUNCTION_FIRST + 8)  # fmt: skip
+        used = [j for _, j in motors] or [j for j in range(8) if np.max(pwm[:, j]) >= 900.0] or [0]
+        s["cmd"] = (_arr(r, ["_t"])[:, 0], pwm[:, used])
+        lo, hi, src = pwm_limits(params, len(used))
+        s["pwm_limits"] = (lo, hi)
+        s["_outputs"] = used
+        s["_pwm_source"] = src
     if m.get("SYS_STATUS"):
         r = m["SYS_STATUS"]
-        s["bat"] = (_arr(r, ["_t"])[:, 0], _arr(r, ["voltage_battery"])[:, 0] / 1000.0)
+        tb = _arr(r, ["_t"])[:, 0]
+        s["bat"] = (tb, _arr(r, ["voltage_battery"])[:, 0] / 1000.0)
+        cur = _arr(r, ["current_battery"])[:, 0]
+        if np.any(cur >= 0):
+            s["bat_A"] = (tb[cur >= 0], cur[cur >= 0] / 100.0)  # cA -> A
+    hb = [r for r in m.get("HEARTBEAT", []) if int(r.get("type", 0)) != MAV_TYPE_GCS]
+    states: dict[str, tuple[np.ndarray, np.ndarray, float]] = {}
+    if hb:
+        th = _arr(hb, ["_t"])[:, 0]
+        dis = np.array([0.0 if int(r["base_mode"]) & MAV_MODE_FLAG_SAFETY_ARMED else 1.0
+                        for r in hb])  # fmt: skip
+        states["disarmed"] = (th, dis, float(dis[0]))
+    es = m.get("EXTENDED_SYS_STATE", [])
+    if es:
+        te = _arr(es, ["_t"])[:, 0]
+        ground = np.array([float(int(r["landed_state"]) == MAV_LANDED_STATE_ON_GROUND) for r in es])
+        states["landed"] = (te, ground, float(ground[0]))
+    if states:
+        s["contact"] = contact_from_states(np.zeros(0), states)
+    s["_params"] = params
+    s["_rates"] = {k: topic_rate_hz(_arr(m[k], ["_t"])[:, 0])
+                   for k in ("ATTITUDE_QUATERNION", "ATTITUDE", "LOCAL_POSITION_NED",
+                             "HIGHRES_IMU", "SCALED_IMU", "RAW_IMU", "SERVO_OUTPUT_RAW",
+                             "SYS_STATUS") if m.get(k)}  # fmt: skip
     return s
 
 
@@ -248,6 +287,11 @@ def import_mavlog(path: str | Path, rate_hz: float = 25.0) -> Recording:
     params = s.get("_params", {})
     rates = s.get("_rates", {})
     lim = s.get("pwm_limits", (np.full(n, 1000.0), np.full(n, 2000.0)))
+    contact_src = (
+        "HEARTBEAT armed flag and EXTENDED_SYS_STATE landed_state"
+        if is_tlog
+        else "EV/ARM land state and arming"
+    )
     meta = make_metadata(
         airframe="ardupilot" if not is_tlog else "mavlink-tlog",
         n_rotors=n,
@@ -270,10 +314,10 @@ def import_mavlog(path: str | Path, rate_hz: float = 25.0) -> Recording:
                 "y": params.get("AHRS_TRIM_Y", 0.0),
             },
             "board_trim": "recorded, not applied: the AHRS attitude is trimmed, the IMU is not",
-            "contact": "EV/ARM land state and arming" if "contact" in s else None,
+            "contact": contact_src if "contact" in s else None,
             "ground_height_m": 0.0,
             "topic_rates_hz": rates,
-            "actuator_rate_hz": rates.get("RCOU"),
+            "actuator_rate_hz": rates.get("RCOU", rates.get("SERVO_OUTPUT_RAW")),
             "params": {k: params[k] for k in RECORDED_PARAMS if k in params},
             "t0_s": float(t[0]),
         },

@@ -48,3 +48,13 @@ def test_plain_csv_with_sidecar_is_accepted(tmp_path: Path) -> None:
 def test_missing_contract_field_is_named(tmp_path: Path) -> None:
     with pytest.raises(ContractError, match="field 'w_B_radps_y': missing"):
         load_any(_write(tmp_path, drop="w_B_radps_y"))
+
+
+def test_plain_csv_in_the_wrong_frame_is_refused(tmp_path: Path) -> None:
+    """Another tool's CSV with the specific force in FRD (z down, -9.81 at rest) is refused
+    naming the column, not diagnosed as a 2 g thrust error."""
+    path = _write(tmp_path)
+    text = path.read_text().replace(",9.810000,", ",-9.810000,")
+    path.write_text(text)
+    with pytest.raises(ContractError, match="field 'acc_B_mps2_z'"):
+        load_any(path)
