@@ -173,3 +173,36 @@ def test_window_and_heldout_arguments() -> None:
         parse_window("abc")
     assert split_heldout("a/b.bin@20:40") == (Path("a/b.bin"), (20.0, 40.0))
     assert split_heldout("a/b@c.csv") == (Path("a/b@c.csv"), None)
+
+
+def test_airframe_from_px4_ca_geometry_and_hover_calibration() -> None:
+    """A PX4 log with CA_ROTOR* geometry: rotors, spins and |KM| go into the file; the
+    hover at commands 0.5 with f_z = 9.81 m/s^2 gives (hand) k_N = 1.5 * 9.81 / (4 * 0.25)."""
+    from sim.importers.airframe_from_log import airframe_from_recording
+
+    n = 600
+    cols: dict[str, np.ndarray] = {"t_s": np.arange(n) * 0.01}
+    for g in ("p_W_m", "v_W_mps", "w_B_radps", "acc_B_mps2"):
+        for c in "xyz":
+            cols[f"{g}_{c}"] = np.zeros(n)
+    cols["p_W_m_z"] = np.full(n, 2.0)
+    cols["acc_B_mps2_z"] = np.full(n, 9.81)
+    for c in "wxyz":
+        cols[f"q_WB_{c}"] = np.ones(n) if c == "w" else np.zeros(n)
+    for i in range(4):
+        cols[f"rotor_cmd_{i}"] = np.full(n, 0.5)
+    cols["contact"] = np.zeros(n)
+    params = {"CA_ROTOR_COUNT": 4}
+    for i, (px, py, km) in enumerate([(0.15, 0.25, 0.05), (-0.15, -0.25, 0.05),
+                                      (0.15, -0.25, -0.05), (-0.15, 0.25, -0.05)]):  # fmt: skip
+        params |= {f"CA_ROTOR{i}_PX": px, f"CA_ROTOR{i}_PY": py, f"CA_ROTOR{i}_KM": km}
+    extra = {"log_format": "px4-ulog", "ca_rotors": ca_rotors(params)}
+    meta = make_metadata(airframe="px4-ulog", n_rotors=4, software_version="t",
+                         record_rate_hz=100, extra=extra)  # fmt: skip
+    d, notes = airframe_from_recording(Recording.from_columns(meta, cols), mass_kg=1.5)
+    assert d["rotors"][0] == {"position_B_m": [0.15, -0.25, 0.0], "axis_B": [0.0, 0.0, 1.0],
+                              "spin": 1}  # fmt: skip
+    assert [r["spin"] for r in d["rotors"]] == [1, 1, -1, -1]
+    assert d["torque"]["k_m"] == pytest.approx(0.05)
+    assert d["thrust"]["k_N"] == pytest.approx(1.5 * 9.81 / (4 * 0.25), rel=1e-4)
+    assert any("ESTIMATE" in s for s in notes)
