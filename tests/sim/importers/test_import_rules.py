@@ -206,3 +206,19 @@ def test_airframe_from_px4_ca_geometry_and_hover_calibration() -> None:
     assert d["torque"]["k_m"] == pytest.approx(0.05)
     assert d["thrust"]["k_N"] == pytest.approx(1.5 * 9.81 / (4 * 0.25), rel=1e-4)
     assert any("ESTIMATE" in s for s in notes)
+
+
+def test_airframe_from_log_bad_input_is_one_line(tmp_path: Path, capsys) -> None:
+    from server.cli import main
+
+    for argv, field in (
+        (["airframe-from-log", str(tmp_path / "nothere.bin")], "field 'log'"),
+        (["airframe-from-log", str(tmp_path / "x.csv")], "field 'log'"),
+        (["diagnose", str(tmp_path / "x.csv"), "--window", "3"], "field 'window'"),
+    ):
+        (tmp_path / "x.csv").write_text("t_s\n0\n")
+        with pytest.raises(SystemExit) as e:
+            main(argv)
+        assert e.value.code == 2
+        err = capsys.readouterr().err.strip()
+        assert field in err and "\n" not in err and "Traceback" not in err
