@@ -91,10 +91,52 @@ def _com(ctx: Context):
     return X
 
 
-def _imu_bias(ctx: Context):
-    X = np.zeros((ctx.n, 6, 3))
-    for j in range(3):
-        X[:, j, j] = ctx.mass_kg
+def _imu_bias_axis(j: int) -> Regressor:
+    """A constant accelerometer offset on body axis ``j`` alone (its own plausibility test:
+    a thrust-axis part that is collinear with a thrust error does not sink the others)."""
+
+    def f(ctx: Context):
+        X = np.zeros((ctx.n, 6, 1))
+        X[:, j, 0] = ctx.mass_kg
+        return X
+
+    return f
+
+
+def _rotor_thrust(ctx: Context):
+    """Per-rotor thrust error: rotor i's own thrust loads (force, moment, reaction torque)
+    as column i (user multirotor files only; columns of absent rotors are zero)."""
+    X = np.ascontiguousarray(
+        np.moveaxis(ctx.C[:, cm.C_ROTOR_THRUST_0 : cm.C_ROTOR_THRUST_0 + cm.MAX_ROTORS, :], 1, 2)
+    )
+    return X if np.any(X) else None
+
+
+def _rotor_drag_axes(ctx: Context):
+    X = np.stack([ctx.comp(cm.C_ROTOR_DRAG_X_UNIT), ctx.comp(cm.C_ROTOR_DRAG_Y_UNIT)], axis=2)
+    return X if np.any(X) else None
+
+
+def _misalignment(ctx: Context):
+    """Board (log frame L) rotated from the thrust frame B by small (roll, pitch) = theta.
+
+    The log's loads are ``R_BL^T (F, M)_B ~ (F, M) + (F, M) x theta`` while the model,
+    evaluated on the board's air velocity ``v_L ~ v_B - theta x v_B``, misses
+    ``dpred/dv_B (theta x v_L)``; so column j is ``pred x e_j + dpred/dv_B (e_j x v_L)``.
+    With ``F ~ T e_z`` the force part is ``T (theta_x e_y - theta_y e_x)``: it scales with
+    thrust (a constant ``imu_bias`` does not) and acts on the force axes (``com_offset``
+    is a moment)."""
+    X = np.zeros((ctx.n, 6, 2))
+    D_B = None
+    if ctx.R_WB is not None and ctx.v_AB_B is not None:
+        D_B = np.einsum("nak,nkl->nal", ctx.dpred_dwind, ctx.R_WB)  # dpred/dv_B = dpred/dw_W R
+    for j in range(2):
+        e = np.zeros(3)
+        e[j] = 1.0
+        X[:, :3, j] = np.cross(ctx.pred[:, :3], e)
+        X[:, 3:, j] = np.cross(ctx.pred[:, 3:], e)
+        if D_B is not None and ctx.v_AB_B is not None:
+            X[:, :, j] += np.einsum("nal,nl->na", D_B, np.cross(e, ctx.v_AB_B))
     return X
 
 
@@ -205,19 +247,71 @@ CATALOGUE: tuple[Effect, ...] = (
     Effect("battery_sag", ("R_int_ohm",), ("ohm",), "V = V_0 - R_int I, Omega(d) ~ d V: residual = -R_int I / V_0 (2 (T, Q) + (H, M_PR, M_PP))",  # noqa: E501
            "The battery's internal resistance makes the voltage, and the thrust per command, "
            "fall under load.", "high-power bursts and a long flight (current varies)", _battery),
-    Effect("imu_bias", ("b_x_mps2", "b_y_mps2", "b_z_mps2"), ("m/s^2",) * 3,
-           "f_meas = f + b (constant accelerometer bias)",
-           "The accelerometer reads a constant offset.",
-           "attitude changes (a bias stays in the body while the loads rotate)", _imu_bias),
+    Effect("imu_bias_x", ("b_x_mps2",), ("m/s^2",),
+           "f_meas,x = f_x + b_x (constant accelerometer bias on body x)",
+           "The accelerometer reads a constant offset along body x.",
+           "attitude changes (a bias stays in the body while the loads rotate)",
+           _imu_bias_axis(0)),
+    Effect("imu_bias_y", ("b_y_mps2",), ("m/s^2",),
+           "f_meas,y = f_y + b_y (constant accelerometer bias on body y)",
+           "The accelerometer reads a constant offset along body y.",
+           "attitude changes (a bias stays in the body while the loads rotate)",
+           _imu_bias_axis(1)),
+    Effect("imu_bias_z", ("b_z_mps2",), ("m/s^2",),
+           "f_meas,z = f_z + b_z (constant accelerometer bias on body z)",
+           "The accelerometer reads a constant offset along body z.",
+           "attitude changes (a bias stays in the body while the loads rotate)",
+           _imu_bias_axis(2)),
+    Effect("thrust_axis_misalignment", ("roll_rad", "pitch_rad"), ("rad", "rad"),
+           "f_log = R_BL^T f_B, R_BL = R_x(roll) R_y(pitch): residual ~ T (roll e_y - pitch e_x) "
+           "+ dF/dv_B (theta x v)",
+           "The logging board (IMU, attitude) is mounted tilted from the thrust axis, so the "
+           "thrust shows a sideways component in the log.",
+           "hover at two thrust levels (climb and descend) and turn: the offset scales with "
+           "thrust and stays fixed to the board", _misalignment),
     Effect("sensor_latency", ("tau_s",), ("s",), "y_rec(t) = y(t - tau): residual = -tau dF/dOmega dOmega/dt",  # noqa: E501
            "The state and IMU signals lag the rotor signals in the log.",
            "sharp thrust changes", _latency),
+    # user multirotor files (sim.diagnosis.nominal_generic): geometry / parameter errors of
+    # the file and loads the plain rotor model leaves out
+    Effect("rotor_flapping_moment", ("k_f",), ("N m s/(m rad) or N m s/m per command",),
+           "M = k_f sum_i |x_i| a_i x v_perp,i (blade flapping: disc tilts away from the "
+           "edgewise flow)",
+           "The rotors make a pitching/rolling moment proportional to rotor speed times the "
+           "in-plane airspeed (blade flapping), which the file's model leaves out.",
+           "translate at constant height in several directions and speeds",
+           _comp(cm.C_FLAP_UNIT)),
+    Effect("rotor_drag_per_axis", ("k_x", "k_y"), ("N s/(m rad) or N s/m per command",) * 2,
+           "F_x = -k_x sum_i |x_i| v_x, F_y = -k_y sum_i |x_i| v_y (anisotropic rotor drag; "
+           "k_x = k_y is rotor_drag)",
+           "The rotor/airframe drag differs between body x and y (e.g. a wing edge-on one way "
+           "and broadside the other).",
+           "translate along body x and along body y at the same speed", _rotor_drag_axes),
+    Effect("arm_length_error", ("delta",), ("-",), "p_i,true = p_i (1 + delta): residual = delta sum_i p_i x T_i a_i",  # noqa: E501
+           "The rotor arms are longer or shorter than the file says: the thrust moments are "
+           "mis-scaled.", "roll and pitch doublets (with inertia known from yaw) and hover",
+           _comp(cm.C_ARM_UNIT)),
+    Effect("thrust_exponent_error", ("d_exponent",), ("-",), "T_i = k x_i^(e + d): residual = d sum_i T_i ln(x_i / x_med)",  # noqa: E501
+           "The thrust map's exponent is off: thrust grows differently with the input than "
+           "the file's k x^e.", "climbs and descents (a wide range of thrust)",
+           _comp(cm.C_THRUST_LOG_UNIT)),
+    Effect("rotor_thrust_error", tuple(f"delta_{i}" for i in range(cm.MAX_ROTORS)),
+           ("-",) * cm.MAX_ROTORS, "T_i,true = T_i (1 + delta_i) per rotor (force, moment p_i x T_i a_i, reaction -s_i k_m T_i a_i)",  # noqa: E501
+           "The rotors do not all make the thrust the file says for their input (a worn or "
+           "different propeller, a weak motor).", "hover and yaw turns (the moments of "
+           "unequal rotors are fixed to the body)", _rotor_thrust),
+    Effect("surface_effectiveness_error", ("delta",), ("-",), "F, M of the surfaces x (1 + delta)",
+           "The control surfaces (elevons) make more or less force and moment per deflection "
+           "than the file says.", "surface doublets in hover and at speed",
+           _comp(cm.C_SURFACE)),
 )  # fmt: skip
 
 _BOUNDS = {
     "rotor_drag": 1e-2, "body_drag": 0.2, "steady_wind": 15.0, "com_offset": 0.1,
     "motor_lag": 0.3, "aero_hysteresis": 0.3, "ground_effect": 3.0, "slipstream_on_wing": 2.0,
-    "battery_sag": 1.0, "imu_bias": 1.5, "sensor_latency": 0.2,
+    "battery_sag": 1.0, "imu_bias_x": 1.5, "imu_bias_y": 1.5, "imu_bias_z": 1.5,
+    "sensor_latency": 0.2, "rotor_drag_per_axis": 10.0, "thrust_exponent_error": 1.0,
+    "thrust_axis_misalignment": 0.25,
 }  # fmt: skip
 """Plausibility bounds other than the default 0.5 (relative errors up to +-50 %)."""
 

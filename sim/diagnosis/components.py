@@ -25,12 +25,24 @@ C_BODY_DRAG_UNIT = 10  # rho/2 |v_A/B| v_A/B (per unit CdA)
 C_LIFT_SLOPE = 11  # qS dC_WL/dalpha k_A (for aero hysteresis)
 C_SLIPSTREAM_UNIT = 12  # S sum T / (n pi R^2) b(V) (C_D i_A + C_L k_A) (per unit k)
 C_OTHER = 13  # the rest of a nominal model no effect names (delta wing: side force, damping)
-NC = 14
+# generic-multirotor components (sim.diagnosis.nominal_generic; zero for the other models,
+# so their effects are candidates only for a user's airframe file)
+C_FLAP_UNIT = 14  # sum_i |x_i| a_i x v_perp,i: flapping-type rotor moment (per unit k_f)
+C_ROTOR_DRAG_X_UNIT = 15  # body-x part of C_ROTOR_DRAG_UNIT's force, with its moment
+C_ROTOR_DRAG_Y_UNIT = 16  # body-y part
+C_ARM_UNIT = 17  # sum_i p_i x T_i a_i (thrust moments: per unit relative arm-length error)
+C_THRUST_LOG_UNIT = 18  # sum_i T_i ln(x_i / x_med) (a, p x a, -s k_m a): per unit exponent
+C_SURFACE = 19  # control-surface loads (elevons), nominal weight 1
+C_ROTOR_THRUST_0 = 20  # rotor i's thrust loads (force, moment, reaction torque): 20 + i
+MAX_ROTORS = 8
+NC = C_ROTOR_THRUST_0 + MAX_ROTORS
 
 COMPONENT_NAMES = (
     "wing_drag", "wing_lift", "wing_moment_unit", "thrust", "h_force", "rolling_moment",
     "pitching_moment", "drag_torque", "rotor_drag_unit", "ground_unit", "body_drag_unit",
-    "lift_slope", "slipstream_unit", "other",
+    "lift_slope", "slipstream_unit", "other", "flap_unit", "rotor_drag_x_unit",
+    "rotor_drag_y_unit", "arm_unit", "thrust_log_unit", "surface",
+    *(f"rotor_thrust_{i}" for i in range(MAX_ROTORS)),
 )  # fmt: skip
 
 

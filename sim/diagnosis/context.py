@@ -23,6 +23,8 @@ class Context:
     dpred_dwind : (N, 6, 3) derivative of pred w.r.t. the wind in W.
     battery_V, battery_A : recorded terminal voltage (V) and battery current (A), if any;
     battery_V_ref : the model's nominal (no-load) battery voltage, V.
+    R_WB : (N, 3, 3) recorded attitude (body -> world), if the caller provides it.
+    v_AB_B : (N, 3) air velocity relative to the body in B (m/s), if provided.
     """
 
     t_s: NDArray[np.float64]
@@ -46,6 +48,8 @@ class Context:
     has_hforce: bool
     force_source: str
     envelope: dict[str, NDArray[np.float64]] = field(default_factory=dict)
+    R_WB: NDArray[np.float64] | None = None
+    v_AB_B: NDArray[np.float64] | None = None
 
     @property
     def n(self) -> int:

@@ -38,11 +38,13 @@ from sim.diagnosis.locate import (
 )
 from sim.diagnosis.models import NominalModel
 from sim.effects.layout import PLANT_EFFECTS, RECORDING_EFFECTS
+from sim.effects.recording import realigned_recording
 from sim.recording import Recording
 from sim.rotations import quat_to_rotmat
 
 HORIZON_S = 1.0
 WIND_ITERATIONS = 4
+TILT_ITERATIONS = 4
 
 
 COSINE_SAME_CAUSE = 0.7
@@ -215,11 +217,31 @@ def diagnose(
             hi + wind_total,
             boots + wind_total,
         )
+    rec_fit, tilt_total = rec, np.zeros(2)
+    if "thrust_axis_misalignment" in sel.ids:
+        # the log's frame is rotated from the thrust frame: Gauss-Newton on the two angles,
+        # re-expressing the recording in the estimated thrust frame each time (exact, so
+        # the second-order thrust-axis part 1 - cos(tilt) leaves no residual)
+        for _ in range(TILT_ITERATIONS):
+            tilt_total = tilt_total + fits["thrust_axis_misalignment"][0]
+            rec_fit = realigned_recording(rec, *tilt_total)
+            L = locate(rec_fit, model, wind_known, wind_total if np.any(wind_total) else None)
+            d = build_design(L.ctx, L.residual, scale)
+            find_aliases(d)
+            sel = _refit_selection(d, sel)
+            fits = fit_with_ci(d, sel.ids)
+            if np.max(np.abs(fits["thrust_axis_misalignment"][0])) < 1e-4:
+                break
+        fits["thrust_axis_misalignment"] = tuple(
+            x + tilt_total for x in fits["thrust_axis_misalignment"]
+        )
     ctx = L.ctx
     theta = {e: f[0] for e, f in fits.items()}
     theta_inc = dict(theta)
     if "steady_wind" in theta_inc:
         theta_inc["steady_wind"] = theta["steady_wind"] - wind_total
+    if "thrust_axis_misalignment" in theta_inc:
+        theta_inc["thrust_axis_misalignment"] = theta["thrust_axis_misalignment"] - tilt_total
     demoted: list[dict[str, Any]] = []
     while True:
         contrib_by = {}
@@ -248,7 +270,7 @@ def diagnose(
             theta = {e: f[0] for e, f in fits.items()}
             theta_inc = dict(theta)
     delta_model = sum(
-        (contrib_by[e] for e in sel.ids if e not in ("imu_bias", "sensor_latency")),
+        (contrib_by[e] for e in sel.ids if e not in RECORDING_EFFECTS or e == "steady_wind"),
         np.zeros_like(L.residual),
     )
     sep = separability(d, sel.ids, theta) if sel.ids else []
@@ -291,13 +313,14 @@ def diagnose(
             )
             / np.sum(build_design(L0.ctx, L0.residual, scale).y ** 2)
         )
-        others = sum(f["variance_explained"] for f in findings if f["effect"] != "steady_wind")
+        gn = "steady_wind" if "steady_wind" in theta else "thrust_axis_misalignment"
+        others = sum(f["variance_explained"] for f in findings if f["effect"] != gn)
         for f in findings:
-            if f["effect"] == "steady_wind":
+            if f["effect"] == gn:
                 f["variance_explained"] = total - others
-                c0 = BY_ID["steady_wind"].regressor(L0.ctx)
+                c0 = BY_ID[gn].regressor(L0.ctx)
                 if c0 is not None:
-                    c_rms = np.sqrt(np.mean((c0 @ theta["steady_wind"]) ** 2, axis=0))
+                    c_rms = np.sqrt(np.mean((c0 @ theta[gn]) ** 2, axis=0))
                     f["axes"] = [AXES[a] for a in range(6) if c_rms[a] > 2.0 * L0.lp_noise[a]]
     unexplained = []
     for a in range(6):
@@ -329,16 +352,23 @@ def diagnose(
     }
     if heldout:
         for h in heldout:
-            Lh = locate(h, model, wind_known)
+            Lh0 = locate(h, model, wind_known)
+            Lh = Lh0
+            if np.any(tilt_total):  # the same board: re-expressed with the fitted angles
+                Lh = locate(realigned_recording(h, *theta["thrust_axis_misalignment"]), model,
+                            wind_known)  # fmt: skip
             dh = np.zeros_like(Lh.residual)
             for e in sel.ids:
+                if e == "thrust_axis_misalignment" and Lh is not Lh0:
+                    continue
                 phi = BY_ID[e].regressor(Lh.ctx)
                 if phi is not None:
                     dh += phi @ theta[e]
             imp = _filter(Lh.ctx.implied, Lh.ctx.dt_s)
             held["files"].append({
                 "source": h.source,
-                "nrmse_before": _nrmse(_filter(Lh.residual, Lh.ctx.dt_s), imp),
+                "nrmse_before": _nrmse(_filter(Lh0.residual, Lh0.ctx.dt_s),
+                                       _filter(Lh0.ctx.implied, Lh0.ctx.dt_s)),
                 "nrmse_after": _nrmse(_filter(Lh.residual - dh, Lh.ctx.dt_s), imp),
             })  # fmt: skip
     sig = [a for a in range(6) if L0.z[a] > Z_SIGNIFICANT]
@@ -375,7 +405,7 @@ def diagnose(
         "heldout": held,
         "prediction_1s": {
             "before": _prediction(rec, L0, model, None),
-            "after": _prediction(rec, L, model, delta_model) if sel.ids else None,
+            "after": _prediction(rec_fit, L, model, delta_model) if sel.ids else None,
         },
         "correction": {"effects": plant, "recording": recording},
     }

@@ -219,6 +219,8 @@ def build_context(
         has_hforce=model.has_hforce,
         force_source=src,
         envelope={k: x[used] for k, x in env.items()},
+        R_WB=R[used],
+        v_AB_B=v_AB_B[used],
     ), used
 
 

@@ -77,7 +77,7 @@ def proof_cases() -> list[Case]:
         C("white", "line", None, {"thrust_coefficient_error": {"delta": 0.06}}),
         C("white", "line", "light", {"body_drag": {"CdA_m2": 0.02}}),
         C("white", "line", None, {"wing_lift_error": {"delta": 0.2}}),
-        C("white", "line", None, recording={"imu_bias": {"b_y_mps2": 0.3}}),
+        C("white", "line", None, recording={"imu_bias_y": {"b_y_mps2": 0.3}}),
         C("white", "line", None, recording={"steady_wind": {"v_x_mps": 2.0, "v_y_mps": 1.0}}),
         C("white", "line", "light", {"wing_drag_error": {"delta": 0.3}}),
         C("white", "line", None, recording={"sensor_latency": {"tau_s": 0.04}}),
@@ -89,7 +89,7 @@ def proof_cases() -> list[Case]:
         C("blue", "circle", "light", {"thrust_coefficient_error": {"delta": -0.06}}),
         C("blue", "circle", None, {"body_drag": {"CdA_m2": 0.03}}),
         C("blue", "circle", None, {"wing_lift_error": {"delta": -0.15}}),
-        C("blue", "circle", "light", recording={"imu_bias": {"b_x_mps2": -0.25}}),
+        C("blue", "circle", "light", recording={"imu_bias_x": {"b_x_mps2": -0.25}}),
         C("blue", "circle", None, recording={"steady_wind": {"v_y_mps": -2.5}}),
         C("blue", "circle", None, {"wing_drag_error": {"delta": 0.25}}),
         C("blue", "line", None, {"rotor_h_force": {"delta": 0.3}}, sensors="ekf"),
@@ -125,9 +125,9 @@ def proof_cases() -> list[Case]:
         C("delta", "line", None, {"thrust_coefficient_error": {"delta": 0.06}}),
         C("delta", "line", None, {"wing_lift_error": {"delta": 0.15}}),
         C("delta", "line", None, {"wing_drag_error": {"delta": 0.3}}),
-        C("delta", "line", None, recording={"imu_bias": {"b_y_mps2": 0.3}}),
+        C("delta", "line", None, recording={"imu_bias_y": {"b_y_mps2": 0.3}}),
         C("delta", "thesis/hover_roll_45deg", None, {"mass_error": {"delta": 0.08}}),
-        C("delta", "thesis/hover_roll_45deg", None, recording={"imu_bias": {"b_z_mps2": 0.3}}),
+        C("delta", "thesis/hover_roll_45deg", None, recording={"imu_bias_z": {"b_z_mps2": 0.3}}),
     ]
     clean = [
         C(a, m, w, sensors=s, seed=seed, kind="clean")

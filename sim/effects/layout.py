@@ -122,7 +122,16 @@ PLANT_EFFECTS: dict[str, tuple[int, tuple[str, ...]]] = {
 
 RECORDING_EFFECTS: dict[str, tuple[str, ...]] = {
     "imu_bias": ("b_x_mps2", "b_y_mps2", "b_z_mps2"),
+    "imu_bias_x": ("b_x_mps2",),  # one body axis each: what the catalogue fits (per-axis
+    "imu_bias_y": ("b_y_mps2",),  # plausibility); the same offset as imu_bias
+    "imu_bias_z": ("b_z_mps2",),
     "sensor_latency": ("tau_s",),
     "steady_wind": ("v_x_mps", "v_y_mps", "v_z_mps"),
+    "thrust_axis_misalignment": ("roll_rad", "pitch_rad"),
 }
-"""Effects applied to what is recorded (or to the air the vehicle flies in, unrecorded)."""
+"""Effects applied to what is recorded (or to the air the vehicle flies in, unrecorded).
+
+``thrust_axis_misalignment``: the logging board (IMU and attitude estimate) is mounted
+rotated from the thrust-axis body frame B by ``R_BL = R_x(roll_rad) R_y(pitch_rad)``; the
+log carries the board frame L: ``q_WL = q_WB (x) q_BL``, ``w_L = R_BL^T w_B``,
+``f_L = R_BL^T f_B`` (:func:`sim.effects.recording.apply_recording_effects`)."""

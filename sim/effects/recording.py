@@ -1,6 +1,11 @@
 """What the vehicle records: recording-level effects and sensor noise.
 
-- ``imu_bias``: a constant ``b`` added to the specific force ``acc_B_mps2``;
+- ``thrust_axis_misalignment``: the log's body frame is the logging board's frame L, rotated
+  from the thrust-axis frame B by ``R_BL = R_x(roll) R_y(pitch)`` (a board mounted askew):
+  ``q_WL = q_WB (x) q_BL``, and the body-frame vectors ``w_B_radps``, ``acc_B_mps2`` become
+  ``R_BL^T w_B``, ``R_BL^T f_B`` (applied first: the bias below is the board's own);
+- ``imu_bias`` (and its one-axis forms ``imu_bias_x/_y/_z``): a constant ``b`` added to
+  the specific force ``acc_B_mps2``;
 - ``sensor_latency``: state and IMU columns (p, v, q, w, acc) delayed by ``tau`` relative to
   the rotor columns, ``y_rec(t) = y(t - tau)`` (linear interpolation, held at the start);
 - ``steady_wind``: the wind columns are removed (the vehicle flew in wind nobody measured),
@@ -44,8 +49,13 @@ def apply_recording_effects(
 ) -> dict[str, np.ndarray]:
     """Columns with the recording effects of an airframe file applied (a new dict)."""
     out = dict(cols)
-    if "imu_bias" in effects:
-        b = effects["imu_bias"]
+    if "thrust_axis_misalignment" in effects:
+        m = effects["thrust_axis_misalignment"]
+        out = misaligned_board(out, m.get("roll_rad", 0.0), m.get("pitch_rad", 0.0))
+    for eid in ("imu_bias", "imu_bias_x", "imu_bias_y", "imu_bias_z"):
+        b = effects.get(eid)
+        if b is None:
+            continue
         for c in "xyz":
             out[f"acc_B_mps2_{c}"] = out[f"acc_B_mps2_{c}"] + b.get(f"b_{c}_mps2", 0.0)
     if "sensor_latency" in effects:
@@ -64,6 +74,73 @@ def apply_recording_effects(
         for name in [n for n in out if n.startswith("wind_W_mps_")] + ["airspeed_mps", "alpha_rad"]:
             out.pop(name, None)
     return out
+
+
+def board_rotation(roll_rad: float, pitch_rad: float) -> np.ndarray:
+    """``R_BL = R_x(roll_rad) R_y(pitch_rad)`` (3, 3): board frame L in the thrust frame B."""
+    cr, sr = math.cos(roll_rad), math.sin(roll_rad)
+    cp, sp = math.cos(pitch_rad), math.sin(pitch_rad)
+    Rx = np.array([[1.0, 0.0, 0.0], [0.0, cr, -sr], [0.0, sr, cr]])
+    Ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
+    return Rx @ Ry
+
+
+def misaligned_board(
+    cols: dict[str, np.ndarray], roll_rad: float, pitch_rad: float
+) -> dict[str, np.ndarray]:
+    """Columns as a board rotated by ``R_BL`` (:func:`board_rotation`) from the thrust
+    frame records them: attitude ``q_WL = q_WB (x) q_BL``, rates and specific force
+    ``R_BL^T x_B`` (a new dict)."""
+    out = dict(cols)
+    R = board_rotation(roll_rad, pitch_rad)
+    hr, hp = 0.5 * roll_rad, 0.5 * pitch_rad
+    q_x = np.array([math.cos(hr), math.sin(hr), 0.0, 0.0])
+    q_y = np.array([math.cos(hp), 0.0, math.sin(hp), 0.0])
+    q_BL = quat_mul(q_x[None, :], q_y[None, :])
+    q = np.stack([cols[f"q_WB_{c}"] for c in "wxyz"], 1)
+    qL = quat_mul(q, np.repeat(q_BL, q.shape[0], axis=0))
+    for j, c in enumerate("wxyz"):
+        out[f"q_WB_{c}"] = qL[:, j]
+    for g in ("w_B_radps", "acc_B_mps2"):
+        if f"{g}_x" not in cols:
+            continue
+        v = np.stack([cols[f"{g}_{c}"] for c in "xyz"], 1) @ R  # rows: (R^T v)^T
+        for j, c in enumerate("xyz"):
+            out[f"{g}_{c}"] = v[:, j]
+    return out
+
+
+def realigned_board(
+    cols: dict[str, np.ndarray], roll_rad: float, pitch_rad: float
+) -> dict[str, np.ndarray]:
+    """The exact inverse of :func:`misaligned_board`: board-frame columns rotated back into
+    the thrust frame, ``q_WB = q_WL (x) q_BL^-1``, ``x_B = R_BL x_L`` (a new dict)."""
+    out = dict(cols)
+    R = board_rotation(roll_rad, pitch_rad)
+    hr, hp = 0.5 * roll_rad, 0.5 * pitch_rad
+    q_BL = quat_mul(np.array([math.cos(hr), math.sin(hr), 0.0, 0.0]),
+                    np.array([math.cos(hp), 0.0, math.sin(hp), 0.0]))  # fmt: skip
+    q_LB = q_BL * np.array([1.0, -1.0, -1.0, -1.0])
+    q = np.stack([cols[f"q_WB_{c}"] for c in "wxyz"], 1)
+    qB = quat_mul(q, q_LB[None, :])
+    for j, c in enumerate("wxyz"):
+        out[f"q_WB_{c}"] = qB[:, j]
+    for g in ("w_B_radps", "acc_B_mps2"):
+        if f"{g}_x" not in cols:
+            continue
+        v = np.stack([cols[f"{g}_{c}"] for c in "xyz"], 1) @ R.T  # rows: (R v)^T
+        for j, c in enumerate("xyz"):
+            out[f"{g}_{c}"] = v[:, j]
+    return out
+
+
+def realigned_recording(rec, roll_rad: float, pitch_rad: float):
+    """A :class:`~sim.recording.Recording` re-expressed in the thrust frame for a board
+    misalignment of (``roll_rad``, ``pitch_rad``) (:func:`realigned_board`)."""
+    from sim.recording import Recording
+
+    cols = realigned_board(dict(rec.columns), roll_rad, pitch_rad)
+    return Recording.from_columns(rec.meta, cols, source=rec.source)
 
 
 def add_sensor_noise(
