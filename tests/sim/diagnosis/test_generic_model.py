@@ -229,8 +229,19 @@ def test_elevon_deflection_mapping_from_the_logged_output() -> None:
     [
         ({"colour": "red"}, "colour"),
         ({"wing": {"area_m2": 0.2, "cd0": 0.02, "cd_alpha2": 0.5}}, "wing.cl_alpha_per_rad"),
-        ({"wing": {"area_m2": 0.2, "cl_alpha_per_rad": 3, "cd0": 0, "cd_alpha2": 0,
-                   "chord_B": [1, 0, 0], "span_B": [1, 0, 0]}}, "wing.span_B"),  # fmt: skip
+        (
+            {
+                "wing": {
+                    "area_m2": 0.2,
+                    "cl_alpha_per_rad": 3,
+                    "cd0": 0,
+                    "cd_alpha2": 0,
+                    "chord_B": [1, 0, 0],
+                    "span_B": [1, 0, 0],
+                }
+            },
+            "wing.span_B",
+        ),
         ({"thrust": {"input": "rotor_cmd", "k_N": 20.0, "exponent": -1}}, "exponent"),
         ({"surfaces": [{"channel": -1}]}, "surfaces[0].channel"),
         ({"effects": {"rotor_drag": {"k": 0.1}}}, "effects.rotor_drag.k"),

@@ -95,5 +95,9 @@ def test_tilted_board_and_rotor_drag_are_named_and_held_out_error_falls() -> Non
     rest = [e for e in D.ids if e != "thrust_axis_misalignment"]
     full = nr(Lh, rest)
     for e in D.ids:
-        without = nr(Lh0, rest) if e == "thrust_axis_misalignment" else nr(Lh, [x for x in rest if x != e])  # noqa: E501
+        without = (
+            nr(Lh0, rest)
+            if e == "thrust_axis_misalignment"
+            else nr(Lh, [x for x in rest if x != e])
+        )
         assert np.all(full <= 1.02 * without + 1e-4), (e, full, without)
