@@ -76,9 +76,10 @@ def _comp(c: int, need_wing: bool = False, need_h: bool = False) -> Regressor:
 
 
 def _rotor_drag(ctx: Context):
-    if ctx.has_hforce:  # identical regressor to rotor_h_force on this model (eq. (29))
-        return None
-    return _one(ctx.comp(cm.C_ROTOR_DRAG_UNIT))
+    # on the annular model this is the H-force (29)'s regressor: find_aliases lists it as
+    # rotor_h_force's equivalent
+    x = ctx.comp(cm.C_ROTOR_DRAG_UNIT)
+    return None if not np.any(x) else _one(x)
 
 
 def _com(ctx: Context):
@@ -88,6 +89,13 @@ def _com(ctx: Context):
         e = np.zeros(3)
         e[j] = 1.0
         X[:, 3:, j] = np.cross(F, e)
+    return X
+
+
+def _imu_bias(ctx: Context):
+    X = np.zeros((ctx.n, 6, 3))
+    for j in range(3):
+        X[:, j, j] = ctx.mass_kg
     return X
 
 
@@ -247,6 +255,10 @@ CATALOGUE: tuple[Effect, ...] = (
     Effect("battery_sag", ("R_int_ohm",), ("ohm",), "V = V_0 - R_int I, Omega(d) ~ d V: residual = -R_int I / V_0 (2 (T, Q) + (H, M_PR, M_PP))",  # noqa: E501
            "The battery's internal resistance makes the voltage, and the thrust per command, "
            "fall under load.", "high-power bursts and a long flight (current varies)", _battery),
+    Effect("imu_bias", ("b_x_mps2", "b_y_mps2", "b_z_mps2"), ("m/s^2",) * 3,
+           "f_meas = f + b (constant accelerometer bias)",
+           "The accelerometer reads a constant offset.",
+           "attitude changes (a bias stays in the body while the loads rotate)", _imu_bias),
     Effect("imu_bias_x", ("b_x_mps2",), ("m/s^2",),
            "f_meas,x = f_x + b_x (constant accelerometer bias on body x)",
            "The accelerometer reads a constant offset along body x.",
@@ -309,7 +321,7 @@ CATALOGUE: tuple[Effect, ...] = (
 _BOUNDS = {
     "rotor_drag": 1e-2, "body_drag": 0.2, "steady_wind": 15.0, "com_offset": 0.1,
     "motor_lag": 0.3, "aero_hysteresis": 0.3, "ground_effect": 3.0, "slipstream_on_wing": 2.0,
-    "battery_sag": 1.0, "imu_bias_x": 1.5, "imu_bias_y": 1.5, "imu_bias_z": 1.5,
+    "battery_sag": 1.0, "imu_bias": 1.5, "imu_bias_x": 1.5, "imu_bias_y": 1.5, "imu_bias_z": 1.5,
     "sensor_latency": 0.2, "rotor_drag_per_axis": 10.0, "thrust_exponent_error": 1.0,
     "thrust_axis_misalignment": 0.25,
 }  # fmt: skip

@@ -28,7 +28,7 @@ REQUIRED_IDS = {
     "steady_wind", "mass_error", "inertia_error", "com_offset", "thrust_coefficient_error",
     "torque_coefficient_error", "motor_lag", "wing_lift_error", "wing_drag_error",
     "wing_moment_error", "aero_hysteresis", "ground_effect", "slipstream_on_wing",
-    "battery_sag", "imu_bias_x", "imu_bias_y", "imu_bias_z", "sensor_latency",
+    "battery_sag", "imu_bias", "imu_bias_x", "imu_bias_y", "imu_bias_z", "sensor_latency",
     "thrust_axis_misalignment", "rotor_flapping_moment", "rotor_drag_per_axis",
     "arm_length_error", "thrust_exponent_error", "rotor_thrust_error",
     "surface_effectiveness_error",

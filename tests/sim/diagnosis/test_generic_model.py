@@ -265,3 +265,24 @@ def test_bad_rotor_entry_names_the_rotor() -> None:
     d["rotors"][1]["propeller"] = "10x4.5"
     with pytest.raises(GenericFileError, match=r"rotors\[1\]\.propeller"):
         parse_generic(d, "quad.yaml")
+
+
+def test_steady_wind_on_a_multirotor_file_with_a_drag_coefficient() -> None:
+    # the file knows its rotor drag k; the vehicle flew in a steady wind nobody logged:
+    # data drag k sum x_i (w_B + v_air - w x r_i)_perp, model drag without the wind
+    k, wind = 0.15, np.array([2.0, -1.0, 0.0])
+
+    def eff(x, T, v_air, w):
+        F = np.zeros((len(x), 3))
+        M = np.zeros((len(x), 3))
+        for i in range(4):
+            Fi = k * x[:, i : i + 1] * _v_perp(v_air + wind, w, i)
+            F += Fi
+            M += np.cross(POS[i], Fi)
+        return F, M
+
+    n = _named(flight(eff, seed=5), effects={"rotor_drag": {"k_Ns_per_m_rad": k}})
+    assert "steady_wind" in n, n["_r"]["summary"]
+    par = n["steady_wind"]["parameters"]
+    assert par["v_x_mps"] == pytest.approx(wind[0], abs=0.15)
+    assert par["v_y_mps"] == pytest.approx(wind[1], abs=0.15)

@@ -62,6 +62,7 @@ def test_tilted_board_and_rotor_drag_are_named_and_held_out_error_falls() -> Non
     # both named
     assert "thrust_axis_misalignment" in named, r["summary"]
     assert "rotor_h_force" in named, r["summary"]  # = rotor drag on this model (eq. (29))
+    assert "rotor_drag" in named["rotor_h_force"]["equivalent"]
     f = named["thrust_axis_misalignment"]
     lo, hi = f["ci95"]["roll_rad"]
     assert lo <= ROLL <= hi

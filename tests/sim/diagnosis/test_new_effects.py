@@ -101,7 +101,7 @@ def test_inseparable_effects_are_warned_with_the_manoeuvre() -> None:
     r = diagnose(rec, DeltaNominal()).result
     sep = [s for s in r["separability"] if s["effect"] == r["findings"][0]["effect"]]
     assert sep and sep[0]["manoeuvre"]
-    assert {r["findings"][0]["effect"], sep[0]["confused_with"]} == {"mass_error", "imu_bias_x"}
+    assert {r["findings"][0]["effect"], sep[0]["confused_with"]} == {"mass_error", "imu_bias"}
 
 
 @pytest.mark.skipif(not ULG.exists(), reason="real logs not present")
