@@ -59,6 +59,10 @@ def test_tilted_board_and_rotor_drag_are_named_and_held_out_error_falls() -> Non
     D = diagnose(rec, model, heldout=[rec_h])
     r = D.result
     named = {f["effect"]: f for f in r["findings"]}
+    for f in r["findings"]:  # the numbers docs/diagnosis.md quotes (pytest -s)
+        print(f["effect"], f["parameters"], f["ci95"], f["equivalent"])
+    print("z", r["significance_z"])
+    print("heldout", r["heldout"]["files"][0])
     # both named
     assert "thrust_axis_misalignment" in named, r["summary"]
     assert "rotor_h_force" in named, r["summary"]  # = rotor drag on this model (eq. (29))
