@@ -286,3 +286,21 @@ def test_steady_wind_on_a_multirotor_file_with_a_drag_coefficient() -> None:
     par = n["steady_wind"]["parameters"]
     assert par["v_x_mps"] == pytest.approx(wind[0], abs=0.15)
     assert par["v_y_mps"] == pytest.approx(wind[1], abs=0.15)
+
+
+def test_bad_multirotor_file_on_the_command_line_is_one_line_exit_2(tmp_path, capsys) -> None:
+    import yaml
+
+    from server.cli import main
+    from sim.recording import write_recording
+
+    rec = flight(None, seed=6, T_s=10.0)
+    csv = write_recording(tmp_path / "f.csv", rec.meta, rec.columns)
+    d = quad_file(wing={"area_m2": 0.2, "cd0": 0.02, "cd_alpha2": 0.5})
+    (tmp_path / "quad.yaml").write_text(yaml.safe_dump(d))
+    with pytest.raises(SystemExit) as e:
+        main(["diagnose", str(csv), "--airframe", str(tmp_path / "quad.yaml"), "--no-resim"])
+    assert e.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and "Traceback" not in err
+    assert "field 'wing.cl_alpha_per_rad': missing" in err
