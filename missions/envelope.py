@@ -5,9 +5,10 @@ Limits (all in SI units):
 - path speed (line ``top_speed_mps``, circle ``speed_mps``) <= ``max_speed_mps``;
 - tangential acceleration ``max_accel_mps2`` <= ``max_accel_mps2`` of the envelope;
 - circle centripetal acceleration ``v^2 / r`` <= :data:`CENTRIPETAL_ACCEL_LIMIT_MPS2`
-  (2 g). This is a separate, generous bound: the paper's circle (r = 10 m at 10 m/s,
-  seed 000 §5) needs 10 m/s^2, more than a typical tangential limit, and the annular wing
-  supplies much of it as lift (§5, Figure 22). While speeding up or braking on the circle
+  (2 g; exceeded only by more than rounding, :func:`centripetal_exceeds`). This is a
+  separate, generous bound: the paper's circle (r = 10 m at 10 m/s, seed 000 §5) needs
+  10 m/s^2, more than a typical tangential limit, and the annular wing supplies much of it
+  as lift (§5, Figure 22). While speeding up or braking on the circle
   the total horizontal acceleration is ``sqrt((v^2/r)^2 + a_t^2)``, bounded by the two;
 - ``climb_rate_mps`` and ``descent_rate_mps`` <= ``max_climb_rate_mps``;
 - ``rest_height_m < altitude_m <= max_altitude_m``.
@@ -25,6 +26,30 @@ from sim.airframe import FlightEnvelope
 STANDARD_GRAVITY_MPS2: Final = 9.80665
 CENTRIPETAL_ACCEL_LIMIT_MPS2: Final = 2.0 * STANDARD_GRAVITY_MPS2
 """Bound on the circle's centripetal acceleration ``v^2 / r`` (2 g = 19.6 m/s^2)."""
+
+LIMIT_REL_TOL: Final = 1e-9
+"""Relative margin of a *computed* quantity over its limit before it counts as exceeding it
+(a circle at exactly the 2 g bound up to rounding is accepted on every machine)."""
+
+
+def centripetal_exceeds(speed_mps: float, radius_m: float) -> bool:
+    """Whether ``v^2 / r`` exceeds :data:`CENTRIPETAL_ACCEL_LIMIT_MPS2` by more than rounding.
+
+    Parameters
+    ----------
+    speed_mps : float
+        Speed on the circle, m/s.
+    radius_m : float
+        Circle radius, m (> 0).
+
+    Returns
+    -------
+    bool
+        True if ``v^2 / r > limit (1 + LIMIT_REL_TOL)``: a radius of exactly ``v^2 / limit``
+        (the minimum the error message quotes) passes whatever the last bit of the division.
+    """
+    a_c = speed_mps * speed_mps / radius_m
+    return a_c > CENTRIPETAL_ACCEL_LIMIT_MPS2 * (1.0 + LIMIT_REL_TOL)
 
 
 def _limit(
@@ -81,7 +106,7 @@ def check_envelope(
     )
     if isinstance(mission, CircleMission):
         a_c = mission.speed_mps**2 / mission.radius_m
-        if a_c > CENTRIPETAL_ACCEL_LIMIT_MPS2:
+        if centripetal_exceeds(mission.speed_mps, mission.radius_m):
             raise MissionError(
                 f"on radius_m {format_value(mission.radius_m)} gives a centripetal "
                 f"acceleration v^2/r = {a_c:.3g} m/s^2, exceeding the limit "

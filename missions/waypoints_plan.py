@@ -22,7 +22,7 @@ import math
 from pathlib import Path
 
 from missions.compile import GROUND_IDLE_S, LANDED_S
-from missions.envelope import CENTRIPETAL_ACCEL_LIMIT_MPS2
+from missions.envelope import CENTRIPETAL_ACCEL_LIMIT_MPS2, centripetal_exceeds
 from missions.errors import MissionError, format_value
 from missions.schema import LandLeg, LoiterLeg, SpeedLeg, WaypointLeg, WaypointsMission
 from sim.airframe import FlightEnvelope
@@ -177,7 +177,7 @@ def check_waypoints_envelope(
             _height(f"legs[{i}].center_W_m", leg.center_W_m[2], env, src)
             v = speed if leg.speed_mps is None else float(leg.speed_mps)
             a_c = v * v / leg.radius_m
-            if a_c > CENTRIPETAL_ACCEL_LIMIT_MPS2:
+            if centripetal_exceeds(v, leg.radius_m):
                 r_min = v * v / CENTRIPETAL_ACCEL_LIMIT_MPS2
                 raise MissionError(
                     f"is too small for {format_value(v)} m/s: the centripetal acceleration "

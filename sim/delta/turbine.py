@@ -62,6 +62,7 @@ from sim.delta.wingborne import (
     design_leg,
     from_rest,
 )
+from sim.grid import ANGLE_TOL_RAD, round_half_up
 from sim.trajectory.reference import (
     PHASE_HOVER,
     hold,
@@ -386,7 +387,7 @@ def edge_on_profile(w_NED: A, V_NED: A, phi_near: float, dt: float) -> A:
     idx[:first] = first
     a = np.unwrap(a[idx])
     phi = -(a + (_edge_on_belly(float(a[0]), -phi_near) - a[0]))
-    phi += 2 * math.pi * round((phi_near - phi[0]) / (2 * math.pi))
+    phi += 2 * math.pi * round_half_up((phi_near - phi[0]) / (2 * math.pi))
     d1 = np.gradient(phi, dt) if n > 2 else np.zeros(n)
     d2 = np.gradient(d1, dt) if n > 2 else np.zeros(n)
     return np.stack([phi, d1, d2])
@@ -401,9 +402,15 @@ def edge_on_phi(w_NED: A, chi: float) -> float:
 
 def _edge_on_belly(a_air: float, near: float) -> float:
     """Of the two belly headings perpendicular to the air's azimuth ``a_air`` (NED, rad),
-    the one nearer ``near``."""
-    return min((a_air + math.pi / 2, a_air - math.pi / 2),
-               key=lambda h: abs((h - near + math.pi) % (2 * math.pi) - math.pi))  # fmt: skip
+    the one nearer ``near``; ``a_air + pi/2`` when both are equally near up to
+    :data:`sim.grid.ANGLE_TOL_RAD` (``near`` along the air or against it, e.g. a course
+    straight into the wind), so the choice never hangs on the last bit of ``atan2``."""
+
+    def gap(h: float) -> float:
+        return abs((h - near + math.pi) % (2 * math.pi) - math.pi)
+
+    plus, minus = a_air + math.pi / 2, a_air - math.pi / 2
+    return minus if gap(minus) < gap(plus) - ANGLE_TOL_RAD else plus
 
 
 def plan_delta_inspection(
@@ -483,7 +490,7 @@ def plan_delta_inspection(
             phi = phi_all[:, sl].copy()
         if phi_in is not None:
             # keep the heading profile, shifted by whole turns to the entry side
-            k = round((phi_in - phi[0, 0]) / (2 * math.pi))
+            k = round_half_up((phi_in - phi[0, 0]) / (2 * math.pi))  # half a turn: up
             phi[0] += 2 * math.pi * k
             turn(P[i0], phi_in, float(phi[0, 0]), f"turn before {a.label}")
         r, aa, ph, x_first = _hover_block(

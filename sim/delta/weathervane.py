@@ -28,6 +28,7 @@ import numpy as np
 from sim.delta import closed_loop as cl
 from sim.delta.mrp import mrp_from_dcm
 from sim.delta.plan import DeltaPlan
+from sim.grid import wrap_from
 from sim.wind.kernel import MEAN_DIR_X, MEAN_DIR_Y, MEAN_SPEED
 
 HOVER_KINDS = ("hover", "hover_climb", "hover_roll")
@@ -50,13 +51,15 @@ def heading_offset_rad(wind_mean: np.ndarray, phi_mid_rad: float) -> float:
     Returns
     -------
     float
-        ``d`` in [-pi/2, pi/2); 0 in still air.
+        ``d`` in [-pi/2, pi/2); 0 in still air. A wind that puts ``d`` on the fold at
+        +-pi/2 (both turns equally near, e.g. a wind along north with ``phi_mid = 0``) gives
+        -pi/2 whatever the last bit of ``atan2`` (:func:`sim.grid.wrap_from`).
     """
     if float(wind_mean[MEAN_SPEED]) <= 0.0:
         return 0.0
     a_w = math.atan2(float(wind_mean[MEAN_DIR_X]), float(wind_mean[MEAN_DIR_Y]))  # E, N
     d = a_w + math.pi / 2 + phi_mid_rad
-    return (d + math.pi / 2) % math.pi - math.pi / 2
+    return wrap_from(d, -math.pi / 2, math.pi)
 
 
 def weathervane_hover(plan: DeltaPlan, wind_mean: np.ndarray) -> float:

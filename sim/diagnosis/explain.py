@@ -38,6 +38,7 @@ from scipy.signal import savgol_filter
 from sim.diagnosis.catalogue import BY_ID, CATALOGUE
 from sim.diagnosis.context import Context
 from sim.diagnosis.signals import sg_window
+from sim.grid import bin_index
 
 FIT_WINDOW_S = 0.25
 CHUNK_S = 2.0
@@ -86,7 +87,7 @@ def build_design(ctx: Context, residual: NDArray[np.float64], scale: NDArray[np.
     for b in np.unique(brk):
         m = brk == b
         rel[m] = t[m] - t[m][0]
-    chunk_raw = brk * 100000 + np.floor(rel / CHUNK_S).astype(np.int64)
+    chunk_raw = brk * 100000 + bin_index(rel, CHUNK_S)  # a sample on a chunk edge opens it
     _, chunk = np.unique(chunk_raw, return_inverse=True)
     nch = int(chunk.max()) + 1
     fold_of_chunk = np.minimum((np.arange(nch) * K_FOLDS) // max(nch, 1), K_FOLDS - 1)

@@ -27,6 +27,7 @@ from typing import Any
 
 import numpy as np
 
+from sim.grid import TIME_TOL_S
 from sim.sensors.params import SensorSuite
 
 
@@ -76,12 +77,14 @@ def recovery_time_s(
     float
         Seconds after ``t1``; NaN if the error never settles below ``bound``.
     """
-    idx = np.flatnonzero(t >= t1)
+    idx = np.flatnonzero(t >= t1 - TIME_TOL_S)  # a sample at t1 up to rounding is at t1
     if idx.size == 0 or not math.isfinite(bound):
         return math.nan
     tt = t[idx]
     above = np.concatenate([[0], np.cumsum(~(err[idx] <= bound))])  # NaN counts as above
-    stop = np.searchsorted(tt, tt + hold_s, side="left")
+    # the window is [t, t + hold): a sample at t + hold up to rounding (the usual case on a
+    # uniform grid with a whole-sample hold) is outside it on every machine (sim.grid)
+    stop = np.searchsorted(tt, tt + hold_s - TIME_TOL_S, side="left")
     ok = (above[stop] - above[: tt.size]) == 0
     first = np.flatnonzero(ok)
     return float(tt[first[0]] - t1) if first.size else math.nan

@@ -10,16 +10,23 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from sim.grid import samples_in_span
 from sim.importers.frames import make_continuous
 
 
 def time_grid(t_starts: list[float], t_ends: list[float], rate_hz: float) -> NDArray[np.float64]:
-    """Uniform grid over the overlap of every signal's span, s."""
+    """Uniform grid over the overlap of every signal's span, s.
+
+    A span that is a whole number of sample periods (``t1 - t0 = k / rate_hz`` up to rounding)
+    ends on its last sample whatever the last bit of the subtraction: an end within
+    :data:`sim.grid.GRID_TOL` periods of a sample counts as reaching it (the last grid point
+    may then lie that little past ``t1``, where interpolation holds the end value).
+    """
     t0 = max(t_starts)
     t1 = min(t_ends)
     if not t1 > t0:
         raise ValueError("the logged signals do not overlap in time")
-    n = int(np.floor((t1 - t0) * rate_hz)) + 1
+    n = samples_in_span(t1 - t0, rate_hz)
     return t0 + np.arange(n) / rate_hz
 
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from sim.grid import samples_in_span
 from sim.recording import Recording
 from sim.rotations import body_k_axis_W, tilt_angle_rad
 
@@ -93,7 +94,7 @@ def snapshot_indices(
     if t1 < t0:
         return np.empty(0, dtype=np.intp)
     period = 1.0 / rate_hz
-    n = int(np.floor((t1 - t0) * rate_hz + 1e-9)) + 1
+    n = samples_in_span(t1 - t0, rate_hz)
     targets = t0 + period * np.arange(n)
     right = np.clip(np.searchsorted(t, targets), 0, t.size - 1)
     left = np.clip(right - 1, 0, t.size - 1)

@@ -69,8 +69,12 @@ def meas_size(n_rotors: int) -> int:
 
 
 @nb.njit(cache=True)
-def _fault(faults, sensor: int, t: float):
-    """(kind, magnitude) of the active fault of ``sensor`` at ``t``; kind -1 if none."""
+def active_fault(faults, sensor: int, t: float):
+    """(kind, magnitude) of the active fault of ``sensor`` at ``t``; kind -1 if none.
+
+    ``faults`` is the table of :func:`sim.sensors.params.pack_sensors` (its edges already
+    resolve a step on an edge to the edge's later side).
+    """
     for j in range(faults.shape[0]):
         if int(faults[j, 0]) == sensor and faults[j, 2] <= t < faults[j, 3]:
             return int(faults[j, 1]), faults[j, 4]
@@ -119,7 +123,7 @@ def sample_sensors(S, faults, ss, hist, x0, x1, k: int, t: float, dt: float, z, 
         meas[MEAS_GYRO + c] = _clip(g, S[S_GYRO_RANGE])
         meas[MEAS_ACC + c] = _clip(a, S[S_ACC_RANGE])
     for sid, base in ((0, MEAS_GYRO), (1, MEAS_ACC)):
-        kind, mag = _fault(faults, sid, t)
+        kind, mag = active_fault(faults, sid, t)
         if S[S_ENABLED + sid] == 0.0 or kind == 0 or kind == 1:
             for c in range(3):
                 meas[base + c] = ss[SS_LAST + base + c]
@@ -130,7 +134,7 @@ def sample_sensors(S, faults, ss, hist, x0, x1, k: int, t: float, dt: float, z, 
                 meas[base + c] += mag
     # --- barometer (altitude)
     if k % int(S[S_EVERY_BARO]) == 0:
-        kind, mag = _fault(faults, 2, t)
+        kind, mag = active_fault(faults, 2, t)
         if S[S_ENABLED + 2] != 0.0 and kind != 0:
             if kind == 1:
                 meas[MEAS_BARO] = ss[SS_LAST + MEAS_BARO]
@@ -141,7 +145,7 @@ def sample_sensors(S, faults, ss, hist, x0, x1, k: int, t: float, dt: float, z, 
             meas[MEAS_NEW_BARO] = 1.0
     # --- magnetometer
     if k % int(S[S_EVERY_MAG]) == 0:
-        kind, mag = _fault(faults, 3, t)
+        kind, mag = active_fault(faults, 3, t)
         if S[S_ENABLED + 3] != 0.0 and kind != 0:
             m_B = quat_rotate_inv_t(q1, (S[S_MAG_W], S[S_MAG_W + 1], S[S_MAG_W + 2]))
             for c in range(3):
@@ -155,7 +159,7 @@ def sample_sensors(S, faults, ss, hist, x0, x1, k: int, t: float, dt: float, z, 
     # --- GPS: the solution of epoch k - latency arrives now
     lat = int(S[S_GPS_LAT_STEPS])
     if k % int(S[S_EVERY_GPS]) == 0 and k - lat >= 0 and lat < hist.shape[0]:
-        kind, mag = _fault(faults, 4, t)
+        kind, mag = active_fault(faults, 4, t)
         if S[S_ENABLED + 4] != 0.0 and kind != 0:
             he = (k - lat) % hist.shape[0]
             sd = (S[S_GPS_SD_H], S[S_GPS_SD_H], S[S_GPS_SD_V])
@@ -171,7 +175,7 @@ def sample_sensors(S, faults, ss, hist, x0, x1, k: int, t: float, dt: float, z, 
             meas[MEAS_NEW_GPS] = 1.0
             meas[MEAS_GPS_EPOCH] = k - lat
     # --- ESC rotor speeds
-    kind, mag = _fault(faults, 5, t)
+    kind, mag = active_fault(faults, 5, t)
     for i in range(n):
         om = x1[13 + i]
         if S[S_ENABLED + 5] == 0.0 or kind == 0 or kind == 1:

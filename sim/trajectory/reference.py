@@ -21,6 +21,7 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
+from sim.grid import block_index, index_at, samples_to_cover
 from sim.trajectory.circle import CircleMove, circle
 from sim.trajectory.line import Hold, StraightMove, landing, straight_move, takeoff
 from sim.trajectory.phases import (
@@ -166,7 +167,7 @@ class ReferenceTrajectory:
 
     def index_at(self, t_s: float) -> int:
         """Index of the last sample at or before ``t_s`` (clamped to the range)."""
-        return int(np.clip(math.floor(t_s * self.rate_hz + 1e-9), 0, len(self) - 1))
+        return int(np.clip(index_at(t_s, self.rate_hz), 0, len(self) - 1))
 
 
 def hold(
@@ -231,9 +232,10 @@ def sample_segments(segments: Sequence[Segment], rate_hz: float) -> ReferenceTra
     durations = np.array([s.duration_s for s in segs])
     starts = np.concatenate([[0.0], np.cumsum(durations)])
     total = float(starts[-1])
-    n = math.ceil(total * rate_hz - 1e-9) + 1
+    n = samples_to_cover(total, rate_hz)
     t = np.arange(n, dtype=float) / rate_hz
-    which = np.clip(np.searchsorted(starts, t, side="right") - 1, 0, len(segs) - 1)
+    # a sample on a join (up to rounding) belongs to the segment it opens (sim.grid)
+    which = np.clip(block_index(starts, t), 0, len(segs) - 1)
 
     p = np.empty((n, 3))
     v, a, j, snap = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3))

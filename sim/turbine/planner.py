@@ -38,6 +38,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from sim.airframe import FlightEnvelope
+from sim.grid import block_index
 from sim.trajectory.reference import (
     PHASE_GROUND,
     PHASE_HOVER,
@@ -196,7 +197,7 @@ class InspectionPlan:
     def activity_index(self, t_s: FloatArray) -> NDArray[np.int64]:
         """Index into :attr:`activities` of the block active at each time (clamped)."""
         starts = np.array([a.t0_s for a in self.activities])
-        idx = np.searchsorted(starts, np.asarray(t_s, dtype=float), side="right") - 1
+        idx = block_index(starts, t_s)  # a time on a block start (up to rounding) opens it
         return np.asarray(np.clip(idx, 0, len(self.activities) - 1))
 
     def elevation_rad(self, t_s: FloatArray) -> FloatArray:

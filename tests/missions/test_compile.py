@@ -236,6 +236,23 @@ def test_paper_circle_passes_the_centripetal_bound() -> None:
         check_envelope(CircleMission(speed_mps=14.1), ENV)
 
 
+@pytest.mark.parametrize("n_ulps", [-4, -1, 0, 1, 4])
+@pytest.mark.parametrize("speed_mps", [10.0, 12.5, 14.0])
+def test_circle_at_exactly_two_g_passes_whatever_the_last_bit(
+    n_ulps: int, speed_mps: float
+) -> None:
+    # GIVEN the smallest radius the error message quotes for a speed, r = v^2 / (2 g) computed
+    # by hand here, a few ulps either way; THEN v^2 / r is 2 g up to rounding: accepted, while
+    # 1e-6 less radius (v^2/r 1e-6 over 2 g, far above rounding) is refused
+    r = speed_mps**2 / (2.0 * 9.80665)
+    step = math.inf if n_ulps > 0 else -math.inf
+    for _ in range(abs(n_ulps)):
+        r = float(np.nextafter(r, step))
+    check_envelope(CircleMission(speed_mps=speed_mps, radius_m=r), ENV)
+    with pytest.raises(MissionError, match="2 g"):
+        check_envelope(CircleMission(speed_mps=speed_mps, radius_m=r * (1.0 - 1e-6)), ENV)
+
+
 def test_zero_hover_still_smooth() -> None:
     # GIVEN a line with no hover at the ends (moves are joined directly)
     ref = compile_mission(LineMission(hover_s=0.0, length_m=5.0), ENV, rate_hz=1000.0)

@@ -158,6 +158,19 @@ def test_loiter_too_tight_for_its_speed_gives_the_smallest_radius() -> None:
     check_envelope(parse_mission(doc([loiter | {"radius_m": 5.2}, LAND])), ENV)  # just fits
 
 
+@pytest.mark.parametrize("n_ulps", [-4, -1, 0, 1, 4])
+def test_loiter_on_exactly_the_least_radius_fits_whatever_the_last_bit(n_ulps: int) -> None:
+    # GIVEN 10 m/s on r = 100 / (2 x 9.80665) m (the least radius, by hand) a few ulps off
+    # THEN it fits on every machine; 1e-6 less radius does not
+    r = 100.0 / (2.0 * 9.80665)
+    for _ in range(abs(n_ulps)):
+        r = float(np.nextafter(r, np.inf if n_ulps > 0 else -np.inf))
+    loiter = {"type": "loiter", "center_W_m": [0, 0, 5], "radius_m": r, "speed_mps": 10.0}
+    check_envelope(parse_mission(doc([loiter, LAND])), ENV)
+    with pytest.raises(MissionError, match="too small"):
+        check_envelope(parse_mission(doc([loiter | {"radius_m": r * (1 - 1e-6)}, LAND])), ENV)
+
+
 # --------------------------------------------------------------------------- reference
 def test_one_leg_duration_and_arrival_by_hand() -> None:
     # GIVEN 20 m east at 5 m/s, a = 3 m/s^2, T_j = 1 s (eq. (70) case 1):

@@ -16,6 +16,7 @@ from sim.delta.params import DeltaParams
 from sim.delta.plan import hover_plan
 from sim.delta.simulate import simulate_plan
 from sim.delta.trim import solve_hover
+from sim.delta.turbine import edge_on_phi
 from sim.delta.weathervane import heading_offset_rad
 from sim.wind.kernel import calm_mean, constant_wind
 
@@ -95,3 +96,44 @@ def test_climb_scenario_in_paper_outdoor_wind_holds() -> None:
     assert not d["crashed"]
     assert d["max_position_error_m"] < 0.5
     assert d["rms_altitude_error_m"] < 0.05
+
+
+def _nudge(x: float, n: int) -> float:
+    for _ in range(abs(n)):
+        x = float(np.nextafter(x, math.inf if n > 0 else -math.inf))
+    return x
+
+
+@pytest.mark.parametrize("n_ulps", [-3, -1, 0, 1, 3])
+@pytest.mark.parametrize(("az_rad", "phi_mid"), [
+    (0.0, 0.0),                     # wind toward north, unrolled plan
+    (math.pi, 0.0),                 # toward south: sin(pi) = 1.2e-16, not 0
+    (math.pi / 2, -math.pi / 2),    # toward east, plan rolled to -90 deg
+])  # fmt: skip
+def test_wind_on_the_fold_turns_the_same_way_whatever_the_last_bit(
+    n_ulps: int, az_rad: float, phi_mid: float
+) -> None:
+    # GIVEN a wind for which both turns d = +-pi/2 put the wing edge-on (a_w + phi_mid = 0
+    # mod pi), its azimuth and phi_mid nudged a few ulps; THEN d is -pi/2 every time (the
+    # lower end of [-pi/2, pi/2)), not +pi/2 on some machines
+    a = _nudge(az_rad, n_ulps) if az_rad else 1e-15 * n_ulps  # ~ulps of pi
+    m, _s = constant_wind((3.0 * math.sin(a), 3.0 * math.cos(a), 0.0))
+    d = heading_offset_rad(m, _nudge(phi_mid, -n_ulps))
+    assert d == pytest.approx(-math.pi / 2, abs=1e-9)
+
+
+@pytest.mark.parametrize("n_ulps", [-3, -1, 0, 1, 3])
+@pytest.mark.parametrize("b_rad", [0.0, 0.7, math.pi / 2, -2.0])
+def test_course_into_the_wind_picks_the_same_belly_whatever_the_last_bit(
+    n_ulps: int, b_rad: float
+) -> None:
+    # GIVEN the air toward NED azimuth b and a course chi along it (both edge-on bellies,
+    # b +- pi/2, equally near), chi nudged a few ulps; THEN the belly heading is b + pi/2
+    # every time, i.e. phi = -(b + pi/2), and the belly is perpendicular to the air
+    w = np.array([4.0 * math.cos(b_rad), 4.0 * math.sin(b_rad), 0.0])
+    chi = _nudge(b_rad, n_ulps) if b_rad else 1e-15 * n_ulps
+    phi = edge_on_phi(w, chi)
+    assert phi == pytest.approx(-(b_rad + math.pi / 2), abs=1e-9)
+    assert abs(math.cos(-phi) * w[0] + math.sin(-phi) * w[1]) < 1e-9
+    # and against the air (chi = b + pi) the same belly: both are still equally near
+    assert edge_on_phi(w, _nudge(b_rad + math.pi, n_ulps)) == pytest.approx(phi, abs=1e-9)

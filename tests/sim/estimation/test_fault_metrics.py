@@ -91,3 +91,21 @@ def test_flight_on_truth_says_the_faults_were_not_applied():
     assert sensor_fault_metrics(c, suite) == {"sensor_faults_applied": False}
     assert sensor_fault_metrics(c, SensorSuite()) == {}
     assert sensor_fault_metrics(c, None) == {}
+
+
+@pytest.mark.parametrize("n_ulps", [-3, -1, 0, 1, 3])
+def test_recovery_hold_window_ending_on_a_sample_does_not_hang_on_its_last_bit(n_ulps):
+    # GIVEN samples every 10 ms, an error quiet on [2.0, 3.0) and loud from the sample at
+    # 3.0 s on; WHEN the hold is 1 s from t1 = 2 s, THEN the hold window [2.0, 3.0) ends just
+    # before the loud sample: recovered at once (0 s), however t1 and the hold round
+    t = np.arange(600) * DT
+    err = np.ones(600)
+    err[200:300] = 0.1
+    step = math.inf if n_ulps > 0 else -math.inf
+    t1, hold = 2.0, 1.0
+    for _ in range(abs(n_ulps)):
+        t1, hold = float(np.nextafter(t1, step)), float(np.nextafter(hold, step))
+    assert recovery_time_s(t, err, t1, 0.2, hold) == pytest.approx(0.0, abs=1e-9)
+    # and with the quiet span one sample short (ends at 2.99 s) a 1 s hold never completes
+    err[299] = 1.0
+    assert math.isnan(recovery_time_s(t, err, t1, 0.2, hold))

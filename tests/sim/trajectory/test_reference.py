@@ -269,3 +269,29 @@ def test_sample_segments_rejects_gaps_and_empty() -> None:
     r = sample_segments([a, hold((0.0, 0.0, 1.0), 0.0), a], 10.0)
     assert len(r) == 21
     np.testing.assert_allclose(r.t_joins_s, [1.0])
+
+
+@pytest.mark.parametrize("n_ulps", [-3, -1, 0, 1, 3])
+@pytest.mark.parametrize(
+    ("d1_s", "d2_s", "rate_hz"), [(0.1 + 0.2, 0.7 - 0.4, 10.0), (1.1, 2.2, 500.0)]
+)
+def test_sample_on_a_join_opens_the_next_block_whatever_the_last_bit(
+    n_ulps: int, d1_s: float, d2_s: float, rate_hz: float
+) -> None:
+    # GIVEN a ground hold then a hover hold whose durations are whole periods up to rounding,
+    # nudged a few ulps; THEN (counted by hand) the samples are 0 .. (d1 + d2) rate, the
+    # one at t = d1 is the hover's first, the one before it the ground's last, and the
+    # reference ends on t = d1 + d2 exactly on its last sample
+    step = math.inf if n_ulps > 0 else -math.inf
+    d1, d2 = d1_s, d2_s
+    for _ in range(abs(n_ulps)):
+        d1, d2 = float(np.nextafter(d1, step)), float(np.nextafter(d2, -step))
+    g = (0.0, 0.0, 0.1)
+    ref = sample_segments([hold(g, d1, PHASE_GROUND), hold(g, d2, PHASE_HOVER)], rate_hz)
+    k1 = round(d1_s * rate_hz)
+    n = round((d1_s + d2_s) * rate_hz) + 1
+    assert len(ref) == n
+    assert ref.phase[k1 - 1] == PHASE_GROUND
+    assert ref.phase[k1] == PHASE_HOVER
+    assert ref.index_at(ref.t_s[k1]) == k1
+    assert ref.index_at(float(np.nextafter(k1 / rate_hz, -math.inf))) == k1

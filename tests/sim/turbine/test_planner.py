@@ -71,3 +71,19 @@ def test_plan_that_cannot_keep_clearance_is_refused() -> None:
     st = InspectionSettings(standoff_m=3.0, clearance_margin_m=0.0, home_W_m=(-60.0, -120.0))
     with pytest.raises(PlanError):
         plan_inspection(Farm((FARM.turbines[0],)), st, ENV)
+
+
+@pytest.mark.parametrize("n_ulps", [-3, 0, 3])
+def test_a_time_on_an_activity_start_is_in_that_activity(plan, n_ulps: int) -> None:  # type: ignore[no-untyped-def]
+    # GIVEN each activity's start (a sum of block durations) nudged a few ulps; THEN the
+    # activity active there is the one that starts there (the one before it ends there)
+    acts = plan.activities
+    step = math.inf if n_ulps > 0 else -math.inf
+    for i, a in enumerate(acts):
+        if a.t1_s <= a.t0_s:
+            continue  # zero-duration blocks are never active
+        t = a.t0_s
+        for _ in range(abs(n_ulps)):
+            t = float(np.nextafter(t, step))
+        assert int(plan.activity_index(np.array([t]))[0]) == i, (i, a.label)
+        assert str(plan.kinds(np.array([t]))[0]) == a.kind
