@@ -6,16 +6,22 @@ attitude law, Algorithm 1, motor PI) + the aeroelastic noise, flying the paper's
 Start-up (imports, JIT load from the numba cache, mission compilation) is timed separately
 and excluded from the factor.
 
-Usage: ``python benchmarks/closed_loop.py [--repeats N]``. The last line of output is a
-JSON object with ``real_time_factor`` and the machine.
+Usage: ``python -m benchmarks.closed_loop [--repeats N]`` (or ``python
+benchmarks/closed_loop.py``). The last line of output is a JSON object with
+``real_time_factor`` and the machine.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
+import sys
 import time
+
+if __package__ in (None, ""):  # run as `python benchmarks/X.py`: make the repo root importable
+    sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 t_start = time.perf_counter()
 

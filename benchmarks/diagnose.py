@@ -8,7 +8,12 @@ bootstrap intervals) excluding the flight. ``python -m benchmarks.diagnose``.
 from __future__ import annotations
 
 import json
+import os
+import sys
 import time
+
+if __package__ in (None, ""):  # run as `python benchmarks/X.py`: make the repo root importable
+    sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 from missions.schema import load_mission
 from sim.diagnosis.diagnose import diagnose
