@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import numba as nb
 
+from sim.grid import TIME_TOL_S
 from sim.rotations import quat_conj_t, quat_mul_t, quat_rotate_inv_t, quat_to_rotvec_t
 from sim.sensors.params import (
     S_ACC_BRW,
@@ -72,11 +73,16 @@ def meas_size(n_rotors: int) -> int:
 def active_fault(faults, sensor: int, t: float):
     """(kind, magnitude) of the active fault of ``sensor`` at ``t``; kind -1 if none.
 
-    ``faults`` is the table of :func:`sim.sensors.params.pack_sensors` (its edges already
-    resolve a step on an edge to the edge's later side).
+    ``faults`` is the table of :func:`sim.sensors.params.pack_sensors`. A fault is active
+    for ``start_s <= t < end_s`` with both edges moved down by :data:`sim.grid.TIME_TOL_S`:
+    a control step ``t = k dt`` on an edge up to rounding is on the edge's later side (a
+    fault from 20 s covers the step at 20 s and ends before the step at its end), whatever
+    the last bit of ``k dt`` or of ``start_s + duration_s``.
     """
     for j in range(faults.shape[0]):
-        if int(faults[j, 0]) == sensor and faults[j, 2] <= t < faults[j, 3]:
+        if int(faults[j, 0]) == sensor and (
+            faults[j, 2] - TIME_TOL_S <= t < faults[j, 3] - TIME_TOL_S
+        ):
             return int(faults[j, 1]), faults[j, 4]
     return -1, 0.0
 

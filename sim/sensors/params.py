@@ -21,8 +21,6 @@ from typing import Any, Literal
 
 import numpy as np
 
-from sim.grid import TIME_TOL_S
-
 
 def _f(unit: str, source: str, default: Any) -> Any:
     return field(default=default, metadata={"unit": unit, "source": source})
@@ -163,13 +161,7 @@ N_NORMALS_BASE = 23  # per control step: gyro 3, acc 3, baro 1, mag 3, gps 6, bi
 
 
 def pack_sensors(s: SensorSuite, control_rate_hz: float) -> tuple[np.ndarray, np.ndarray]:
-    """(params array, fault table (n, 5): sensor id, kind, start_s, end_s, magnitude).
-
-    The table's edges are ``start_s`` and ``end_s`` less :data:`sim.grid.TIME_TOL_S`: a
-    control step at ``t = k dt`` on an edge up to rounding is on the edge's later side (a
-    fault from 20 s covers the step at 20 s, and ends before the step at its end), whatever
-    the last bit of ``k dt`` or of ``start_s + duration_s``.
-    """
+    """(params array, fault table (n, 5): sensor id, kind, start_s, end_s, magnitude)."""
     a = np.zeros(N_S)
     dt = 1.0 / control_rate_hz
     a[S_GYRO_SD] = per_sample_sigma(s.gyro_noise_density_radps_rtHz, s.imu_rate_hz)
@@ -197,6 +189,6 @@ def pack_sensors(s: SensorSuite, control_rate_hz: float) -> tuple[np.ndarray, np
     faults = np.zeros((max(1, len(s.faults)), 5))
     faults[:, 0] = -1.0  # no fault
     for j, fl in enumerate(s.faults):
-        faults[j] = (SENSOR_IDS[fl.sensor], FAULT_KINDS[fl.kind], fl.start_s - TIME_TOL_S,
-                     fl.end_s - TIME_TOL_S, fl.magnitude)  # fmt: skip
+        faults[j] = (SENSOR_IDS[fl.sensor], FAULT_KINDS[fl.kind], fl.start_s, fl.end_s,
+                     fl.magnitude)  # fmt: skip
     return a, faults

@@ -1,4 +1,4 @@
-"""A sensor fault's edges on the control grid (sim/sensors/params.py ``pack_sensors`` and
+"""A sensor fault's edges on the control grid (the table of sim/sensors/params.py and
 sim/sensors/kernels.py ``active_fault``): ``start_s <= t < start_s + duration_s`` decided the
 same way whatever the last bit of ``k dt`` and of the edges."""
 
