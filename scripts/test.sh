@@ -1,8 +1,26 @@
 #!/usr/bin/env bash
-# Quick start 2: set up and run every check: lint (ruff), types (mypy) and the test suite.
+# Quick start 2: set up and run every check: lint (ruff), types (mypy) and the test suite;
+# then, when no test paths are given, the numerical tests (tests/sim, tests/missions) a second
+# time under a second numerical configuration (scripts/alt_numerics_env.py: generic-CPU numba,
+# numpy without SIMD dispatch; docs/recording-format.md "Determinism"). TWIN_ALT_NUMERICS=0
+# skips that second pass.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# The browser-console tests (tests/web) drive Debian's chromium with playwright.
+if ! command -v chromium >/dev/null 2>&1; then
+  if [ "$(id -u)" = "0" ] && command -v apt-get >/dev/null 2>&1; then
+    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null
+  else
+    echo "note: chromium is not installed (apt-get install chromium, as root)" >&2
+  fi
+fi
 scripts/setup.sh test
 .venv/bin/ruff check .
 .venv/bin/mypy sim missions server web
 .venv/bin/python -m pytest "$@"
+paths=0
+for a in "$@"; do [ -e "${a%%::*}" ] && paths=1; done
+if [ "$paths" = 0 ] && [ "${TWIN_ALT_NUMERICS:-1}" != 0 ]; then
+  echo "second pass: tests/sim tests/missions under scripts/alt_numerics_env.py"
+  (eval "$(.venv/bin/python scripts/alt_numerics_env.py)" && .venv/bin/python -m pytest "$@" tests/sim tests/missions)
+fi

@@ -56,8 +56,7 @@ def test_installed_at_the_locked_version(name: str) -> None:
     try:
         have = metadata.version(name)
     except metadata.PackageNotFoundError:
-        pytest.fail(f"{name}=={want} is in requirements.lock but not installed: rerun "
-                    "scripts/setup.sh test")
+        pytest.fail(f"{name}=={want} is locked but not installed: rerun scripts/setup.sh test")
     assert Version(have) == Version(want), (
         f"{name} is installed at {have}, requirements.lock says {want}: rerun scripts/setup.sh test"
     )

@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 
 from missions.scenarios.schema import WindScenario
+from sim.grid import samples_to_cover
 from sim.wind import kernel as wk
 from sim.wind.forms import StateSpace, mil_model
 from sim.wind.gusts import Gust, add_gusts, direction_from_deg
@@ -225,7 +226,7 @@ def build_wind(
     mean = mean_parameters(scenario)
     setup = turbulence_setup(scenario, cond)
     gusts = _gusts(scenario, cond, gust_rng)
-    n = math.ceil(cond.duration_s / cond.dt_s) + 1
+    n = samples_to_cover(cond.duration_s, 1.0 / cond.dt_s)  # a whole number of steps: no extra
     info: dict[str, Any] = {"scenario": scenario.name, "scenario_sha256": scenario.content_sha256()}
     V_gust = max(cond.airspeed_mps, mean_speed_at(mean, cond.altitude_m), V_EFF_MIN_MPS)
     if setup is None and not gusts:

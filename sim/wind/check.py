@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from missions.scenarios.schema import WindScenario
+from sim.grid import samples_to_cover
 from sim.wind.build import FlightConditions, TurbulenceSetup, turbulence_setup
 from sim.wind.forms import (
     DRYDEN_1797,
@@ -151,7 +152,7 @@ def check_turbulence(
     fs = 1.0 / cond.dt_s
     tau_u = setup.expected["L_u_m"] / setup.V_eff_mps
     nperseg = 1 << max(8, math.ceil(math.log2(32.0 * tau_u * fs)))
-    n_total = math.ceil(cond.duration_s * fs)
+    n_total = samples_to_cover(cond.duration_s, fs) - 1  # ceil, a whole number not rounded up
     if n_total < 2 * nperseg:
         raise ValueError(
             f"field 'duration_s': value {cond.duration_s:g} is too short "

@@ -138,3 +138,18 @@ def test_same_seed_same_wind_and_gusts_do_not_change_turbulence():
     outside = (t < 5.0) | (t > 7.0)
     assert np.array_equal(d.seq[outside], a.seq[outside])
     assert np.max(d.seq[:, 0] - a.seq[:, 0]) == pytest.approx(3.0, abs=1e-6)
+
+
+@pytest.mark.parametrize("n_ulps", [-3, -1, 0, 1, 3])
+@pytest.mark.parametrize(("duration_s", "dt_s", "n"), [(0.1 + 0.2, 0.01, 31), (51.53, 1e-3, 51531)])
+def test_a_whole_number_of_steps_gives_its_samples_whatever_the_last_bit(
+    n_ulps, duration_s, dt_s, n
+):
+    # GIVEN a flight of a whole number of physics steps up to rounding (0.30000000000000004 s
+    # at 10 ms: 30 steps; 51.53 s at 1 ms: 51530), nudged a few ulps; THEN the wind has one
+    # sample per step boundary, 31 and 51531 by hand, never one more
+    d = duration_s
+    for _ in range(abs(n_ulps)):
+        d = float(np.nextafter(d, math.inf if n_ulps > 0 else -math.inf))
+    w, _ = build_wind(scenario(), FlightConditions(10.0, 10.0, d, dt_s), np.random.default_rng(1))
+    assert w.seq.shape[0] == n
