@@ -107,7 +107,9 @@ def twin(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Twin]:
 def browser() -> Iterator[Any]:
     exe = shutil.which("chromium")
     if exe is None:
-        pytest.fail("Debian's chromium is required (apt-get install -y chromium; .ci/run does)")
+        pytest.fail(
+            "Debian's chromium is required (apt-get install -y chromium; scripts/test.sh does)"
+        )
     from playwright.sync_api import sync_playwright
 
     with sync_playwright() as p:
