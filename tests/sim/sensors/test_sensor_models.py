@@ -115,14 +115,15 @@ def test_faults_dropout_frozen_bias_step():
         )
     )
     out, _ = run_static(suite, 1500)
-    t = np.arange(1500) * DT
-    inside = (t >= 1.0) & (t < 2.0)
+    # steps 500 .. 999 (t = k dt in [1, 2) s at 500 Hz), counted on integers, not on k dt
+    k = np.arange(1500)
+    inside = (k >= 500) & (k < 1000)
     assert not np.any(out[inside, MEAS_NEW_GPS] > 0)
     assert np.any(out[~inside, MEAS_NEW_GPS] > 0)
     b = out[inside, MEAS_BARO]
     assert np.all(b == b[0])
     mag_in = out[inside][::25, MEAS_MAG].mean()
-    mag_out = out[t < 1.0][::25, MEAS_MAG].mean()
+    mag_out = out[k < 500][::25, MEAS_MAG].mean()
     assert mag_in - mag_out == pytest.approx(5.0, abs=0.5)
 
 
