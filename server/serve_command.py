@@ -38,9 +38,12 @@ def run_serve(settings: TwinSettings) -> int:
             flush=True,
         )
     if settings.viewer:
+        page = f"http://{settings.host}:{settings.port}/viewer"
         print(
-            f"twin serve: browser console http://{settings.host}:{settings.port}/viewer "
-            f"(viser on {settings.viewer_host}:{settings.viewer_port} or the next free port)",
+            f"twin serve: browser console {page}"
+            + ("?token=<API token>" if settings.api_token else "")
+            + f" (proxied to viser on {settings.viewer_host}:{settings.viewer_port} or the "
+            "next free port)",
             flush=True,
         )
     config = uvicorn.Config(

@@ -61,7 +61,9 @@ class TwinSettings(BaseSettings):
     )
     default_airframe: str = Field(default="white", description="Airframe of the default flight.")
     default_mission_file: Path | None = Field(
-        default=None, description="Mission file stored at start-up (README quick start)."
+        default=None,
+        description="Mission file stored at start-up as the default mission; none: the "
+        "paper's line (missions/line.json, shipped in the package).",
     )
     viewer_port: int = Field(default=8080, ge=0, le=65535, description="Port of the 3-D viewer.")
     viewer: bool = Field(default=True, description="Start the browser console (viser, web/).")

@@ -184,7 +184,7 @@ class Console:
         if self.footprint is not None and self._scrub is None:
             inspecting = self.run_status.get("state") in ("flying", "replaying")
             self.footprint_patches = self.footprint.draw(self.server, snap if inspecting else None)
-        self.panel.status.content = self.status_text(snap)
+        self.panel.status_line.show(self.status_text(snap))
 
     def _cameras(self, snap: dict[str, Any]) -> None:
         """Each browser's camera in its own mode (the View tab's Camera is per browser)."""

@@ -7,11 +7,15 @@ callback thread pool (plain ``def`` callbacks), so a flight started here is the 
 flight REST lists, and vice versa. The GUI is server-wide: every open browser shares it,
 except the View tab's Camera, which each browser chooses for itself.
 Refusals (:class:`~server.service.errors.ServiceError`) are shown to the clicking browser
-as a notification and in the status line.
+as a notification and in the status line, where they stay (above the live status, which
+the publisher refreshes a few times a second) until the user acts again. The Mission
+dropdown lists the server's default mission, the examples shipped with the twin
+(:meth:`TwinService.example_missions`: stored on first use) and the uploaded missions.
 """
 
 from __future__ import annotations
 
+import json
 import logging
 import threading
 from collections.abc import Callable
@@ -27,6 +31,65 @@ from web.results import ResultsPanel, api_base
 
 log = logging.getLogger("twin.web")
 TRAIL_COLOURS = ("tracking error", "speed")
+DEFAULT_CHOICE = "(default)"
+Choice = tuple[str, str | None]  # ("default", None), ("example", file), ("stored", id)
+
+
+def _key(name: str, content: Any) -> tuple[str, str]:
+    return name, json.dumps(content, sort_keys=True)
+
+
+def stored_label(m: dict[str, Any]) -> str:
+    """Dropdown label of a stored (uploaded) mission."""
+    return f"{m['name']} ({m['kind']}, {m['id']})"
+
+
+def mission_choices(
+    default: dict[str, Any] | None, examples: list[dict[str, Any]], stored: list[dict[str, Any]]
+) -> dict[str, Choice]:
+    """The Mission dropdown: label -> what Start flies.
+
+    The server's default mission first, then every example (``file`` relative to
+    ``missions/``), then the stored missions that are neither the default nor a stored
+    copy of an example (same name and content), newest last.
+    """
+    out: dict[str, Choice] = {}
+    out[DEFAULT_CHOICE + (f" {default['name']}" if default else "")] = ("default", None)
+    known = {_key(e["name"], e["content"]) for e in examples}
+    for e in examples:
+        out[f"{e['name']} (example {e['file']})"] = ("example", e["file"])
+    for m in stored:
+        if (default is not None and m["id"] == default["id"]) or _key(
+            m["name"], m["content"]
+        ) in known:
+            continue
+        out[stored_label(m)] = ("stored", m["id"])
+    return out
+
+
+def status_markdown(notice: str | None, body: str) -> str:
+    """The status line: the standing notice (a refusal, until the user acts again) above
+    the live status ``body``."""
+    return body if not notice else f"{notice}  \n{body}"
+
+
+class StatusLine:
+    """The status markdown: a live body (refreshed by the publisher a few times a second)
+    under a standing notice, which only :meth:`say` changes (the user's next action)."""
+
+    def __init__(self, handle: Any, body: str) -> None:
+        self.handle = handle
+        self.notice: str | None = None
+        self.body = body
+        self.show(body)
+
+    def show(self, body: str) -> None:
+        self.body = body
+        self.handle.content = status_markdown(self.notice, body)
+
+    def say(self, notice: str | None) -> None:
+        self.notice = notice
+        self.show(self.body)
 
 
 class ConsolePanel:
@@ -59,13 +122,15 @@ class ConsolePanel:
         self.export_dir = export_dir
         self.current_run = current_run
         self.on_scrub = on_scrub
-        self._mission_ids: dict[str, str | None] = {}
+        self._missions: dict[str, Choice] = {}
+        self._examples = svc.example_missions()  # shipped files: read once
         self._recording_ids: dict[str, str] = {}
         self._lock = threading.Lock()
         gui = server.gui
         gui.configure_theme(control_width="medium", show_logo=False, show_share_button=False)
         gui.main_panel.dock_right()  # docked: never floats over the scene at 1024x640
-        self.status = gui.add_markdown("**Twin** - no flight yet")
+        self.status = gui.add_markdown("")
+        self.status_line = StatusLine(self.status, "**Twin** - no flight yet")
         tabs = gui.add_tab_group()
         with tabs.add_tab("Fly"):
             health = svc.health()
@@ -73,7 +138,7 @@ class ConsolePanel:
 
             self.airframe = gui.add_dropdown("Airframe", tuple(AIRFRAMES),
                                              initial_value=health["default_airframe"])  # fmt: skip
-            self.mission = gui.add_dropdown("Mission", ("(default)",))
+            self.mission = gui.add_dropdown("Mission", (DEFAULT_CHOICE,))
             self.upload = gui.add_upload_button("Upload mission", mime_type="*/*")
             winds = tuple(health["wind_scenarios"]) or ("calm",)
             first_wind = "calm" if "calm" in winds else winds[0]
@@ -123,17 +188,26 @@ class ConsolePanel:
 
     # ------------------------------------------------------------------ helpers
     def _do(self, event: viser.GuiEvent, what: str, fn: Callable[[], Any]) -> Any:
+        self.status_line.say(None)  # the user acts again: the previous refusal has been read
         try:
             return fn()
         except ServiceError as e:
-            self.status.content = f"**{what} refused**: {e.message}"
+            self.status_line.say(f"⛔ **{what} refused**: {e.message}")
             if event.client is not None:
                 event.client.add_notification(f"{what} refused", e.message, color="red",
                                               auto_close_seconds=8.0)  # fmt: skip
         except Exception as e:  # never let a GUI click kill the callback pool
             log.exception("%s failed", what)
-            self.status.content = f"**{what} failed**: {e}"
+            self.status_line.say(f"⛔ **{what} failed**: {e}")
         return None
+
+    def chosen_mission_id(self) -> str | None:
+        """Stored id of the mission picked in the dropdown (an example is stored on first
+        use; ``None``: the server's default)."""
+        kind, value = self._missions.get(str(self.mission.value), ("default", None))
+        if kind == "example" and value is not None:
+            return str(self.svc.ensure_example_mission(value))
+        return value
 
     def _run_id(self) -> str | None:
         return self.current_run()
@@ -143,9 +217,9 @@ class ConsolePanel:
 
         @self.start.on_click
         def _(event: viser.GuiEvent) -> None:
-            mid = self._mission_ids.get(self.mission.value)
             self._do(event, "Start", lambda: svc.start_flight(
-                mission_id=mid, airframe=self.airframe.value, wind_scenario=self.wind.value,
+                mission_id=self.chosen_mission_id(), airframe=self.airframe.value,
+                wind_scenario=self.wind.value,
                 seed=int(self.seed.value), estimator="ekf" if self.estimator.value else "truth",
                 speed_factor=float(self.speed.value),
             ))  # fmt: skip
@@ -154,7 +228,7 @@ class ConsolePanel:
             def cb(event: viser.GuiEvent) -> None:
                 rid = self._run_id()
                 if rid is None:
-                    self.status.content = f"**{label}**: no flight to act on"
+                    self.status_line.say(f"⛔ **{label} refused**: no flight to act on")
                     return
                 self._do(event, label, lambda: method(rid))
 
@@ -181,8 +255,8 @@ class ConsolePanel:
             rec = self._do(event, "Upload", lambda: svc.add_mission(f.content, ctype))
             if rec is not None:
                 self.refresh_lists()
-                self.mission.value = self._label_of_mission(rec)  # type: ignore[misc]
-                self.status.content = f"Mission **{rec['name']}** stored ({rec['id']})"
+                self.mission.value = self._label_of(rec)  # type: ignore[misc]
+                self.status_line.say(f"Mission **{rec['name']}** stored ({rec['id']})")
 
         @self.play.on_click
         def _(event: viser.GuiEvent) -> None:
@@ -221,18 +295,26 @@ class ConsolePanel:
                     event.client.send_file_download(path.name, path.read_bytes())
 
     # ------------------------------------------------------------------ lists
-    @staticmethod
-    def _label_of_mission(m: dict[str, Any]) -> str:
-        return f"{m['name']} ({m['kind']}, {m['id']})"
+    def _label_of(self, rec: dict[str, Any]) -> str:
+        """Dropdown label of stored mission ``rec`` (its example's label if it is one)."""
+        key = _key(rec["name"], rec["content"])
+        for label, (kind, value) in self._missions.items():
+            if (kind, value) == ("stored", rec["id"]) or (kind == "default" and rec["id"] == (
+                    self.svc.default_mission_id)):  # fmt: skip
+                return label
+        for e in self._examples:
+            if _key(e["name"], e["content"]) == key:
+                return f"{e['name']} (example {e['file']})"
+        return stored_label(rec)
 
     def refresh_lists(self) -> None:
         """Missions, recordings, campaigns and diagnoses from the service (periodically)."""
         with self._lock:
             ms = self.svc.list_missions()
-            ids: dict[str, str | None] = {"(default)": None}
-            ids.update({self._label_of_mission(m): m["id"] for m in ms})
-            self._mission_ids = ids
-            opts = tuple(self._mission_ids)
+            did = self.svc.default_mission_id
+            default = next((m for m in ms if m["id"] == did), None)
+            self._missions = mission_choices(default, self._examples, ms)
+            opts = tuple(self._missions)
             if tuple(self.mission.options) != opts:
                 self.mission.options = opts
             recs = [r for r in self.svc.list_recordings() if r["complete"]]

@@ -23,6 +23,7 @@ from server.app import (
     routes_missions,
     routes_recordings,
     routes_system,
+    viewer_proxy,
 )
 from server.app.errors import install_error_handlers
 from server.app.security import GuardMiddleware
@@ -84,9 +85,8 @@ def create_app(settings: TwinSettings, service: TwinService | None = None) -> Fa
         routes_diagnoses.router,
     ):
         app.include_router(r, prefix=API)
-    from web.viewer_page import router as viewer_router
-
-    app.include_router(viewer_router)  # GET /viewer: the console page (web/viewer_page.py)
+    # /viewer: the browser console (viser's page, files and WebSocket) through this port
+    app.include_router(viewer_proxy.make_router(settings.api_token, settings.cors_origins))
     install_error_handlers(app)
     app.add_middleware(
         GuardMiddleware, api_token=settings.api_token, max_body_bytes=settings.max_upload_bytes

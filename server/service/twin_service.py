@@ -24,15 +24,18 @@ import sim
 from missions.compile import check_envelope, compile_mission, mission_segments
 from missions.errors import MissionError
 from missions.schema import (
+    THESIS_KINDS,
     CircleMission,
     FlightMission,
     LineMission,
     TurbineInspectionMission,
+    load_any_mission,
     load_mission,
 )
 from server.realtime.clock import RunClock, check_speed_factor
 from server.realtime.loop import RealtimeLoop
 from server.realtime.runs import FlightRun, ReplayRun
+from server.service import example_missions
 from server.service.campaigns import CampaignRunner, summarise
 from server.service.diagnoses import DiagnosisRunner
 from server.service.errors import (
@@ -115,12 +118,11 @@ class TwinService:
 
     # ------------------------------------------------------------------ lifecycle
     def start(self) -> None:
-        """Store the default mission (if configured), start the loop, and load the compiled
-        kernel in the background (``health()["ready"]`` tells when; flights wait for it)."""
-        if self.settings.default_mission_file is not None:
-            self.default_mission_id = self._ensure_default_mission(
-                self.settings.default_mission_file
-            )
+        """Store the default mission (``default_mission_file``, else the paper's line
+        ``missions/line.json``), start the loop, and load the compiled kernel in the
+        background (``health()["ready"]`` tells when; flights wait for it)."""
+        path = self.settings.default_mission_file or example_missions.default_mission_path()
+        self.default_mission_id = self._ensure_mission_file(path, "default_mission_file")
         self.loop.start()
         threading.Thread(target=self._warm_up_logged, name="twin-warm-up", daemon=True).start()
 
@@ -165,11 +167,12 @@ class TwinService:
         self.diagnoses.close()
         self.db.close()
 
-    def _ensure_default_mission(self, path: Path) -> str:
+    def _ensure_mission_file(self, path: Path, field: str) -> str:
+        """Id of the stored copy of mission file ``path`` (stored if not yet there)."""
         try:
             m = load_mission(path)
         except MissionError as e:
-            raise BadInputError(str(e), field="default_mission_file") from None
+            raise BadInputError(str(e), field=field) from None
         for row in self.missions.list():
             if row["name"] == m.name and row["content"] == m.model_dump(mode="json"):
                 return str(row["id"])
@@ -233,6 +236,35 @@ class TwinService:
 
     def list_missions(self) -> list[dict[str, Any]]:
         return self.missions.list()
+
+    def example_missions(self) -> list[dict[str, Any]]:
+        """The example missions shipped with the twin (:mod:`.example_missions`): ``file``
+        (relative to ``missions/``), ``name``, ``kind`` and ``content`` (as stored)."""
+        out = []
+        for f in example_missions.example_files():
+            m = load_any_mission(example_missions.ROOT / f)
+            out.append({"file": f, "name": m.name, "kind": m.kind,
+                        "content": m.model_dump(mode="json")})  # fmt: skip
+        return out
+
+    def ensure_example_mission(self, file: str) -> str:
+        """Id of the stored copy of example ``file`` (stored on first use, then reused).
+
+        The thesis scenarios (``thesis/*.json``) are refused with the command that flies
+        them: they are delta-wing scenarios, and the server flies the annular wing."""
+        path = example_missions.example_path(file)
+        if path is None:
+            raise NotFoundError(f"no example mission {file!r}", field="file")
+        kind = load_any_mission(path).kind
+        if kind in THESIS_KINDS:
+            raise BadInputError(
+                f"field 'mission': {file} is a Chapter 5 scenario of the delta wing ({kind}), "
+                "which the real-time server cannot fly yet: run "
+                f"`twin fly missions/{file} --airframe delta`",
+                field="mission",
+                reason="delta-wing scenario",
+            )
+        return self._ensure_mission_file(path, "file")
 
     def get_mission(self, mission_id: str) -> dict[str, Any]:
         m = self.missions.get(mission_id)

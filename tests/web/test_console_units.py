@@ -1,19 +1,20 @@
 """Fast checks of the console's pure parts: derived quantities, history, colours, cameras,
-meshes, and the ``/viewer`` redirect (no browser)."""
+meshes, the Mission dropdown and the status notice (no browser)."""
 
 from __future__ import annotations
 
 import math
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
-from fastapi import FastAPI
-from fastapi.testclient import TestClient
 
 from web import cameras, derived, geometry
+from web.gui import StatusLine, mission_choices, status_markdown
 from web.history import RunHistory
-from web.viewer_page import router
 from web.world import colormap
+
+REPO = Path(__file__).resolve().parents[2]
 
 
 def _snap(t: float, **kw: object) -> dict[str, object]:
@@ -73,14 +74,59 @@ def test_meshes_are_closed_index_sets() -> None:
     assert abs(np.hypot(v[:, 0], v[:, 1]).max() - 0.356) < 1e-6
 
 
-def test_viewer_redirects_to_the_console_websocket_and_serves_the_client() -> None:
-    app = FastAPI()
-    app.include_router(router)
-    with TestClient(app) as c:
-        assert c.get("/viewer").status_code == 404  # console not running
-        app.state.console = SimpleNamespace(port=8123)
-        r = c.get("/viewer", follow_redirects=False)
-        assert r.status_code == 307
-        assert r.headers["location"] == "/viewer?websocket=ws://testserver:8123"
-        page = c.get("/viewer?websocket=ws://127.0.0.1:8123")
-        assert page.status_code == 200 and "<html" in page.text.lower()
+def _mission(mid: str, name: str, kind: str = "line", **content: object) -> dict[str, object]:
+    return {"id": mid, "name": name, "kind": kind, "content": {"name": name, **content}}
+
+
+def test_mission_dropdown_lists_default_examples_then_uploads() -> None:
+    examples = [
+        {"file": "line.json", "name": "L", "kind": "line", "content": {"name": "L", "a": 1}},
+        {"file": "thesis/c.json", "name": "C", "kind": "hover_climb",
+         "content": {"name": "C", "b": 2}},
+    ]  # fmt: skip
+    default = _mission("d1", "L", a=1)
+    stored = [
+        default,
+        _mission("x2", "C", "hover_climb", b=2),  # a stored copy of an example
+        _mission("u3", "mine", "circle", laps=2),
+        _mission("u4", "C", "hover_climb", b=3),  # same name, other content: an upload
+    ]
+    got = mission_choices(default, examples, stored)
+    assert list(got.items()) == [
+        ("(default) L", ("default", None)),
+        ("L (example line.json)", ("example", "line.json")),
+        ("C (example thesis/c.json)", ("example", "thesis/c.json")),
+        ("mine (circle, u3)", ("stored", "u3")),
+        ("C (hover_climb, u4)", ("stored", "u4")),
+    ]
+    # a fresh server: no uploads, the examples are there from the start
+    assert list(mission_choices(None, examples, []).values()) == [
+        ("default", None),
+        ("example", "line.json"),
+        ("example", "thesis/c.json"),
+    ]
+
+
+def test_shipped_examples_are_the_briefed_files() -> None:
+    from server.service.example_missions import example_files, example_path
+
+    files = example_files()
+    assert files[:4] == ["line.json", "circle.json", "turbine_inspection.json",
+                         "waypoints_example.json"]  # fmt: skip
+    thesis = sorted(p.name for p in (REPO / "missions" / "thesis").glob("*.json"))
+    assert files[4:] == [f"thesis/{n}" for n in thesis] and len(thesis) == 3
+    assert example_path("../pyproject.toml") is None and example_path("line_fast.json") is None
+
+
+def test_a_notice_stays_above_every_refresh_until_cleared() -> None:
+    handle = SimpleNamespace(content="")
+    line = StatusLine(handle, "**Twin** - no flight yet")
+    assert handle.content == "**Twin** - no flight yet"
+    line.say("⛔ **Start refused**: at most 1 flight")
+    for k in range(5):  # the publisher refreshes the live status
+        line.show(f"**flight f1**: flying, t = {k}.0 s")
+        assert handle.content.startswith("⛔ **Start refused**: at most 1 flight  \n")
+        assert handle.content.endswith(f"t = {k}.0 s")
+    line.say(None)  # the user acts again
+    assert handle.content == "**flight f1**: flying, t = 4.0 s"
+    assert status_markdown(None, "x") == "x" and status_markdown("n", "x") == "n  \nx"
