@@ -20,6 +20,7 @@ import pytest
 from .live_server import REPO, free_port
 
 DOCKERFILE = REPO / "Dockerfile"
+TOKEN = "docker-test-token-0123456789"
 
 
 def instructions() -> list[tuple[str, str]]:
@@ -76,8 +77,19 @@ def test_image_declares_base_user_volume_ports_healthcheck() -> None:
     env = _env()
     assert env["TWIN_DATA_DIR"] in _one("VOLUME")
     ports = set(" ".join(a for o, a in instructions() if o == "EXPOSE").split())
-    assert {env["TWIN_PORT"], "8080", "14550/udp"} <= ports
+    # one TCP port for REST, telemetry and the console (/viewer proxies viser, which stays
+    # on the container's loopback); the MAVLink vehicle's UDP port
+    assert {env["TWIN_PORT"], "14580/udp"} <= ports
+    assert not {p for p in ports if not p.endswith("/udp")} - {env["TWIN_PORT"]}
+    assert env["TWIN_VIEWER_HOST"] == "127.0.0.1"
     assert "/api/v1/health" in _one("HEALTHCHECK")
+
+
+def test_dependencies_come_from_the_lock_file() -> None:
+    copied = [shlex.split(a)[:-1] for o, a in instructions() if o == "COPY"]
+    assert any("requirements.lock" in srcs for srcs in copied)
+    pip = [c for o, a in instructions() if o == "RUN" for c in a.split("&&") if "pip install" in c]
+    assert pip and all("-c requirements.lock" in c for c in pip), pip
 
 
 def test_cmd_is_readme_command_1() -> None:
@@ -130,6 +142,7 @@ def test_install_and_start_steps_are_complete(tmp_path: Path) -> None:
     port = free_port()
     env = {**_env(), "PATH": f"{venv / 'bin'}:/usr/bin:/bin", "HOME": str(Path.home())}
     env.update(TWIN_HOST="127.0.0.1", TWIN_PORT=str(port), TWIN_DATA_DIR=str(tmp_path / "data"))
+    env.update(TWIN_API_TOKEN=TOKEN, TWIN_VIEWER_PORT=str(free_port()))  # as docker run -e
     env.pop("TWIN_JIT_CACHE_DIR")  # reuse this machine's compiled-kernel cache
     proc = subprocess.Popen(
         cmd, cwd=app, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
@@ -148,6 +161,7 @@ def test_install_and_start_steps_are_complete(tmp_path: Path) -> None:
                 break
             time.sleep(0.5)
         assert ok, proc.stdout.read() if proc.poll() is not None and proc.stdout else "timeout"
+        _console_on_the_api_port(f"127.0.0.1:{port}")
     finally:
         proc.terminate()
         try:
@@ -161,6 +175,27 @@ def test_install_and_start_steps_are_complete(tmp_path: Path) -> None:
         capture_output=True, text=True, timeout=30, cwd=tmp_path, env=env,
     )  # fmt: skip
     assert str(venv) in r.stdout, r.stdout + r.stderr
+
+
+def _console_on_the_api_port(hostport: str) -> None:
+    """What ``docker run -p 8000:8000`` publishes: the console on the API port, behind
+    the token (page, then viser's WebSocket through the proxy), beside REST. (A flight is
+    not started: the copied package compiles its numba kernels afresh.)"""
+    import httpx
+    import viser
+    from websockets.sync.client import connect
+
+    base = f"http://{hostport}"
+    assert httpx.get(f"{base}/viewer", timeout=10).status_code == 401
+    with httpx.Client(base_url=base, timeout=30, follow_redirects=True) as c:
+        page = c.get(f"/viewer?token={TOKEN}")
+        assert page.status_code == 200 and b"<html" in page.content.lower()
+        cookie = "; ".join(f"{k}={v}" for k, v in c.cookies.items())
+    with connect(f"ws://{hostport}/viewer", subprotocols=[f"viser-v{viser.__version__}"],
+                 additional_headers={"cookie": cookie}, open_timeout=20) as ws:  # fmt: skip
+        assert isinstance(ws.recv(timeout=20), bytes)  # the scene, relayed from viser
+    # REST on the same port: the HEALTHCHECK above; a mutating request needs the token
+    assert httpx.post(f"{base}/api/v1/sim/pause", timeout=20).status_code == 401
 
 
 pytestmark = pytest.mark.skipif(os.name != "posix", reason="POSIX paths")
