@@ -24,7 +24,9 @@ A browser cannot put an ``Authorization`` header on a WebSocket, so it is accept
 this order, as the query parameter ``token``, the cookie :data:`COOKIE`, or the API's
 headers (``Authorization: Bearer``, ``X-API-Token``). ``GET /viewer?token=T`` with a
 valid token sets the cookie (HttpOnly, SameSite=Strict, path ``/viewer``; Secure over
-https) and redirects (303) to ``/viewer`` without the token in the address. Missing or
+https) and redirects (303) to ``/viewer`` without the token in the address. The cookie
+holds :func:`cookie_value` (an HMAC of the token), not the token: it opens the console
+only and is no bearer token for the API. Missing or
 wrong token: HTTP 401 with one line (``field 'token': ...``), or the WebSocket handshake
 is refused (403). A WebSocket whose ``Origin`` is neither this server nor one of
 ``cors_origins`` is refused (403) whatever the token, so another site's page cannot drive
@@ -35,6 +37,8 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
+import hashlib
+import hmac
 import secrets
 from typing import Any
 from urllib.parse import urlencode, urlsplit
@@ -67,12 +71,17 @@ def _upstream_host(console: Any) -> str:
     return f"[{host}]" if ":" in host else host
 
 
+def cookie_value(api_token: str) -> str:
+    """Value of the :data:`COOKIE` cookie for ``api_token`` (HMAC-SHA256, hex)."""
+    return hmac.new(api_token.encode(), b"twin viewer cookie", hashlib.sha256).hexdigest()
+
+
 def presented_token(conn: HTTPConnection) -> str:
-    """The token a request carries: ``?token=``, the :data:`COOKIE` cookie, or the API
-    headers (``Authorization: Bearer``, ``X-API-Token``); ``""`` when none."""
-    for got in (conn.query_params.get("token"), conn.cookies.get(COOKIE)):
-        if got:
-            return got
+    """The token a request carries: ``?token=`` or the API headers (``Authorization:
+    Bearer``, ``X-API-Token``); ``""`` when none."""
+    got = conn.query_params.get("token")
+    if got:
+        return got
     auth = conn.headers.get("authorization", "")
     if auth.lower().startswith("bearer "):
         return auth[7:].strip()
@@ -80,8 +89,12 @@ def presented_token(conn: HTTPConnection) -> str:
 
 
 def token_ok(conn: HTTPConnection, api_token: str | None) -> bool:
-    """Whether the request may use the console (always, when no token is configured)."""
+    """Whether the request may use the console: no token configured, the token, or the
+    cookie set from it."""
     if not api_token:
+        return True
+    cookie = conn.cookies.get(COOKIE, "")
+    if cookie and secrets.compare_digest(cookie.encode(), cookie_value(api_token).encode()):
         return True
     return secrets.compare_digest(presented_token(conn).encode(), api_token.encode())
 
@@ -135,7 +148,7 @@ def make_router(api_token: str | None, allowed_origins: list[str]) -> APIRouter:
             rest = [(k, v) for k, v in request.query_params.multi_items() if k != "token"]
             target = "/viewer" + (f"?{urlencode(rest)}" if rest else "")
             resp: Response = RedirectResponse(target, status_code=303)
-            resp.set_cookie(COOKIE, api_token, path="/viewer", httponly=True,
+            resp.set_cookie(COOKIE, cookie_value(api_token), path="/viewer", httponly=True,
                             samesite="strict", secure=request.url.scheme == "https")  # fmt: skip
             return resp
         url = f"http://{_upstream_host(console)}:{console.port}/{path}"

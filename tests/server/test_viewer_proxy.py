@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
+import hashlib
+import hmac
 import threading
 import time
 from collections.abc import Iterator
@@ -92,12 +94,17 @@ def test_token_query_sets_a_cookie_and_the_cookie_opens_the_console(
         r = c.get(f"/viewer?token={TOKEN}&darkMode", follow_redirects=False)
         assert r.status_code == 303 and r.headers["location"] == "/viewer?darkMode="
         cookie = r.headers["set-cookie"].lower()
-        assert cookie.startswith(f"{viewer_proxy.COOKIE}={TOKEN}".lower())
+        # the cookie is an HMAC of the token (written out here), not the token itself
+        mac = hmac.new(TOKEN.encode(), b"twin viewer cookie", hashlib.sha256).hexdigest()
+        assert cookie.startswith(f"{viewer_proxy.COOKIE}={mac}") and TOKEN.lower() not in cookie
         assert "httponly" in cookie and "samesite=strict" in cookie and "path=/viewer" in cookie
-        assert c.cookies.get(viewer_proxy.COOKIE) == TOKEN
+        assert c.cookies.get(viewer_proxy.COOKIE) == mac
         assert c.get("/viewer").status_code == 200  # the cookie is enough now
         c.cookies.clear()
         assert c.get("/viewer").status_code == 401
+        c.cookies.set(viewer_proxy.COOKIE, TOKEN)  # the raw token is no valid cookie
+        assert c.get("/viewer").status_code == 401
+        c.cookies.clear()
         h = {"authorization": f"Bearer {TOKEN}"}
         assert c.get("/viewer", headers=h).status_code == 200  # the API's header works too
 
@@ -140,7 +147,8 @@ def test_websocket_relays_both_ways_and_closes_upstream() -> None:
         with _served(_app(srv, TOKEN)) as base:
             assert _refused_status(f"{base}/viewer") == 403  # no token
             assert _refused_status(f"{base}/viewer?token=wrong-token-0123456789") == 403
-            cookie = {"cookie": f"{viewer_proxy.COOKIE}={TOKEN}"}
+            mac = hmac.new(TOKEN.encode(), b"twin viewer cookie", hashlib.sha256).hexdigest()
+            cookie = {"cookie": f"{viewer_proxy.COOKIE}={mac}"}
             with connect(f"{base}/viewer", subprotocols=[PROTOCOL], open_timeout=10,
                          additional_headers=cookie) as ws:  # fmt: skip
                 assert ws.subprotocol == PROTOCOL
