@@ -27,7 +27,7 @@ import viser
 from server.service.errors import ServiceError
 from web import cameras
 from web.plots import Plots
-from web.results import ResultsPanel, api_base
+from web.results import ResultsPanel
 
 log = logging.getLogger("twin.web")
 TRAIL_COLOURS = ("tracking error", "speed")
@@ -164,7 +164,7 @@ class ConsolePanel:
             self.scrub = gui.add_slider("Time scrubber", 0.0, 1.0, 0.001, 0.0)
             self.export = gui.add_button("Export HTML")
             self.export_info = gui.add_markdown("")
-            self.results = ResultsPanel(server, svc, api_base(svc.settings))
+            self.results = ResultsPanel(server, svc, "")  # links relative to /viewer's origin
         self._wire()
         self.refresh_lists()
 

@@ -43,17 +43,6 @@ def histogram_steps(values: np.ndarray, bins_max: int = HIST_BINS_MAX) -> tuple[
     return x, y
 
 
-def api_base(settings: Any) -> str:
-    """``http://host:port`` of the REST API for links the browser follows (a wildcard bind
-    address is reached on loopback)."""
-    host = str(settings.host)
-    if host in ("0.0.0.0", "::", ""):
-        host = "127.0.0.1"
-    if ":" in host:
-        host = f"[{host}]"
-    return f"http://{host}:{settings.port}"
-
-
 def _fmt(x: Any, spec: str = ".3f") -> str:
     return "-" if x is None else format(float(x), spec)
 
@@ -68,7 +57,9 @@ class ResultsPanel:
     svc : TwinService
         The service layer.
     base_url : str
-        Base URL of the REST API for report links (:func:`api_base`).
+        Prefix of the report links; ``""`` (the console): links relative to the page,
+        which the API port serves (``/viewer``), so they reach the API from wherever the
+        browser reached the console (a remapped Docker port, another machine).
     """
 
     def __init__(self, server: viser.ViserServer, svc: Any, base_url: str) -> None:

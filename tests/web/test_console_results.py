@@ -19,7 +19,7 @@ from missions.turbine_plan import plan_mission
 from sim.flight import get_airframe
 from sim.turbine.surface import PART_BLADE, PART_TOWER
 from web.console import estimator_line
-from web.results import api_base, histogram_steps
+from web.results import ResultsPanel, histogram_steps
 from web.turbines import IMAGING_KINDS, Footprint, view_cone
 
 
@@ -91,10 +91,10 @@ def test_histogram_outline_has_the_counts_and_is_sorted() -> None:
     assert histogram_steps(np.array([np.nan]))[0].size == 0
 
 
-def test_report_links_reach_the_api_on_loopback_for_a_wildcard_bind() -> None:
-    assert api_base(SimpleNamespace(host="0.0.0.0", port=8000)) == "http://127.0.0.1:8000"
-    assert api_base(SimpleNamespace(host="127.0.0.1", port=9)) == "http://127.0.0.1:9"
-    assert api_base(SimpleNamespace(host="::1", port=9)) == "http://[::1]:9"
+def test_report_links_are_relative_to_the_api_port_that_serves_the_console() -> None:
+    items = [{"id": "rec-1", "report_available": True, "state": "done", "summary": "ok"}]
+    page = ResultsPanel.diagnoses_html(SimpleNamespace(base_url=""), items)  # type: ignore[arg-type]
+    assert "href='/api/v1/diagnoses/rec-1/report'" in page
 
 
 def test_estimator_line_reads_the_health() -> None:
