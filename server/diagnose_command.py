@@ -78,6 +78,32 @@ def resimulate(rec: Any, nominal: AirframeSpec, corrected: AirframeSpec) -> dict
     }
 
 
+def heldout_table(r: dict[str, Any]) -> Any:
+    """Rich table: per held-out data set (the in-sample folds, then each --heldout file) and
+    body axis, RMS before -> after in m/s^2 (force axes: specific force) or rad/s^2 (moment
+    axes: angular acceleration), and NRMSE before -> after."""
+    from rich.table import Table
+
+    from sim.diagnosis.locate import AXES
+
+    tab = Table("held-out data", "axis", "RMS before -> after", "NRMSE before -> after",
+                title="Held-out residual (0.25 s low-pass): m/s^2 specific force, "
+                "rad/s^2 angular acceleration")  # fmt: skip
+    h = r["heldout"]
+    rows = [("folds of " + Path(r["source"]).name, h["folds"]["rms_before"],
+             h["folds"]["rms_after"], r["nrmse_before"], r["nrmse_after"])]  # fmt: skip
+    for f in h["files"]:
+        rows.append((Path(f["source"]).name, f["rms_before"], f["rms_after"],
+                     dict(zip(AXES, f["nrmse_before"], strict=True)),
+                     dict(zip(AXES, f["nrmse_after"], strict=True))))  # fmt: skip
+    for name, rb, ra, nb, na in rows:
+        for i, a in enumerate(AXES):
+            unit = "m/s^2" if i < 3 else "rad/s^2"
+            tab.add_row(name if i == 0 else "", a, f"{rb[a]:.3g} -> {ra[a]:.3g} {unit}",
+                        f"{nb[a]:.3f} -> {na[a]:.3f}")  # fmt: skip
+    return tab
+
+
 def run_diagnose(
     recording: Path,
     airframe: str | None,
@@ -150,9 +176,14 @@ def run_diagnose(
     console.print(tab)
     for u in r["unexplained"]:
         console.print("  [yellow]" + u["statement"] + "[/]")
+    from sim.diagnosis.verdict import verdict_lines
+
+    for line in verdict_lines(r):
+        console.print("  " + line)
     for s in r["separability"]:
         console.print(f"  [yellow]not separable[/]: {s['effect']} vs {s['confused_with']}"
                       f" (R^2 {s['r2']}); would separate: {s['manoeuvre']}")  # fmt: skip
+    console.print(heldout_table(r))
     console.print(f"  summary: {r['summary']}")
     if rs is not None:
         console.print(f"  re-flown: position RMS vs recording {rs['position_rms_nominal_m']:.3f} m "

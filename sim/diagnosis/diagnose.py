@@ -15,17 +15,24 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from sim.diagnosis.bands import band_significance
 from sim.diagnosis.catalogue import BY_ID
 from sim.diagnosis.explain import (
     K_FOLDS,
+    NRMSE_WORSE,
+    OFFSET_FORCE,
+    REF_FRACTION,
+    Z_EFFECT,
     Design,
     _filter,
     build_design,
     find_aliases,
+    fit_theta,
     fit_with_ci,
     select,
     separability,
 )
+from sim.diagnosis.lag import LaggedRotors
 from sim.diagnosis.locate import (
     AXES,
     AXIS_UNITS,
@@ -46,58 +53,152 @@ WIND_ITERATIONS = 4
 
 
 COSINE_SAME_CAUSE = 0.7
+OFFSET_LIKE = 0.3  # a contribution whose std is below this share of its RMS is a constant
+SENSOR_EFFECTS = ("imu_bias", "sensor_latency")  # no real load: no lever arm either
+LEVER_ARM_MAX_M = 0.1  # the com_offset plausibility bound
+TIMING_EFFECTS = ("motor_lag", "sensor_latency")  # time constants: +- dt/2 alignment
 
 
 def _drop(sel, gone: set[str]):
     from sim.diagnosis.explain import Selection
 
     ids = [e for e in sel.ids if e not in gone]
-    return Selection(ids, sel.steps, sel.score0, sel.score_final, np.zeros_like(sel.cv_theta_pred))
+    return Selection(ids, sel.steps, sel.score0, sel.score_final,
+                     np.zeros_like(sel.cv_theta_pred), sel.offsets, sel.refused,
+                     {k: v for k, v in sel.acting.items() if k not in gone})  # fmt: skip
 
 
-def _cross_axis(dt_s, contrib_by, r_lp_after, z_after, lp_noise) -> list[dict[str, Any]]:
-    """Selected effects whose contribution moves with a residual they leave unexplained on
-    another axis (uncentred cosine of the low-passed signals > ``COSINE_SAME_CAUSE``): one
-    cause shows on both axes, and it is not this effect (e.g. a bent rotor axis: a force
-    and a yaw moment both proportional to that rotor's thrust)."""
+def heldout_r2(
+    target: NDArray[np.float64], x: NDArray[np.float64], d: Design
+) -> tuple[float, float]:
+    """(R^2, slope) of ``target ~ c + slope x`` on the held-out folds of ``d`` (each fold
+    predicted from a fit on the others), against the constant-only prediction: how much
+    of ``target`` ``x`` takes beyond an offset, on data the fit never saw."""
+    fold = d.fold_of_chunk[d.chunk]
+    sse1 = sse0 = 0.0
+    for k in range(K_FOLDS):
+        tr, te = fold != k, fold == k
+        if not te.any() or tr.sum() < 3:
+            continue
+        A = np.column_stack([np.ones(int(tr.sum())), x[tr]])
+        beta = np.linalg.lstsq(A, target[tr], rcond=None)[0]
+        sse1 += float(np.sum((target[te] - beta[0] - beta[1] * x[te]) ** 2))
+        sse0 += float(np.sum((target[te] - np.mean(target[tr])) ** 2))
+    A = np.column_stack([np.ones_like(x), x])
+    slope = float(np.linalg.lstsq(A, target, rcond=None)[0][1])
+    return (1.0 - sse1 / sse0 if sse0 > 0 else 0.0), slope
+
+
+def missing_hint(a: int, b: int) -> str:
+    """The kind of missing physics that puts one cause on axes ``b`` (taken by a finding)
+    and ``a`` (left unexplained)."""
+    fa, fb = a < 3, b < 3
+    if fa and fb:
+        return ("a tilted thrust axis (thrust-axis / IMU misalignment) that turns thrust "
+                "into the other force axis")  # fmt: skip
+    if fa != fb:
+        return ("one load acting off the centre of mass: a tilted rotor axis or a per-rotor "
+                "thrust error (force and moment from one rotor's thrust)")  # fmt: skip
+    return "a per-rotor thrust or torque error (moments about two axes from one rotor)"
+
+
+def _who_takes(d: Design, named: list[str], a: int, r_a: NDArray[np.float64]) -> dict | None:
+    """The unselected catalogue candidate whose regressor on axis ``a`` takes most of the
+    residual ``r_a`` on held-out folds (R^2 > 0.3), if any."""
+    best: dict[str, Any] | None = None
+    for c in d.X:
+        if c in named:
+            continue
+        Xa = d.X[c][:, a, :]
+        if not np.any(Xa):
+            continue
+        x = Xa @ np.linalg.lstsq(Xa, r_a, rcond=None)[0]
+        r2, _ = heldout_r2(r_a, x, d)
+        if r2 > 0.3 and (best is None or r2 > best["heldout_r2"]):
+            best = {"effect": c, "heldout_r2": round(r2, 3)}
+    return best
+
+
+def _cross_axis(dt_s, d, contrib_by, r_lp_after, z_after, lp_noise):
+    """Findings that take another axis's unexplained residual (docs/diagnosis.md, Selection):
+
+    - a contribution that is (nearly) a constant on axis b (std < ``OFFSET_LIKE`` of its RMS)
+      and an unexplained residual on axis a with uncentred cosine > ``COSINE_SAME_CAUSE``:
+      two constants cannot be told apart, one body-fixed cause (a tilted rotor axis) shows
+      on both, and it is not this effect -> demoted;
+    - otherwise the contribution must predict the other axis's residual beyond a constant
+      offset on held-out folds (R^2 > ``COSINE_SAME_CAUSE``^2) -> demoted, unless it is a real
+      load (not a sensor effect) whose force explains a moment residual through a lever arm
+      within ``LEVER_ARM_MAX_M``: then it is kept and the moment is noted as its lever arm.
+
+    Returns (demoted, notes)."""
     from sim.diagnosis.signals import lowpass
 
-    out = []
+    out, notes = [], []
+    unexpl = [a for a in range(6) if z_after[a] > Z_SIGNIFICANT]
     for e, c in contrib_by.items():
         c_lp = lowpass(c, dt_s)
         rms = np.sqrt(np.mean(c_lp**2, axis=0))
-        for a in range(6):
-            if z_after[a] <= Z_SIGNIFICANT:
+        hit = None
+        for b in range(6):
+            if rms[b] < 2.0 * lp_noise[b]:
                 continue
-            ra = r_lp_after[:, a]
-            for b in range(6):
-                if rms[b] < 2.0 * lp_noise[b] or b == a:
+            cb = c_lp[:, b]
+            constant = float(np.std(cb)) < OFFSET_LIKE * float(rms[b])
+            for a in unexpl:
+                if a == b:
                     continue
-                cos = float(
-                    ra @ c_lp[:, b] / max(np.linalg.norm(ra) * np.linalg.norm(c_lp[:, b]), 1e-30)
-                )
-                if abs(cos) > COSINE_SAME_CAUSE:
-                    out.append({"effect": e, "axis": AXES[b], "moves_with_unexplained": AXES[a],
-                                "cosine": round(cos, 3)})  # fmt: skip
-                    break
-            if out and out[-1]["effect"] == e:
+                ra = r_lp_after[:, a]
+                if constant:
+                    cos = float(ra @ cb / max(np.linalg.norm(ra) * np.linalg.norm(cb), 1e-30))
+                    if abs(cos) > COSINE_SAME_CAUSE:
+                        hit = {"effect": e, "axis": AXES[b], "moves_with_unexplained": AXES[a],
+                               "cosine": round(cos, 3), "test": "constant on both axes",
+                               "reason": f"{e} is a near-constant on {AXES[b]} and a constant "
+                               f"residual stays on {AXES[a]} (cosine {cos:.2f}): one "
+                               "body-fixed cause shows on both axes, and it is not this "
+                               "effect"}  # fmt: skip
+                        break
+                    continue
+                r2, slope = heldout_r2(ra, cb, d)
+                if r2 <= COSINE_SAME_CAUSE**2:
+                    continue
+                lever = b < 3 <= a and a - 3 != b and e not in SENSOR_EFFECTS
+                if lever and abs(slope) <= LEVER_ARM_MAX_M:
+                    notes.append({"effect": e, "axis": AXES[b], "moves_with_unexplained":
+                                  AXES[a], "heldout_r2": round(r2, 3),
+                                  "lever_arm_m": round(slope, 4),
+                                  "note": f"the unexplained {AXES[a]} residual moves with "
+                                  f"{e}'s {AXES[b]} (held-out R^2 {r2:.2f}) as if that "
+                                  f"force acted {abs(slope):.3f} m off the centre of mass: "
+                                  "kept; the model lacks where this load acts"})  # fmt: skip
+                    continue
+                hit = {"effect": e, "axis": AXES[b], "moves_with_unexplained": AXES[a],
+                       "heldout_r2": round(r2, 3), "test": "held-out regression",
+                       "reason": f"{e}'s {AXES[b]} contribution predicts the unexplained "
+                       f"{AXES[a]} residual on held-out data (R^2 {r2:.2f} beyond an "
+                       "offset): one cause shows on both axes, and it is not this effect"}  # fmt: skip  # noqa: E501
                 break
-    return out
+            if hit is not None:
+                break
+        if hit is not None:
+            a = AXES.index(hit["moves_with_unexplained"])
+            b = AXES.index(hit["axis"])
+            hit["missing"] = missing_hint(a, b)
+            who = _who_takes(d, list(contrib_by), a, r_lp_after[:, a])
+            if who is not None:
+                hit["candidate_taking_it"] = who
+            out.append(hit)
+    return out, notes
 
 
 def _refit_selection(d: Design, sel):
     """The same effects, held-out predictions recomputed on the re-linearised design."""
-    from sim.diagnosis.explain import Grams, Normal, Selection
+    from sim.diagnosis.explain import Selection, cv_prediction
 
-    ne = Normal(d, sel.ids, Grams(d))
-    A = np.concatenate([d.X[i] for i in sel.ids], axis=2)
-    pred = np.zeros_like(d.y)
-    for k in range(K_FOLDS):
-        test_chunks = d.fold_of_chunk == k
-        th = ne.solve((~test_chunks).astype(float))
-        m = test_chunks[d.chunk]
-        pred[m] = A[m] @ th
-    return Selection(sel.ids, sel.steps, sel.score0, sel.score_final, pred)
+    pred = cv_prediction(d, sel.fitted, sel.ids)
+    return Selection(sel.ids, sel.steps, sel.score0, sel.score_final, pred, sel.offsets,
+                     sel.refused, sel.acting)  # fmt: skip
 
 
 @dataclass
@@ -108,6 +209,8 @@ class Diagnosis:
     theta: dict[str, NDArray[np.float64]]
     result: dict[str, Any]
     located0: Located | None = None  # the nominal residual (differs with steady_wind)
+    heldout_pred: NDArray[np.float64] | None = None
+    """(N, 6) the findings' held-out prediction of the residual (N, N m; 0.25 s filter)."""
 
 
 def _nrmse(res: NDArray[np.float64], ref: NDArray[np.float64]) -> list[float]:
@@ -180,6 +283,39 @@ def correction_effects(fits: dict[str, dict[str, float]]) -> tuple[dict, dict]:
     return plant, recording
 
 
+def _physical(res: NDArray[np.float64], mass_kg: float, J_B) -> list[float]:
+    """RMS per body axis in physical units: specific force (m/s^2) on the force axes
+    (force / mass) and angular acceleration (rad/s^2) on the moment axes (moment / J)."""
+    div = np.concatenate([[mass_kg] * 3, np.asarray(J_B, dtype=float)])
+    return [float(x) for x in np.sqrt(np.mean(res**2, axis=0)) / div]
+
+
+def too_small(d: Design, lp_scaled: NDArray[np.float64], named: list[str]) -> list[dict]:
+    """Catalogue candidates this flight cannot excite: at ``REF_FRACTION`` of its
+    plausibility bound (per parameter, one at a time) the effect's contribution stays below
+    ``Z_EFFECT`` x the noise level on every axis. Each comes with the manoeuvre that would
+    show it (``Effect.separate_by``)."""
+    out = []
+    for e, X in d.X.items():
+        if e in named:
+            continue
+        eff = BY_ID[e]
+        ref = REF_FRACTION * d.bounds.get(e, eff.bound)
+        z = max(
+            float(np.max(np.sqrt(np.mean((X[:, :, j] * ref) ** 2, axis=0)) / lp_scaled))
+            for j in range(X.shape[2])
+        )
+        if z < Z_EFFECT:
+            unit = eff.units[0] if eff.units[0] != "-" else ""
+            out.append({
+                "effect": e, "reference": f"{ref:.3g} {unit}".strip(), "z_at_reference": z,
+                "manoeuvre": eff.separate_by,
+                "statement": f"{e}: too small to see on this flight ({ref:.3g} {unit} would "
+                f"leave {z:.1f}x the noise level); would show on: {eff.separate_by}",
+            })  # fmt: skip
+    return out
+
+
 def diagnose(
     rec: Recording,
     model: NominalModel,
@@ -192,61 +328,124 @@ def diagnose(
     scale = L0.noise_floor
     d = build_design(L.ctx, L.residual, scale)
     find_aliases(d)
-    any_sig = bool(np.any(L0.z > Z_SIGNIFICANT))
-    sel = select(d, any_sig, L0.lp_noise / scale)
-    fits = fit_with_ci(d, sel.ids) if sel.ids else {}
+    bands = band_significance(L0.residual, L0.ctx.dt_s)
+    z_band = np.max(np.array(list(bands.values())), axis=0) if bands else np.zeros(6)
+    any_sig = bool(np.any(L0.z > Z_SIGNIFICANT) or np.any(z_band > Z_SIGNIFICANT))
+    lp_scaled = L0.lp_noise / scale
+    sel = select(d, any_sig, lp_scaled)
+    fits = fit_with_ci(d, sel.fitted) if sel.fitted else {}
     wind_total = np.zeros(3)
-    if "steady_wind" in sel.ids:
-        # the wind enters the loads nonlinearly: Gauss-Newton on the wind, refitting the
+    lag_total = 0.0
+    refine = [e for e in ("steady_wind", "motor_lag") if e in sel.ids]
+    if refine:
+        # the wind and a rotor lag enter the loads nonlinearly: Gauss-Newton, refitting the
         # selected set against the re-linearised model each time
         for _ in range(WIND_ITERATIONS):
-            wind_total = wind_total + fits["steady_wind"][0]
-            L = locate(rec, model, wind_known, wind_total)
+            if "steady_wind" in refine:
+                wind_total = wind_total + fits["steady_wind"][0]
+            if "motor_lag" in refine:
+                lag_total = max(lag_total + float(fits["motor_lag"][0][0]), 0.0)
+            m_i = LaggedRotors(model, lag_total, L0.ctx.dt_s) if lag_total > 0 else model
+            L = locate(rec, m_i, wind_known, wind_total if "steady_wind" in refine else None)
             d = build_design(L.ctx, L.residual, scale)
             find_aliases(d)
             sel = _refit_selection(d, sel)
-            fits = fit_with_ci(d, sel.ids)
-            if np.linalg.norm(fits["steady_wind"][0]) < 0.01:
+            fits = fit_with_ci(d, sel.fitted)
+            wind_done = "steady_wind" not in refine or np.linalg.norm(fits["steady_wind"][0]) < 0.01
+            lag_done = "motor_lag" not in refine or abs(float(fits["motor_lag"][0][0])) < 2e-4
+            if wind_done and lag_done:
                 break
-        th, lo, hi, boots = fits["steady_wind"]
-        fits["steady_wind"] = (
-            th + wind_total,
-            lo + wind_total,
-            hi + wind_total,
-            boots + wind_total,
-        )
+        for e, tot in (("steady_wind", wind_total), ("motor_lag", np.array([lag_total]))):
+            if e in refine:
+                th, lo, hi, boots = fits[e]
+                fits[e] = (th + tot, lo + tot, hi + tot, boots + tot)
     ctx = L.ctx
     theta = {e: f[0] for e, f in fits.items()}
     theta_inc = dict(theta)
     if "steady_wind" in theta_inc:
         theta_inc["steady_wind"] = theta["steady_wind"] - wind_total
+    if "motor_lag" in theta_inc:
+        theta_inc["motor_lag"] = theta["motor_lag"] - lag_total
     demoted: list[dict[str, Any]] = []
-    while True:
-        contrib_by = {}
+    notes: list[dict[str, Any]] = []
+    refused: list[dict[str, Any]] = list(sel.refused)
+
+    def refit(gone: set[str]) -> None:
+        nonlocal sel, fits, theta, theta_inc
+        sel = (
+            _refit_selection(d, _drop(sel, gone)) if len(gone) < len(sel.ids) else _drop(sel, gone)
+        )
+        keep_tot = {e: fits[e] for e in ("steady_wind", "motor_lag") if e in sel.ids}
+        fits = fit_with_ci(d, sel.fitted) if sel.fitted else {}
+        fits.update(keep_tot)  # the refined totals stay (the design is linearised there)
+        theta = {e: f[0] for e, f in fits.items()}
+        theta_inc = dict(theta)
+        if "steady_wind" in theta_inc:
+            theta_inc["steady_wind"] = theta["steady_wind"] - wind_total
+        if "motor_lag" in theta_inc:
+            theta_inc["motor_lag"] = theta["motor_lag"] - lag_total
+
+    def contributions(c) -> dict[str, NDArray[np.float64]]:
+        out = {}
         for e in sel.ids:
-            phi = BY_ID[e].regressor(ctx)
+            phi = BY_ID[e].regressor(c)
             assert phi is not None
-            contrib_by[e] = phi @ theta_inc[e]
+            out[e] = phi @ theta_inc[e]
+        return out
+
+    while True:
+        contrib_by = contributions(ctx)
         delta = sum(contrib_by.values(), np.zeros_like(L.residual))
         r_after = L.residual - delta
         _f2, _lp2, r_lp_after = noise_levels(r_after, ctx.dt_s)
         z_after = np.sqrt(np.mean(r_lp_after**2, axis=0)) / L.lp_noise
-        bad = _cross_axis(ctx.dt_s, contrib_by, r_lp_after, z_after, L.lp_noise)
+        bad, notes = _cross_axis(ctx.dt_s, d, contrib_by, r_lp_after, z_after, L.lp_noise)
         if not bad:
             break
         demoted.extend(bad)
-        gone = {b["effect"] for b in bad}
-        sel = (
-            _refit_selection(d, _drop(sel, gone)) if len(gone) < len(sel.ids) else _drop(sel, gone)
-        )
-        for g in gone:
-            fits.pop(g, None)
-            theta.pop(g, None)
-            theta_inc.pop(g, None)
-        if sel.ids:
-            fits = fit_with_ci(d, sel.ids)
-            theta = {e: f[0] for e, f in fits.items()}
-            theta_inc = dict(theta)
+        refit({b["effect"] for b in bad})
+    # held-out files: no finding may raise any axis's NRMSE there by more than 2 %
+    held_loc = [locate(h, model, wind_known) for h in heldout or []]
+
+    def held_delta(Lh: Located, ids: list[str], th: dict) -> NDArray[np.float64]:
+        dh = np.zeros_like(Lh.residual)
+        for e in ids:
+            phi = BY_ID[e].regressor(Lh.ctx)
+            if phi is not None:
+                dh += phi @ th[e]
+        return dh
+
+    def held_worst(ids: list[str], th: dict) -> tuple[float, int, int]:
+        worst = (0.0, -1, -1)
+        for i, Lh in enumerate(held_loc):
+            imp = _filter(Lh.ctx.implied, Lh.ctx.dt_s)
+            nb = _nrmse(_filter(Lh.residual, Lh.ctx.dt_s), imp)
+            na = _nrmse(_filter(Lh.residual - held_delta(Lh, ids, th), Lh.ctx.dt_s), imp)
+            for a in range(6):
+                ratio = na[a] / max(nb[a], 1e-12)
+                if ratio > worst[0]:
+                    worst = (ratio, i, a)
+        return worst
+
+    while sel.ids and held_loc:
+        ratio, i_f, a_w = held_worst(sel.ids, theta)
+        if ratio <= NRMSE_WORSE:
+            break
+        trial = {}
+        for e in sel.ids:
+            rest = [x for x in sel.ids if x != e]
+            th_r = fit_theta(d, [*sel.offsets, *rest]) if rest else {}
+            trial[e] = held_worst(rest, th_r)[0] if rest else 1.0
+        e_out = min(trial, key=lambda e: trial[e])
+        refused.append({"effect": e_out, "axis": AXES[a_w], "nrmse_ratio": ratio,
+                        "data": heldout[i_f].source if heldout else ""})  # fmt: skip
+        refit({e_out})
+        contrib_by = contributions(ctx)
+        delta = sum(contrib_by.values(), np.zeros_like(L.residual))
+        r_after = L.residual - delta
+        _f2, _lp2, r_lp_after = noise_levels(r_after, ctx.dt_s)
+        z_after = np.sqrt(np.mean(r_lp_after**2, axis=0)) / L.lp_noise
+        notes = [n for n in notes if n["effect"] in sel.ids]
     delta_model = sum(
         (contrib_by[e] for e in sel.ids if e not in ("imu_bias", "sensor_latency")),
         np.zeros_like(L.residual),
@@ -259,6 +458,11 @@ def diagnose(
     ss_full = float(np.sum(full_res**2))
     for _step_i, e in enumerate(sel.ids):
         th, lo, hi = _canonical(e, *fits[e])
+        ci_boot = {n: [float(a), float(b)] for n, a, b in zip(BY_ID[e].params, lo, hi, strict=True)}
+        if e in TIMING_EFFECTS:
+            # commands and states are aligned only to within one sample: a time constant
+            # is known to +- dt/2 beyond the noise the bootstrap measures
+            lo, hi = lo - 0.5 * ctx.dt_s, hi + 0.5 * ctx.dt_s
         # drop-one share: how much of the residual's sum of squares returns without it
         ve = min(1.0, max(0.0, float((np.sum((full_res + filt[e]) ** 2) - ss_full) / ss0)))
         c_rms = np.sqrt(np.mean(contrib_by[e] ** 2, axis=0))
@@ -271,13 +475,15 @@ def diagnose(
             "axes": axes,
             "parameters": {n: float(v) for n, v in zip(eff.params, th, strict=True)},
             "ci95": {n: [float(a), float(b)] for n, a, b in zip(eff.params, lo, hi, strict=True)},
+            "ci95_bootstrap": ci_boot,
             "units": dict(zip(eff.params, eff.units, strict=True)),
             "variance_explained": ve,
             "equation": eff.equation,
             "explanation": eff.sentence,
             "equivalent": [a for a, b in d.aliases.items() if b == e],
         })  # fmt: skip
-    if L is not L0 and findings:  # steady_wind: credit the re-linearisation to the wind
+    rid = next((e for e in ("steady_wind", "motor_lag") if e in sel.ids), None)
+    if L is not L0 and findings and rid is not None:  # credit the re-linearisation to it
         total = 1.0 - float(
             np.sum(
                 (
@@ -291,14 +497,36 @@ def diagnose(
             )
             / np.sum(build_design(L0.ctx, L0.residual, scale).y ** 2)
         )
-        others = sum(f["variance_explained"] for f in findings if f["effect"] != "steady_wind")
+        others = sum(f["variance_explained"] for f in findings if f["effect"] != rid)
         for f in findings:
-            if f["effect"] == "steady_wind":
+            if f["effect"] == rid:
                 f["variance_explained"] = total - others
-                c0 = BY_ID["steady_wind"].regressor(L0.ctx)
+                c0 = BY_ID[rid].regressor(L0.ctx)
                 if c0 is not None:
-                    c_rms = np.sqrt(np.mean((c0 @ theta["steady_wind"]) ** 2, axis=0))
+                    c_rms = np.sqrt(np.mean((c0 @ theta[rid]) ** 2, axis=0))
                     f["axes"] = [AXES[a] for a in range(6) if c_rms[a] > 2.0 * L0.lp_noise[a]]
+    # the constant body-fixed offsets fitted beside the findings (never findings themselves)
+    offsets = []
+    for o in sel.offsets:
+        th_o, lo_o, hi_o, _b = fits[o]
+        base_axis = 0 if o == OFFSET_FORCE else 3
+        for j in range(3):
+            a = base_axis + j
+            val = float(th_o[j] * scale[a])
+            if abs(val) < Z_SIGNIFICANT * L.lp_noise[a]:
+                continue
+            phys = val / (ctx.mass_kg if a < 3 else float(ctx.J_B[a - 3]))
+            offsets.append({
+                "axis": AXES[a], "value": val, "unit": AXIS_UNITS[a],
+                "ci95": [float(lo_o[j] * scale[a]), float(hi_o[j] * scale[a])],
+                "physical": phys, "physical_unit": "m/s^2" if a < 3 else "rad/s^2",
+                "statement": f"constant body-fixed {AXIS_WORDS[a]} offset of {val:.3g} "
+                f"{AXIS_UNITS[a]} ({phys:.3g} {'m/s^2' if a < 3 else 'rad/s^2'}), fitted "
+                "beside the findings and not named: "
+                + ("an accelerometer bias, a thrust axis tilted from the logged body frame "
+                   "or a tilted rotor" if a < 3 else
+                   "a centre-of-mass offset, a tilted rotor or a per-rotor thrust error"),
+            })  # fmt: skip
     unexplained = []
     for a in range(6):
         if z_after[a] > Z_SIGNIFICANT:
@@ -317,7 +545,7 @@ def diagnose(
             })  # fmt: skip
     # held-out NRMSE of the filtered residual (time blocks predicted from the other folds)
     # before: the nominal residual; after: the (re-linearised, for steady_wind) residual
-    # minus its held-out prediction
+    # minus the findings' held-out prediction (the offsets fitted beside them not removed)
     y_before = build_design(L0.ctx, L0.residual, scale).y * scale if L is not L0 else d.y * scale
     y_after = (d.y - sel.cv_theta_pred) * scale
     implied_f = _filter(ctx.implied, ctx.dt_s)
@@ -325,22 +553,28 @@ def diagnose(
     nr_after = _nrmse(y_after, implied_f)
     held: dict[str, Any] = {
         "method": f"{K_FOLDS} contiguous time blocks, each predicted by a fit on the others",
+        "measure": "RMS of the residual low-passed at 0.25 s: NRMSE (over the pooled std of "
+        "the implied forces or moments) and physical units per body axis (specific force "
+        "m/s^2, angular acceleration rad/s^2)",
+        "folds": {
+            "rms_before": dict(zip(AXES, _physical(y_before, ctx.mass_kg, ctx.J_B), strict=True)),
+            "rms_after": dict(zip(AXES, _physical(y_after, ctx.mass_kg, ctx.J_B), strict=True)),
+        },
         "files": [],
     }
-    if heldout:
-        for h in heldout:
-            Lh = locate(h, model, wind_known)
-            dh = np.zeros_like(Lh.residual)
-            for e in sel.ids:
-                phi = BY_ID[e].regressor(Lh.ctx)
-                if phi is not None:
-                    dh += phi @ theta[e]
-            imp = _filter(Lh.ctx.implied, Lh.ctx.dt_s)
-            held["files"].append({
-                "source": h.source,
-                "nrmse_before": _nrmse(_filter(Lh.residual, Lh.ctx.dt_s), imp),
-                "nrmse_after": _nrmse(_filter(Lh.residual - dh, Lh.ctx.dt_s), imp),
-            })  # fmt: skip
+    for h, Lh in zip(heldout or [], held_loc, strict=True):
+        dh = held_delta(Lh, sel.ids, theta)
+        imp = _filter(Lh.ctx.implied, Lh.ctx.dt_s)
+        rb = _filter(Lh.residual, Lh.ctx.dt_s)
+        ra = _filter(Lh.residual - dh, Lh.ctx.dt_s)
+        held["files"].append({
+            "source": h.source,
+            "samples": int(Lh.ctx.n),
+            "nrmse_before": _nrmse(rb, imp),
+            "nrmse_after": _nrmse(ra, imp),
+            "rms_before": dict(zip(AXES, _physical(rb, Lh.ctx.mass_kg, Lh.ctx.J_B), strict=True)),
+            "rms_after": dict(zip(AXES, _physical(ra, Lh.ctx.mass_kg, Lh.ctx.J_B), strict=True)),
+        })  # fmt: skip
     sig = [a for a in range(6) if L0.z[a] > Z_SIGNIFICANT]
     red = None
     if sig:
@@ -348,6 +582,7 @@ def diagnose(
         red = float(1.0 - sum(nr_after[a] for a in sig) / b) if b > 0 else None
     fitted = {f["effect"]: f["parameters"] for f in findings}
     plant, recording = correction_effects(fitted)
+    small = too_small(d, lp_scaled, sel.ids)
     result: dict[str, Any] = {
         "source": rec.source,
         "airframe": model.name,
@@ -359,13 +594,18 @@ def diagnose(
             zip(AXES, map(float, np.sqrt(np.mean(L0.residual_lp**2, 0))), strict=True)
         ),
         "significance_z": dict(zip(AXES, map(float, L0.z), strict=True)),
+        "significance_z_bands": {k: dict(zip(AXES, v, strict=True)) for k, v in bands.items()},
         "significance_z_after": dict(zip(AXES, map(float, z_after), strict=True)),
-        "statements": L0.statements,
+        "statements": L0.statements + _band_statements(bands, L0.z),
         "where": L0.where,
         "findings": findings,
         "unexplained": unexplained,
+        "offsets": offsets,
         "separability": sep,
         "demoted": demoted,
+        "refused": refused,
+        "moves_with": notes,
+        "too_small": small,
         "selection_steps": sel.steps,
         "candidates": list(d.X),
         "aliases": d.aliases,
@@ -390,4 +630,15 @@ def diagnose(
         )
     else:
         result["summary"] = "unexplained: " + "; ".join(u["statement"] for u in unexplained)
-    return Diagnosis(L, d, sel.ids, theta, result, L0)
+    return Diagnosis(L, d, sel.ids, theta, result, L0, sel.cv_theta_pred * scale)
+
+
+def _band_statements(bands: dict[str, list[float]], z_lp: NDArray[np.float64]) -> list[str]:
+    """A line for each axis significant in a band but not in the 1 s low-pass."""
+    out = []
+    for label, z in bands.items():
+        for a in range(6):
+            if z[a] > Z_SIGNIFICANT and z_lp[a] <= Z_SIGNIFICANT:
+                out.append(f"{AXIS_WORDS[a]} residual significant in the {label} band "
+                           f"({z[a]:.1f}x its noise level there), not in the 1 s low-pass")  # fmt: skip  # noqa: E501
+    return out

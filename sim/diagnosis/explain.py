@@ -47,6 +47,13 @@ MAX_EFFECTS = 4
 R2_INSEPARABLE = 0.9
 N_BOOT = 400
 Z_EFFECT = 3.0  # an effect must carry a residual this many times the low-pass noise level
+Z_ACTS = 2.0  # an effect acts on the axes where its contribution exceeds this x the noise
+NRMSE_WORSE = 1.02  # no finding may raise any axis's held-out NRMSE by more than 2 %
+REF_FRACTION = 0.2  # "too small to see": an effect at this share of its plausibility bound
+MAX_TRIES = 4  # plausible, significant candidates tried per step before it stops
+OFFSET_FORCE = "offset_force"
+OFFSET_MOMENT = "offset_moment"
+AXES_SHORT = ("force_x", "force_y", "force_z", "moment_x", "moment_y", "moment_z")
 
 
 @dataclass
@@ -57,6 +64,12 @@ class Design:
     fold_of_chunk: NDArray[np.int64]
     aliases: dict[str, str] = field(default_factory=dict)
     bounds: dict[str, float] = field(default_factory=dict)  # per-recording bound overrides
+    nuisance: dict[str, NDArray[np.float64]] = field(default_factory=dict)
+    """Unnamed body-fixed offsets (:func:`add_offsets`): candidates that are never findings."""
+
+    def cols(self, e: str) -> NDArray[np.float64]:
+        """Regressor of a catalogue candidate or a nuisance offset."""
+        return self.X[e] if e in self.X else self.nuisance[e]
 
 
 def _filter(x: NDArray[np.float64], dt_s: float) -> NDArray[np.float64]:
@@ -64,6 +77,18 @@ def _filter(x: NDArray[np.float64], dt_s: float) -> NDArray[np.float64]:
     if x.shape[0] <= n:
         return x
     return savgol_filter(x, n, 2, axis=0, mode="interp")
+
+
+def add_offsets(d: Design) -> None:
+    """The constant body-fixed offsets (force x, y, z and moment x, y, z, in the scaled units
+    of ``d``), candidates the selection fits like any effect but never names (module
+    docstring): a constant on one axis is what many causes look like."""
+    N = d.y.shape[0]
+    for name, axes in ((OFFSET_FORCE, range(3)), (OFFSET_MOMENT, range(3, 6))):
+        X = np.zeros((N, 6, 3))
+        for j, a in enumerate(axes):
+            X[:, a, j] = 1.0
+        d.nuisance[name] = X
 
 
 def build_design(ctx: Context, residual: NDArray[np.float64], scale: NDArray[np.float64]) -> Design:
@@ -92,37 +117,51 @@ def build_design(ctx: Context, residual: NDArray[np.float64], scale: NDArray[np.
     fold_of_chunk = np.minimum((np.arange(nch) * K_FOLDS) // max(nch, 1), K_FOLDS - 1)
     # rotor drag per unit of a normalised command (0..1) is ~600x larger than per rad/s
     bounds = {"rotor_drag": 10.0} if ctx.rotor_source == "rotor_cmd" else {}
-    return Design(y, X, chunk.astype(np.int64), fold_of_chunk.astype(np.int64), bounds=bounds)
+    d = Design(y, X, chunk.astype(np.int64), fold_of_chunk.astype(np.int64), bounds=bounds)
+    add_offsets(d)
+    return d
 
 
 class Grams:
-    """Per-chunk normal equations of every candidate column, computed once.
+    """Per-chunk, per-axis normal equations of every candidate column, computed once, and
+    their sums per fold.
 
     Samples are time-ordered and chunks contiguous, so each chunk is a slice."""
 
     def __init__(self, d: Design):
-        self.ids = list(d.X)
+        self.ids = [*d.X, *d.nuisance]
         self.cols: dict[str, NDArray[np.int64]] = {}
         i = 0
         for e in self.ids:
-            p = d.X[e].shape[2]
+            p = d.cols(e).shape[2]
             self.cols[e] = np.arange(i, i + p)
             i += p
         P = i
         N = d.y.shape[0]
-        A = np.concatenate([d.X[e] for e in self.ids], axis=2) if self.ids else np.zeros((N, 6, 0))
+        A = (
+            np.concatenate([d.cols(e) for e in self.ids], axis=2)
+            if self.ids
+            else np.zeros((N, 6, 0))
+        )
         starts = np.flatnonzero(np.concatenate([[True], np.diff(d.chunk) != 0]))
         ends = np.concatenate([starts[1:], [N]])
         nch = len(starts)
-        self.XtX = np.zeros((nch, P, P))
-        self.Xty = np.zeros((nch, P))
-        self.yty = np.zeros(nch)
+        self.XtX = np.zeros((nch, 6, P, P))  # per chunk and axis
+        self.Xty = np.zeros((nch, 6, P))
+        self.yty = np.zeros((nch, 6))
         for c, (s0, s1) in enumerate(zip(starts, ends, strict=True)):
-            Ac = A[s0:s1].reshape((s1 - s0) * 6, P)
-            yc = d.y[s0:s1].reshape(-1)
-            self.XtX[c] = Ac.T @ Ac
-            self.Xty[c] = Ac.T @ yc
-            self.yty[c] = yc @ yc
+            Ac = A[s0:s1]
+            yc = d.y[s0:s1]
+            self.XtX[c] = np.einsum("nap,naq->apq", Ac, Ac)
+            self.Xty[c] = np.einsum("nap,na->ap", Ac, yc)
+            self.yty[c] = np.sum(yc**2, axis=0)
+        fold = d.fold_of_chunk[:nch]
+        self.fXtX = np.stack([self.XtX[fold == k].sum(axis=0) for k in range(K_FOLDS)])
+        self.fXty = np.stack([self.Xty[fold == k].sum(axis=0) for k in range(K_FOLDS)])
+        self.fyty = np.stack([self.yty[fold == k].sum(axis=0) for k in range(K_FOLDS)])
+
+    def index(self, ids: list[str]) -> NDArray[np.int64]:
+        return np.concatenate([self.cols[i] for i in ids]) if ids else np.zeros(0, np.int64)
 
 
 class Normal:
@@ -131,11 +170,11 @@ class Normal:
     def __init__(self, d: Design, ids: list[str], grams: Grams | None = None):
         g = grams or Grams(d)
         self.ids = ids
-        self.sizes = [d.X[i].shape[2] for i in ids]
-        idx = np.concatenate([g.cols[i] for i in ids]) if ids else np.zeros(0, dtype=np.int64)
-        self.XtX = g.XtX[:, idx][:, :, idx]
-        self.Xty = g.Xty[:, idx]
-        self.yty = g.yty
+        self.sizes = [d.cols(i).shape[2] for i in ids]
+        idx = g.index(ids)
+        self.XtX = g.XtX[:, :, idx][:, :, :, idx].sum(axis=1)
+        self.Xty = g.Xty[:, :, idx].sum(axis=1)
+        self.yty = g.yty.sum(axis=1)
         self.p = len(idx)
 
     def solve(self, w: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -144,8 +183,7 @@ class Normal:
             return np.zeros(0)
         G = np.tensordot(w, self.XtX, 1)
         b = np.tensordot(w, self.Xty, 1)
-        lam = 1e-9 * np.trace(G) / max(self.p, 1) + 1e-300
-        return np.linalg.solve(G + lam * np.eye(self.p), b)
+        return _solve(G, b)
 
     def sse(self, theta: NDArray[np.float64], w: NDArray[np.float64]) -> float:
         if self.p == 0:
@@ -155,15 +193,41 @@ class Normal:
         return float(w @ self.yty - 2 * theta @ b + theta @ G @ theta)
 
 
-def cv_scores(d: Design, ids: list[str], grams: Grams | None = None) -> NDArray[np.float64]:
-    """Held-out SSE per fold."""
-    ne = Normal(d, ids, grams)
-    out = np.zeros(K_FOLDS)
+def _solve(G: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
+    p = G.shape[0]
+    lam = 1e-9 * np.trace(G) / max(p, 1) + 1e-300
+    return np.linalg.solve(G + lam * np.eye(p), b)
+
+
+def cv_axes(
+    d: Design, ids: list[str], grams: Grams | None = None, predict: list[str] | None = None
+) -> NDArray[np.float64]:
+    """Held-out SSE per fold and axis, (K_FOLDS, 6): each fold predicted from a fit of
+    ``ids`` on the other folds. ``predict``: the subset of ``ids`` whose contribution is
+    subtracted (default all; e.g. the findings without the offsets fitted beside them)."""
+    g = grams or Grams(d)
+    idx = g.index(ids)
+    out = np.array(g.fyty, copy=True)
+    if len(idx) == 0:
+        return out
+    keep = (
+        np.ones(len(idx))
+        if predict is None
+        else np.concatenate([np.full(len(g.cols[i]), float(i in predict)) for i in ids])
+    )
+    fG = g.fXtX[:, :, idx][:, :, :, idx]  # (K, 6, p, p)
+    fb = g.fXty[:, :, idx]  # (K, 6, p)
+    G_all = fG.sum(axis=(0, 1))
+    b_all = fb.sum(axis=(0, 1))
     for k in range(K_FOLDS):
-        test = (d.fold_of_chunk == k).astype(float)
-        theta = ne.solve(1.0 - test)
-        out[k] = ne.sse(theta, test)
+        th = _solve(G_all - fG[k].sum(axis=0), b_all - fb[k].sum(axis=0)) * keep
+        out[k] = g.fyty[k] - 2.0 * fb[k] @ th + np.einsum("p,apq,q->a", th, fG[k], th)
     return out
+
+
+def cv_scores(d: Design, ids: list[str], grams: Grams | None = None) -> NDArray[np.float64]:
+    """Held-out SSE per fold (all axes)."""
+    return cv_axes(d, ids, grams).sum(axis=1)
 
 
 def _flat(d: Design, ids: list[str]) -> NDArray[np.float64]:
@@ -184,7 +248,7 @@ def find_aliases(d: Design) -> None:
     """Drop candidates whose regressors are (almost) exactly those of an earlier one
     (R^2 > 0.9999 of the later one's summed columns on the earlier one's, via the Gram)."""
     g = Grams(d)
-    G = g.XtX.sum(axis=0)
+    G = g.XtX.sum(axis=(0, 1))
     ids = list(d.X)
     dropped: set[str] = set()
     for i, a in enumerate(ids):
@@ -211,40 +275,93 @@ def find_aliases(d: Design) -> None:
 
 @dataclass
 class Selection:
-    ids: list[str]
+    ids: list[str]  # the findings, most needed first
     steps: list[dict]
     score0: float
     score_final: float
-    cv_theta_pred: NDArray[np.float64]  # (N, 6) held-out prediction of the filtered residual
+    cv_theta_pred: NDArray[np.float64]  # (N, 6) held-out prediction of the findings
+    offsets: list[str] = field(default_factory=list)  # nuisance offsets fitted beside them
+    refused: list[dict] = field(default_factory=list)  # findings a held-out axis refused
+    acting: dict[str, list[int]] = field(default_factory=dict)  # axes each finding acts on
+
+    @property
+    def fitted(self) -> list[str]:
+        """Everything in the fit: the offsets first, then the findings."""
+        return [*self.offsets, *self.ids]
+
+
+def _fit_all(d: Design, grams: Grams, ids: list[str]) -> NDArray[np.float64]:
+    ne = Normal(d, ids, grams)
+    return ne.solve(np.ones(ne.XtX.shape[0]))
+
+
+def _theta_of(d: Design, ids: list[str], th: NDArray[np.float64], e: str) -> NDArray[np.float64]:
+    i = 0
+    for x in ids:
+        p = d.cols(x).shape[2]
+        if x == e:
+            return th[i : i + p]
+        i += p
+    raise KeyError(e)
+
+
+def acting_axes(
+    d: Design, e: str, th_e: NDArray[np.float64], lp_scaled: NDArray[np.float64]
+) -> list[int]:
+    """Axes on which ``e``'s fitted contribution exceeds ``Z_ACTS`` x the low-pass noise
+    level (at least its largest axis)."""
+    z = np.sqrt(np.mean((d.cols(e) @ th_e) ** 2, axis=0)) / lp_scaled
+    act = [a for a in range(6) if z[a] > Z_ACTS]
+    return act or [int(np.argmax(z))]
 
 
 def _acceptable(d: Design, grams: Grams, ids: list[str], lp_scaled: NDArray[np.float64]):
-    """(plausible, significant, theta) of the newest effect in ``ids`` fitted on all data."""
-    ne = Normal(d, ids, grams)
-    th = ne.solve(np.ones(ne.XtX.shape[0]))
+    """(plausible, significant, theta, acting axes) of the newest effect in ``ids`` fitted on
+    all data. Offsets are always plausible (they are never named)."""
+    th = _fit_all(d, grams, ids)
     e = ids[-1]
-    th_e = th[-d.X[e].shape[2] :]
-    canon = BY_ID[e].to_canonical(th_e)
-    plausible = bool(np.all(np.abs(canon) <= d.bounds.get(e, BY_ID[e].bound)))
-    contrib = d.X[e] @ th_e
+    th_e = _theta_of(d, ids, th, e)
+    if e in d.nuisance:
+        plausible = True
+    else:
+        canon = BY_ID[e].to_canonical(th_e)
+        plausible = bool(np.all(np.abs(canon) <= d.bounds.get(e, BY_ID[e].bound)))
+    contrib = d.cols(e) @ th_e
     z = np.sqrt(np.mean(contrib**2, axis=0)) / lp_scaled
-    return plausible, bool(np.max(z) > Z_EFFECT), th_e
+    return plausible, bool(np.max(z) > Z_EFFECT), th_e, acting_axes(d, e, th_e, lp_scaled)
 
 
-def _swap_pass(d, grams, chosen, cur, steps, lp_scaled):
+def worst_axis(trial: NDArray[np.float64], ref: NDArray[np.float64]) -> tuple[int, float]:
+    """(axis, ratio) of the largest held-out NRMSE ratio trial / ref over the six axes
+    (NRMSE ~ sqrt(held-out SSE); an axis with no residual counts as 1)."""
+    r = np.sqrt(trial.sum(axis=0) / np.maximum(ref.sum(axis=0), 1e-300))
+    a = int(np.argmax(r))
+    return a, float(r[a])
+
+
+def _gain_on(trial, cur, act) -> tuple[float, int]:
+    """Held-out gain on the axes ``act`` and the number of folds not worse there."""
+    c = cur[:, act].sum()
+    gain = float((c - trial[:, act].sum()) / max(c, 1e-300))
+    folds = int(np.sum(trial[:, act].sum(axis=1) <= cur[:, act].sum(axis=1) * (1.0 + 1e-3)))
+    return gain, folds
+
+
+def _swap_pass(d, grams, chosen, cur, steps, lp_scaled, candidates):
     """Replace a chosen effect by an unchosen one while that lowers the held-out score
-    (greedy forward selection can lock in a first pick that a pair explains better)."""
+    without raising any axis's held-out NRMSE by more than ``NRMSE_WORSE`` (greedy forward
+    selection can lock in a first pick that a pair explains better)."""
     improved = True
     while improved and len(chosen) > 1:
         improved = False
         for i in range(len(chosen)):
-            for c in d.X:
+            for c in candidates:
                 if c in chosen:
                     continue
                 trial_ids = [*chosen[:i], *chosen[i + 1 :], c]
-                sc = cv_scores(d, trial_ids, grams)
-                if sc.sum() < cur.sum() * (1.0 - 1e-3):
-                    ok, sig, _ = _acceptable(d, grams, trial_ids, lp_scaled)
+                sc = cv_axes(d, trial_ids, grams)
+                if sc.sum() < cur.sum() * (1.0 - 1e-3) and worst_axis(sc, cur)[1] <= NRMSE_WORSE:
+                    ok, sig, _, _ = _acceptable(d, grams, trial_ids, lp_scaled)
                     if ok and sig:
                         steps.append({"swap_out": chosen[i], "swap_in": c,
                                       "heldout_score_ratio": float(sc.sum() / cur.sum())})  # fmt: skip  # noqa: E501
@@ -257,93 +374,162 @@ def _swap_pass(d, grams, chosen, cur, steps, lp_scaled):
     return cur
 
 
+def _candidates(d: Design) -> list[str]:
+    """Catalogue candidates, then the offsets; the force offset only where ``imu_bias`` (the
+    same regressor, named) is not a candidate or has been found implausible."""
+    return [*d.X, *d.nuisance]
+
+
 def select(
     d: Design, any_significant: bool, lp_scaled: NDArray[np.float64] | None = None
 ) -> Selection:
-    """Greedy forward selection on held-out folds (module docstring). ``lp_scaled``: noise
-    level of the low-passed residual per axis in the scaled units of ``d``."""
+    """Forward selection judged per axis on held-out folds (module docstring). ``lp_scaled``:
+    noise level of the low-passed residual per axis in the scaled units of ``d``."""
     lp_scaled = np.ones(6) if lp_scaled is None else lp_scaled
     grams = Grams(d)
-    base = cv_scores(d, [], grams)
+    base = cv_axes(d, [], grams)
     score0 = float(base.sum())
     chosen: list[str] = []
     steps: list[dict] = []
     cur = base
+    cands = _candidates(d)
+    imu_implausible = False
     if any_significant:
-        for _ in range(MAX_EFFECTS):
-            trials = {}
-            for e in d.X:
-                if e in chosen:
-                    continue
-                trials[e] = cv_scores(d, [*chosen, e], grams)
+        for _ in range(MAX_EFFECTS + len(d.nuisance)):
+            trials = {e: cv_axes(d, [*chosen, e], grams) for e in cands if e not in chosen}
             if not trials:
                 break
             ranked = sorted(trials, key=lambda e: trials[e].sum())
             rejected = []
-            while ranked:
-                plausible, significant, th_e = _acceptable(
-                    d, grams, [*chosen, ranked[0]], lp_scaled
-                )
-                if plausible and significant:
-                    break
-                rejected.append({"effect": ranked[0], "plausible": plausible,
-                                 "significant": significant, "theta": th_e.tolist()})  # fmt: skip
-                ranked.pop(0)
-            if not ranked:
+            best = None
+            step: dict = {}
+            tries = 0
+            for e in ranked:
+                if e == OFFSET_FORCE and "imu_bias" in d.X and not imu_implausible:
+                    continue  # the same regressor as imu_bias, which is tried by name
+                plausible, significant, th_e, act = _acceptable(d, grams, [*chosen, e], lp_scaled)
+                gain, folds = _gain_on(trials[e], cur, act)
+                a_w, r_w = worst_axis(trials[e], cur)
+                why = None
+                if not plausible:
+                    why = "implausible magnitude"
+                    imu_implausible |= e == "imu_bias"
+                elif not significant:
+                    why = "contribution below 3x the noise level"
+                elif gain < MIN_GAIN:
+                    why = f"held-out gain {gain:.3f} < {MIN_GAIN} on its axes"
+                elif folds < K_FOLDS - 2:
+                    why = f"only {folds} of {K_FOLDS} folds better on its axes"
+                elif r_w > NRMSE_WORSE:
+                    why = f"raises held-out {AXES_SHORT[a_w]} NRMSE x{r_w:.3f}"
+                if why is not None:
+                    rejected.append({"effect": e, "plausible": plausible,
+                                     "significant": significant, "heldout_gain": gain,
+                                     "axes": [AXES_SHORT[a] for a in act],
+                                     "reason": why, "theta": th_e.tolist()})  # fmt: skip
+                    if plausible and significant:
+                        tries += 1
+                        if tries >= MAX_TRIES:
+                            break
+                    continue
+                best = e
+                step = {"effect": e, "heldout_gain": gain, "folds_improved": folds,
+                        "axes": [AXES_SHORT[a] for a in act],
+                        "worst_axis_ratio": r_w, "accepted": True}  # fmt: skip
+                break
+            n_named = sum(1 for x in chosen if x not in d.nuisance)
+            if best is None or (best not in d.nuisance and n_named >= MAX_EFFECTS):
                 steps.append({"effect": None, "accepted": False, "rejected": rejected})
                 break
-            best = ranked[0]
-            gain = (cur.sum() - trials[best].sum()) / cur.sum()
-            folds_better = int(np.sum(trials[best] <= cur * (1.0 + 1e-3)))  # not worse
-            step = {
-                "effect": best,
-                "heldout_gain": float(gain),
-                "folds_improved": folds_better,
-                "rejected_before": rejected,
-                "runner_up": ranked[1] if len(ranked) > 1 else None,
-                "runner_up_gain": float((cur.sum() - trials[ranked[1]].sum()) / cur.sum())
-                if len(ranked) > 1 else None,
-            }  # fmt: skip
-            if gain < MIN_GAIN or folds_better < K_FOLDS - 2:
-                step["accepted"] = False
-                steps.append(step)
-                break
-            step["accepted"] = True
+            step["rejected_before"] = rejected
             steps.append(step)
             chosen.append(best)
             cur = trials[best]
-            cur = _swap_pass(d, grams, chosen, cur, steps, lp_scaled)
-    # backward pass: drop effects the final set no longer needs
+            cur = _swap_pass(d, grams, chosen, cur, steps, lp_scaled,
+                             [c for c in cands if c not in d.nuisance])  # fmt: skip
+    # backward pass: drop what the final set no longer needs on the axes it acts on
     dropping = True
     while dropping and len(chosen) > 1:
         dropping = False
-        without = {e: cv_scores(d, [x for x in chosen if x != e], grams) for e in chosen}
-        e_min = min(without, key=lambda e: without[e].sum())
-        if without[e_min].sum() <= cur.sum() * (1.0 + MIN_GAIN):
-            steps.append({"dropped": e_min,
-                          "heldout_score_ratio": float(without[e_min].sum() / cur.sum())})  # fmt: skip  # noqa: E501
+        th = _fit_all(d, grams, chosen)
+        costs = {}
+        for e in chosen:
+            act = acting_axes(d, e, _theta_of(d, chosen, th, e), lp_scaled)
+            without = cv_axes(d, [x for x in chosen if x != e], grams)
+            c = cur[:, act].sum()
+            costs[e] = (float((without[:, act].sum() - c) / max(c, 1e-300)), without)
+        e_min = min(costs, key=lambda e: costs[e][0])
+        if costs[e_min][0] <= MIN_GAIN:
+            steps.append({"dropped": e_min, "heldout_cost_on_its_axes": costs[e_min][0]})
             chosen.remove(e_min)
-            cur = without[e_min]
+            cur = costs[e_min][1]
             dropping = True
-    # order by how much each effect is needed (held-out score without it)
-    if len(chosen) > 1:
-        need = {e: cv_scores(d, [x for x in chosen if x != e], grams).sum() for e in chosen}
-        chosen.sort(key=lambda e: -need[e])
-    # held-out prediction with the chosen set
+    # the final guard: no finding may raise a held-out axis above the nominal (the offsets
+    # are fitted beside the findings but are not findings: judged without them)
+    refused: list[dict] = []
+    while True:
+        named = [x for x in chosen if x not in d.nuisance]
+        if not named:
+            break
+        a_w, r_w = worst_axis(cv_axes(d, chosen, grams, predict=named), base)
+        if r_w <= NRMSE_WORSE:
+            break
+        worst = {
+            e: worst_axis(
+                cv_axes(
+                    d, [x for x in chosen if x != e], grams, predict=[x for x in named if x != e]
+                ),
+                base,
+            )[1]
+            for e in named
+        }
+        e_out = min(worst, key=lambda e: worst[e])
+        refused.append({"effect": e_out, "axis": AXES_SHORT[a_w], "nrmse_ratio": r_w,
+                        "data": "held-out folds"})  # fmt: skip
+        chosen.remove(e_out)
+    named = [x for x in chosen if x not in d.nuisance]
+    offsets = [x for x in chosen if x in d.nuisance]
+    # order by how much each finding is needed (held-out score without it)
+    if len(named) > 1:
+        need = {e: cv_axes(d, [x for x in chosen if x != e], grams).sum() for e in named}
+        named.sort(key=lambda e: -need[e])
+    fitted = [*offsets, *named]
+    acting: dict[str, list[int]] = {}
+    if named:
+        th = _fit_all(d, grams, fitted)
+        acting = {e: acting_axes(d, e, _theta_of(d, fitted, th, e), lp_scaled) for e in named}
+    pred = cv_prediction(d, fitted, named, grams)
+    final = cv_axes(d, fitted, grams).sum() if fitted else score0
+    return Selection(named, steps, score0, float(final), pred, offsets, refused, acting)
+
+
+def cv_prediction(
+    d: Design, fitted: list[str], named: list[str], grams: Grams | None = None
+) -> NDArray[np.float64]:
+    """(N, 6) held-out prediction of the findings ``named`` (fitted with ``fitted``, which
+    also holds the offsets): each fold from a fit on the others."""
     pred = np.zeros_like(d.y)
-    if chosen:
-        ne = Normal(d, chosen, grams)
-        A = np.concatenate([d.X[i] for i in chosen], axis=2)
-        for k in range(K_FOLDS):
-            test_chunks = d.fold_of_chunk == k
-            theta = ne.solve((~test_chunks).astype(float))
-            m = test_chunks[d.chunk]
-            pred[m] = A[m] @ theta
-    return Selection(chosen, steps, score0, float(cur.sum()), pred)
+    if not named:
+        return pred
+    ne = Normal(d, fitted, grams)
+    A = np.concatenate([d.cols(i) for i in fitted], axis=2)
+    keep = np.concatenate([np.full(d.cols(i).shape[2], float(i in named)) for i in fitted])
+    for k in range(K_FOLDS):
+        test_chunks = d.fold_of_chunk == k
+        theta = ne.solve((~test_chunks).astype(float)) * keep
+        m = test_chunks[d.chunk]
+        pred[m] = A[m] @ theta
+    return pred
+
+
+def fit_theta(d: Design, ids: list[str]) -> dict[str, NDArray[np.float64]]:
+    """theta per effect id (offsets too), least squares on all data."""
+    th = _fit_all(d, Grams(d), ids)
+    return {e: _theta_of(d, ids, th, e) for e in ids}
 
 
 def fit_with_ci(d: Design, ids: list[str], seed: int = 0):
-    """theta (full data) and block-bootstrap 95 % intervals, per effect id."""
+    """theta (full data) and block-bootstrap 95 % intervals, per effect id (offsets too)."""
     ne = Normal(d, ids)
     nch = ne.XtX.shape[0]
     theta = ne.solve(np.ones(nch))
@@ -366,7 +552,7 @@ def separability(d: Design, ids: list[str], theta: dict[str, NDArray[np.float64]
     """For each selected effect, the candidates this flight cannot tell it apart from:
     R^2 of its fitted contribution regressed on (the other selected effects + candidate)."""
     g = Grams(d)
-    G = g.XtX.sum(axis=0)
+    G = g.XtX.sum(axis=(0, 1))
     warnings = []
     for e in ids:
         ie = g.cols[e]

@@ -22,11 +22,16 @@ from sim.diagnosis.catalogue import BY_ID
 from sim.diagnosis.diagnose import Diagnosis
 from sim.diagnosis.locate import AXES, AXIS_UNITS
 from sim.diagnosis.signals import lowpass
+from sim.diagnosis.verdict import verdict_lines
 from sim.report.html import EmbeddedFigure, TextSection, render_report_html
 from sim.report.summary_table import SummaryRow
 
 
 def _after(D: Diagnosis) -> np.ndarray:
+    """Residual after the findings, each 2 s block predicted by a fit on the other folds
+    (held out); the full-data fit where no held-out prediction is stored."""
+    if D.heldout_pred is not None:
+        return D.located.residual - D.heldout_pred
     ctx = D.located.ctx
     delta = np.zeros_like(D.located.residual)
     for e in D.ids:
@@ -52,7 +57,7 @@ def write_report(D: Diagnosis, out_dir: Path, resim: dict[str, Any] | None = Non
     fig, axs = plt.subplots(6, 1, figsize=(10, 11), sharex=True)
     for a in range(6):
         axs[a].plot(t, r0[:, a], ".", ms=1, label="before (nominal model)")
-        axs[a].plot(t, r1[:, a], ".", ms=1, label="after (with findings)")
+        axs[a].plot(t, r1[:, a], ".", ms=1, label="after (findings, held-out folds)")
         axs[a].axhspan(-L.lp_noise[a], L.lp_noise[a], color="0.85", label="noise level")
         axs[a].set_ylabel(f"{AXES[a]}\n[{AXIS_UNITS[a]}]", fontsize=8)
     axs[0].legend(loc="upper right", fontsize=7, markerscale=8)
@@ -62,7 +67,10 @@ def write_report(D: Diagnosis, out_dir: Path, resim: dict[str, Any] | None = Non
     fig.savefig(p, dpi=90)
     plt.close(fig)
     figs.append(EmbeddedFigure(p, "Residual loads per body axis before and after the fitted "
-                                  "effects; grey band: noise level of the low-passed residual."))  # fmt: skip  # noqa: E501
+                                  "effects; grey band: noise level of the low-passed residual. "
+                                  "Held-out measure: 'after' is each 2 s block predicted by a "
+                                  "fit on the other folds (5 contiguous folds), low-passed "
+                                  "over 1 s."))  # fmt: skip
     sig = [a for a in range(6) if L.z[a] > 3.0] or [int(np.argmax(L.z))]
     fig, axs = plt.subplots(len(sig), 1, figsize=(8, 3 * len(sig)), squeeze=False)
     for i, a in enumerate(sig):
@@ -78,7 +86,13 @@ def write_report(D: Diagnosis, out_dir: Path, resim: dict[str, Any] | None = Non
     p = out_dir / "residuals_envelope.png"
     fig.savefig(p, dpi=90)
     plt.close(fig)
-    figs.append(EmbeddedFigure(p, "Residual against the envelope variable it concentrates on."))
+    figs.append(
+        EmbeddedFigure(
+            p,
+            "Residual against the envelope variable it concentrates on; "
+            "'after': held-out folds, 1 s low-pass.",
+        )
+    )
     a = int(np.argmax(L.z))
     fig, ax = plt.subplots(figsize=(10, 3.5))
     imp = lowpass(ctx.implied, ctx.dt_s)[:, a]
@@ -93,7 +107,11 @@ def write_report(D: Diagnosis, out_dir: Path, resim: dict[str, Any] | None = Non
     fig.savefig(p, dpi=90)
     plt.close(fig)
     figs.append(
-        EmbeddedFigure(p, f"Before/after overlay on the most significant axis ({AXES[a]}).")
+        EmbeddedFigure(
+            p,
+            f"Before/after overlay on the most significant axis ({AXES[a]}); "
+            "'model + findings': held-out folds, 1 s low-pass.",
+        )
     )
     if resim and "t_s" in resim:
         fig, ax = plt.subplots(figsize=(8, 4))
@@ -110,6 +128,9 @@ def write_report(D: Diagnosis, out_dir: Path, resim: dict[str, Any] | None = Non
         plt.close(fig)
         figs.append(EmbeddedFigure(p, "Same mission, wind scenario and seed re-flown with the "
                                       "nominal and the corrected airframe."))  # fmt: skip
+    fig_h = _heldout_figure(r, out_dir)
+    if fig_h is not None:
+        figs.append(fig_h)
     summary = [SummaryRow("samples used", str(r["samples_used"]), ""),
                SummaryRow("force from", r["force_source"], "")]  # fmt: skip
     for ax_name in AXES:
@@ -140,6 +161,29 @@ def write_report(D: Diagnosis, out_dir: Path, resim: dict[str, Any] | None = Non
             "Unexplained", "\n\n".join(u["statement"] for u in r["unexplained"]) or "None."
         ),
         TextSection(
+            "What else happened (offsets, demoted, refused, too small to see)",
+            "\n\n".join(verdict_lines(r)) or "Nothing demoted or refused.",
+        ),
+        TextSection(
+            "Held-out results",
+            "Per held-out data set and body axis: RMS of the residual low-passed at 0.25 s "
+            "before (nominal model) and after (with the findings), in m/s^2 of specific force "
+            "(force axes) and rad/s^2 of angular acceleration (moment axes), and the NRMSE "
+            "(over the pooled std of the implied forces or moments). 'folds': each 2 s block "
+            "of the fitted recording predicted by a fit on the other folds; --heldout files: "
+            "the parameters of the fitted recording, never fitted on them.",
+            (
+                "held-out data",
+                "axis",
+                "RMS before",
+                "RMS after",
+                "unit",
+                "NRMSE before",
+                "NRMSE after",
+            ),
+            tuple(_heldout_rows(r)),
+        ),
+        TextSection(
             "Separability",
             "\n\n".join(
                 f"{s['effect']} vs {s['confused_with']} (R^2 {s['r2']}): {s['manoeuvre']}"
@@ -156,3 +200,47 @@ def write_report(D: Diagnosis, out_dir: Path, resim: dict[str, Any] | None = Non
     out = out_dir / "report.html"
     out.write_text(html)
     return out
+
+
+def _heldout_sets(r: dict[str, Any]) -> list[tuple[str, dict, dict, list, list]]:
+    h = r["heldout"]
+    sets = [("folds of " + Path(r["source"]).name, h["folds"]["rms_before"],
+             h["folds"]["rms_after"], [r["nrmse_before"][a] for a in AXES],
+             [r["nrmse_after"][a] for a in AXES])]  # fmt: skip
+    for f in h["files"]:
+        sets.append((Path(f["source"]).name, f["rms_before"], f["rms_after"],
+                     f["nrmse_before"], f["nrmse_after"]))  # fmt: skip
+    return sets
+
+
+def _heldout_rows(r: dict[str, Any]):
+    for name, rb, ra, nb, na in _heldout_sets(r):
+        for i, a in enumerate(AXES):
+            yield (name if i == 0 else "", a, f"{rb[a]:.4g}", f"{ra[a]:.4g}",
+                   "m/s^2" if i < 3 else "rad/s^2", f"{nb[i]:.3f}", f"{na[i]:.3f}")  # fmt: skip
+
+
+def _heldout_figure(r: dict[str, Any], out_dir: Path) -> EmbeddedFigure | None:
+    """Bars per held-out data set: RMS before / after per body axis in physical units."""
+    sets = _heldout_sets(r)
+    fig, axs = plt.subplots(len(sets), 2, figsize=(10, 2.8 * len(sets)), squeeze=False)
+    x = np.arange(3)
+    for i, (name, rb, ra, _nb, _na) in enumerate(sets):
+        for j, (lo, unit) in enumerate(((0, "m/s^2"), (3, "rad/s^2"))):
+            ax = axs[i, j]
+            names = AXES[lo : lo + 3]
+            ax.bar(x - 0.2, [rb[a] for a in names], 0.4, label="before (nominal)")
+            ax.bar(x + 0.2, [ra[a] for a in names], 0.4, label="after (findings)")
+            ax.set_xticks(x, names, fontsize=8)
+            ax.set_ylabel(f"RMS [{unit}]", fontsize=8)
+            ax.set_title(name, fontsize=8)
+    axs[0, 0].legend(fontsize=7)
+    fig.tight_layout()
+    p = out_dir / "heldout.png"
+    fig.savefig(p, dpi=90)
+    plt.close(fig)
+    return EmbeddedFigure(p, "Held-out residual per body axis, before and after the findings: "
+                             "specific force (m/s^2) and angular acceleration (rad/s^2), RMS of "
+                             "the 0.25 s low-passed residual; 'folds': the fitted recording's "
+                             "2 s blocks predicted by fits on the other folds; other panels: "
+                             "--heldout files the fit never saw.")  # fmt: skip
