@@ -416,13 +416,18 @@ def diagnose(
         return dh
 
     def held_worst(ids: list[str], th: dict) -> tuple[float, int, int]:
+        """Largest held-out-file RMS ratio after / before over files and axes, counting an
+        axis only where the added error exceeds 3x that file's low-pass noise level."""
         worst = (0.0, -1, -1)
         for i, Lh in enumerate(held_loc):
-            imp = _filter(Lh.ctx.implied, Lh.ctx.dt_s)
-            nb = _nrmse(_filter(Lh.residual, Lh.ctx.dt_s), imp)
-            na = _nrmse(_filter(Lh.residual - held_delta(Lh, ids, th), Lh.ctx.dt_s), imp)
+            rb = np.sqrt(np.mean(_filter(Lh.residual, Lh.ctx.dt_s) ** 2, axis=0))
+            dh = held_delta(Lh, ids, th)
+            ra = np.sqrt(np.mean(_filter(Lh.residual - dh, Lh.ctx.dt_s) ** 2, axis=0))
             for a in range(6):
-                ratio = na[a] / max(nb[a], 1e-12)
+                ratio = float(ra[a] / max(rb[a], 1e-12))
+                added = np.sqrt(max(ra[a] ** 2 - rb[a] ** 2, 0.0))
+                if added <= Z_SIGNIFICANT * Lh.lp_noise[a]:
+                    ratio = min(ratio, 1.0)
                 if ratio > worst[0]:
                     worst = (ratio, i, a)
         return worst
@@ -435,6 +440,10 @@ def diagnose(
         for e in sel.ids:
             rest = [x for x in sel.ids if x != e]
             th_r = fit_theta(d, [*sel.offsets, *rest]) if rest else {}
+            if "steady_wind" in th_r:  # the design is linearised about the refined totals
+                th_r["steady_wind"] = th_r["steady_wind"] + wind_total
+            if "motor_lag" in th_r:
+                th_r["motor_lag"] = th_r["motor_lag"] + lag_total
             trial[e] = held_worst(rest, th_r)[0] if rest else 1.0
         e_out = min(trial, key=lambda e: trial[e])
         refused.append({"effect": e_out, "axis": AXES[a_w], "nrmse_ratio": ratio,
@@ -450,7 +459,7 @@ def diagnose(
         (contrib_by[e] for e in sel.ids if e not in ("imu_bias", "sensor_latency")),
         np.zeros_like(L.residual),
     )
-    sep = separability(d, sel.ids, theta) if sel.ids else []
+    sep = separability(d, sel.ids, theta, sel.offsets) if sel.ids else []
     findings: list[dict[str, Any]] = []
     ss0 = float(np.sum(d.y**2))
     filt = {e: _filter(contrib_by[e], ctx.dt_s) / scale for e in sel.ids}

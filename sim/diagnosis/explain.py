@@ -53,6 +53,7 @@ REF_FRACTION = 0.2  # "too small to see": an effect at this share of its plausib
 MAX_TRIES = 4  # plausible, significant candidates tried per step before it stops
 OFFSET_FORCE = "offset_force"
 OFFSET_MOMENT = "offset_moment"
+Z_SIGNIFICANT = 3.0  # as sim.diagnosis.locate
 AXES_SHORT = ("force_x", "force_y", "force_z", "moment_x", "moment_y", "moment_z")
 
 
@@ -331,12 +332,25 @@ def _acceptable(d: Design, grams: Grams, ids: list[str], lp_scaled: NDArray[np.f
     return plausible, bool(np.max(z) > Z_EFFECT), th_e, acting_axes(d, e, th_e, lp_scaled)
 
 
-def worst_axis(trial: NDArray[np.float64], ref: NDArray[np.float64]) -> tuple[int, float]:
+def worst_axis(
+    trial: NDArray[np.float64], ref: NDArray[np.float64], hidden: NDArray[np.float64] | None = None
+) -> tuple[int, float]:
     """(axis, ratio) of the largest held-out NRMSE ratio trial / ref over the six axes
-    (NRMSE ~ sqrt(held-out SSE); an axis with no residual counts as 1)."""
-    r = np.sqrt(trial.sum(axis=0) / np.maximum(ref.sum(axis=0), 1e-300))
+    (NRMSE ~ sqrt(held-out SSE)). ``hidden`` (6,): the SSE increase per axis the noise can
+    hide (:func:`noise_sse`); an axis whose increase stays under it counts as not worse
+    (ratio capped at 1): a change at the noise floor is not a worse fit."""
+    t, r0 = trial.sum(axis=0), ref.sum(axis=0)
+    r = np.sqrt(t / np.maximum(r0, 1e-300))
+    if hidden is not None:
+        r = np.where(t - r0 > hidden, r, np.minimum(r, 1.0))
     a = int(np.argmax(r))
     return a, float(r[a])
+
+
+def noise_sse(d: Design, lp_scaled: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Per axis, the held-out SSE increase of an added error of RMS ``Z_SIGNIFICANT`` x the
+    low-pass noise level over all samples: below it the added error is not significant."""
+    return d.y.shape[0] * (Z_SIGNIFICANT * lp_scaled) ** 2
 
 
 def _gain_on(trial, cur, act) -> tuple[float, int]:
@@ -351,6 +365,7 @@ def _swap_pass(d, grams, chosen, cur, steps, lp_scaled, candidates):
     """Replace a chosen effect by an unchosen one while that lowers the held-out score
     without raising any axis's held-out NRMSE by more than ``NRMSE_WORSE`` (greedy forward
     selection can lock in a first pick that a pair explains better)."""
+    hid = noise_sse(d, lp_scaled)
     improved = True
     while improved and len(chosen) > 1:
         improved = False
@@ -360,7 +375,10 @@ def _swap_pass(d, grams, chosen, cur, steps, lp_scaled, candidates):
                     continue
                 trial_ids = [*chosen[:i], *chosen[i + 1 :], c]
                 sc = cv_axes(d, trial_ids, grams)
-                if sc.sum() < cur.sum() * (1.0 - 1e-3) and worst_axis(sc, cur)[1] <= NRMSE_WORSE:
+                if (
+                    sc.sum() < cur.sum() * (1.0 - 1e-3)
+                    and worst_axis(sc, cur, hid)[1] <= NRMSE_WORSE
+                ):
                     ok, sig, _, _ = _acceptable(d, grams, trial_ids, lp_scaled)
                     if ok and sig:
                         steps.append({"swap_out": chosen[i], "swap_in": c,
@@ -386,6 +404,7 @@ def select(
     """Forward selection judged per axis on held-out folds (module docstring). ``lp_scaled``:
     noise level of the low-passed residual per axis in the scaled units of ``d``."""
     lp_scaled = np.ones(6) if lp_scaled is None else lp_scaled
+    hid = noise_sse(d, lp_scaled)
     grams = Grams(d)
     base = cv_axes(d, [], grams)
     score0 = float(base.sum())
@@ -409,7 +428,7 @@ def select(
                     continue  # the same regressor as imu_bias, which is tried by name
                 plausible, significant, th_e, act = _acceptable(d, grams, [*chosen, e], lp_scaled)
                 gain, folds = _gain_on(trials[e], cur, act)
-                a_w, r_w = worst_axis(trials[e], cur)
+                a_w, r_w = worst_axis(trials[e], cur, hid)
                 why = None
                 if not plausible:
                     why = "implausible magnitude"
@@ -471,7 +490,7 @@ def select(
         named = [x for x in chosen if x not in d.nuisance]
         if not named:
             break
-        a_w, r_w = worst_axis(cv_axes(d, chosen, grams, predict=named), base)
+        a_w, r_w = worst_axis(cv_axes(d, chosen, grams, predict=named), base, hid)
         if r_w <= NRMSE_WORSE:
             break
         worst = {
@@ -480,6 +499,7 @@ def select(
                     d, [x for x in chosen if x != e], grams, predict=[x for x in named if x != e]
                 ),
                 base,
+                hid,
             )[1]
             for e in named
         }
@@ -548,9 +568,15 @@ def fit_with_ci(d: Design, ids: list[str], seed: int = 0):
     return out
 
 
-def separability(d: Design, ids: list[str], theta: dict[str, NDArray[np.float64]]) -> list[dict]:
+def separability(
+    d: Design,
+    ids: list[str],
+    theta: dict[str, NDArray[np.float64]],
+    offsets: list[str] | None = None,
+) -> list[dict]:
     """For each selected effect, the candidates this flight cannot tell it apart from:
-    R^2 of its fitted contribution regressed on (the other selected effects + candidate)."""
+    R^2 of its fitted contribution regressed on (the other selected effects, the offsets
+    fitted beside them, and the candidate)."""
     g = Grams(d)
     G = g.XtX.sum(axis=(0, 1))
     warnings = []
@@ -560,7 +586,7 @@ def separability(d: Design, ids: list[str], theta: dict[str, NDArray[np.float64]
         cc = float(th @ G[np.ix_(ie, ie)] @ th)
         if cc <= 0:
             continue
-        others = [g.cols[o] for o in ids if o != e]
+        others = [g.cols[o] for o in [*(offsets or []), *ids] if o != e]
         for c in d.X:
             if c in ids:
                 continue

@@ -59,3 +59,37 @@ def test_bad_input_is_one_line_exit_2(tmp_path: Path, capsys) -> None:
     fl = fly_spec(_mission("line"), spec, seed=1)
     rec = write_recording(tmp_path / "r.csv", fl.recording.meta, fl.recording.columns)
     assert "field 'base'" in _bad(["diagnose", str(rec), "--airframe", str(f)], capsys)
+
+
+def test_heldout_file_results_in_physical_units_and_what_happened(tmp_path: Path, capsys) -> None:
+    """GIVEN a flight with a drag the model lacks and a second flight held out WHEN diagnosed
+    with --heldout THEN the held-out file's per-axis RMS before/after is given in m/s^2 and
+    rad/s^2 (specific force = force / mass: checked against the NRMSE ratio of the same
+    residual), no axis of it is worse by more than 2 %, and the terminal prints the held-out
+    table and the "too small to see" lines."""
+    spec = parse_airframe({"format": "twin-airframe", "version": 1, "base": "blue",
+                           "effects": {"body_drag": {"CdA_m2": 0.03}}})  # fmt: skip
+    recs = []
+    for seed in (4, 5):
+        f = fly_spec(_mission("line"), spec, seed=seed)
+        recs.append(write_recording(tmp_path / f"f{seed}.csv", f.recording.meta,
+                                    f.recording.columns))  # fmt: skip
+    argv = ["diagnose", str(recs[0]), "--heldout", str(recs[1]), "--out", str(tmp_path / "d"),
+            "--json", "--no-resim"]  # fmt: skip
+    assert main(argv) == 0
+    cap = capsys.readouterr()
+    r = json.loads(cap.out.strip().splitlines()[-1])
+    assert r["findings"][0]["effect"] == "body_drag"
+    h = r["heldout"]["files"][0]
+    for i, a in enumerate(("force_x", "force_y", "force_z")):
+        # same residual, two normalisations: the ratios agree
+        if h["rms_before"][a] > 0:
+            assert h["rms_after"][a] / h["rms_before"][a] == pytest.approx(
+                h["nrmse_after"][i] / h["nrmse_before"][i], rel=1e-6
+            )
+    assert all(na <= 1.02 * nb for na, nb in zip(h["nrmse_after"], h["nrmse_before"], strict=True))
+    worst = max(("force_x", "force_y", "force_z"), key=lambda a: h["rms_before"][a])
+    assert h["rms_after"][worst] < 0.6 * h["rms_before"][worst]
+    assert "m/s^2" in cap.err and "rad/s^2" in cap.err and "too small to see" in cap.err
+    html = (tmp_path / "d" / "report.html").read_text()
+    assert "Held-out results" in html and "held-out folds" in html

@@ -30,6 +30,7 @@ from sim.diagnosis.explain import (
     fit_theta,
     select,
 )
+from sim.diagnosis.signals import lowpass
 
 N = 3000
 DT = 0.01
@@ -115,19 +116,34 @@ def _leaky(s2_gain: float) -> tuple[Design, float]:
 
 def test_a_finding_that_raises_a_held_out_axis_is_refused() -> None:
     """GIVEN a candidate that explains force_x but carries a wrong-shaped force_y column
-    WHEN selected THEN it is refused (force_y held-out NRMSE up > 2 %); without the
-    force_y column the same candidate is accepted."""
+    WHEN selected THEN it is refused (force_y held-out NRMSE up > 2 %, by an added error
+    above the noise level of the low-passed residual); without the force_y column the same
+    candidate is accepted."""
     d, ss_y = _leaky(0.3)
+    # the noise level of the 1 s low-passed white noise (sigma 0.1), measured on a sample
+    lp = float(
+        np.sqrt(np.mean(lowpass(0.1 * np.random.default_rng(9).standard_normal(N), DT) ** 2))
+    )
+    assert 0.005 < lp < 0.02  # ~ sigma * sqrt(noise gain of a 101-sample quadratic fit)
     # hand calculation of the fit: theta = <x, y> / <x, x> = 0.3 (N/2) / (N/2 + 0.09 N) ...
-    sel = select(d, True, LP)
+    sel = select(d, True, np.full(6, lp))
     assert sel.ids == []
     why = [r["reason"] for s in sel.steps for r in s.get("rejected", s.get("rejected_before", []))]
     assert any("force_y" in w for w in why)
     # ... and the force_y sum of squares it adds: (theta * 0.3)^2 N, > 4 % of force_y's
     th = 0.3 * 0.5 / (0.5 + 0.09)
     assert (th * 0.3) ** 2 * N / ss_y > 1.02**2 - 1
+    assert th * 0.3 > 3 * lp  # the added error is above the noise: a worse fit, not noise
     d0, _ = _leaky(0.0)
-    assert select(d0, True, LP).ids == ["wing_lift_error"]
+    assert select(d0, True, np.full(6, lp)).ids == ["wing_lift_error"]
+
+
+def test_a_change_at_the_noise_floor_of_another_axis_does_not_refuse() -> None:
+    """GIVEN the same candidate with a force_y column 10x smaller (added error far under the
+    low-pass noise level, though the force_y NRMSE may move by > 2 %) WHEN selected THEN
+    accepted: a change at the noise floor is not a worse fit."""
+    d, _ = _leaky(0.03)
+    assert select(d, True, LP).ids == ["wing_lift_error"]
 
 
 def _cross(contrib: dict[str, np.ndarray], r_lp: np.ndarray, z: np.ndarray):
