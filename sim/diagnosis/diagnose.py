@@ -583,6 +583,8 @@ def diagnose(
             "nrmse_after": _nrmse(ra, imp),
             "rms_before": dict(zip(AXES, _physical(rb, Lh.ctx.mass_kg, Lh.ctx.J_B), strict=True)),
             "rms_after": dict(zip(AXES, _physical(ra, Lh.ctx.mass_kg, Lh.ctx.J_B), strict=True)),
+            "noise_level": dict(zip(AXES, _physical(Lh.lp_noise[None, :], Lh.ctx.mass_kg,
+                                                    Lh.ctx.J_B), strict=True)),
         })  # fmt: skip
     sig = [a for a in range(6) if L0.z[a] > Z_SIGNIFICANT]
     red = None

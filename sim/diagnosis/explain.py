@@ -493,6 +493,19 @@ def select(
         a_w, r_w = worst_axis(cv_axes(d, chosen, grams, predict=named), base, hid)
         if r_w <= NRMSE_WORSE:
             break
+        # an offset collinear with a finding can bend it (hover: mass error ~ a constant):
+        # the offset goes first if that alone fixes the axis
+        off_r = {
+            o: worst_axis(cv_axes(d, [x for x in chosen if x != o], grams, predict=named),
+                          base, hid)[1]
+            for o in chosen if o in d.nuisance
+        }  # fmt: skip
+        if off_r and min(off_r.values()) <= NRMSE_WORSE:
+            o_out = min(off_r, key=lambda o: off_r[o])
+            steps.append({"dropped": o_out, "why": "bends a finding: held-out "
+                          f"{AXES_SHORT[a_w]} NRMSE x{r_w:.3f} with it"})  # fmt: skip
+            chosen.remove(o_out)
+            continue
         worst = {
             e: worst_axis(
                 cv_axes(

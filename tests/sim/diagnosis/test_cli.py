@@ -81,13 +81,17 @@ def test_heldout_file_results_in_physical_units_and_what_happened(tmp_path: Path
     r = json.loads(cap.out.strip().splitlines()[-1])
     assert r["findings"][0]["effect"] == "body_drag"
     h = r["heldout"]["files"][0]
-    for i, a in enumerate(("force_x", "force_y", "force_z")):
+    AXES = ("force_x", "force_y", "force_z", "moment_x", "moment_y", "moment_z")
+    for i, a in enumerate(AXES[:3]):
         # same residual, two normalisations: the ratios agree
         if h["rms_before"][a] > 0:
             assert h["rms_after"][a] / h["rms_before"][a] == pytest.approx(
                 h["nrmse_after"][i] / h["nrmse_before"][i], rel=1e-6
             )
-    assert all(na <= 1.02 * nb for na, nb in zip(h["nrmse_after"], h["nrmse_before"], strict=True))
+    for i, a in enumerate(AXES):  # no axis worse by > 2 %, unless by less than the noise
+        nb, na = h["nrmse_before"][i], h["nrmse_after"][i]
+        added = (max(h["rms_after"][a] ** 2 - h["rms_before"][a] ** 2, 0.0)) ** 0.5
+        assert na <= 1.02 * nb or added <= 3.0 * h["noise_level"][a]
     worst = max(("force_x", "force_y", "force_z"), key=lambda a: h["rms_before"][a])
     assert h["rms_after"][worst] < 0.6 * h["rms_before"][worst]
     assert "m/s^2" in cap.err and "rad/s^2" in cap.err and "too small to see" in cap.err
