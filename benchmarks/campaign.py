@@ -15,9 +15,9 @@ Flights that crash end early and count only their flown seconds. The machine is 
 the single-core closed loop of :mod:`benchmarks.closed_loop` (the paper's line, calm air)
 is measured in this process right before and right after the campaign, and the campaign's
 figures are also given as a fraction of ``workers x`` that single-core figure: on a loaded
-machine the absolute numbers drop, that fraction much less. RotorPy's torch batch mode
-peaks near 400 vehicle-seconds per wall second (field notes, hover-only quadrotor, much
-simpler model); the target of issue 3 is 1000.
+machine the absolute numbers drop, that fraction much less. The target of issue 3 is 1000.
+RotorPy is not run here, so no ratio to it is printed (a figure remembered from another
+run is not a measurement of this one).
 
 Usage: ``python -m benchmarks.campaign [--seeds N] [--workers K]``; the last line of output
 is a JSON object with the numbers and the machine.
@@ -44,7 +44,7 @@ from server.campaign.runner import run_campaign
 from server.campaign.spec import CampaignSpec, Variant
 from sim.annular.params import white
 
-ROTORPY_BATCH_PEAK = 400.0
+NO_ROTORPY = "RotorPy not measured in this run: no ratio"
 TARGET = 1000.0
 
 
@@ -132,11 +132,7 @@ def main() -> None:
         f"steady state {steady:.0f} vehicle-s per wall-s ({steady / ideal:.0%}); "
         f"one flight {per_flight:.3f} s in a worker"
     )
-    print(
-        f"overall / target {TARGET:.0f}: {overall / TARGET:.2f}; "
-        f"overall / RotorPy batch peak {ROTORPY_BATCH_PEAK:.0f}: "
-        f"{overall / ROTORPY_BATCH_PEAK:.2f} (steady {steady / ROTORPY_BATCH_PEAK:.2f})"
-    )
+    print(f"overall / target {TARGET:.0f}: {overall / TARGET:.2f}; {NO_ROTORPY}")
     print(
         json.dumps(
             {
@@ -159,7 +155,8 @@ def main() -> None:
                 "load_average_before": load_before[0],
                 "load_average_after": load_after[0],
                 "ratio_to_target": overall / TARGET,
-                "ratio_to_rotorpy_batch_peak": overall / ROTORPY_BATCH_PEAK,
+                "ratio_to_rotorpy_batch_peak": None,
+                "rotorpy": NO_ROTORPY,
                 "machine": machine_description(),
             }
         )

@@ -27,7 +27,9 @@ from missions.schema import load_mission  # noqa: E402
 from sim.annular.params import white  # noqa: E402
 from sim.annular.simulate import FlightOptions, simulate  # noqa: E402
 
-ROTORPY_500HZ_RTF = 0.7  # field notes: RotorPy 3.0.0, one quadrotor, 500 Hz control, this machine
+NO_ROTORPY = "RotorPy not measured in this run: no ratio"
+"""A ratio to RotorPy needs RotorPy timed beside us on the same machine and load; a
+remembered figure from another day is not a measurement of this run."""
 
 
 def main() -> None:
@@ -48,17 +50,15 @@ def main() -> None:
             f"-> {rtfs[-1]:.0f}x real time"
         )
     rtf = statistics.median(rtfs)
-    print(
-        f"median real-time factor {rtf:.0f}x; RotorPy at 500 Hz: {ROTORPY_500HZ_RTF}x "
-        f"-> ratio {rtf / ROTORPY_500HZ_RTF:.0f}"
-    )
+    print(f"median real-time factor {rtf:.0f}x; {NO_ROTORPY}")
     print(f"start-up including JIT cache load: {startup_s:.2f} s")
     print(
         json.dumps(
             {
                 "real_time_factor": rtf,
                 "real_time_factor_runs": rtfs,
-                "ratio_to_rotorpy_500hz": rtf / ROTORPY_500HZ_RTF,
+                "ratio_to_rotorpy_500hz": None,
+                "rotorpy": NO_ROTORPY,
                 "startup_s": startup_s,
                 "simulated_s_per_run": r.sim_time_s,
                 "physics_rate_hz": FlightOptions().physics_rate_hz,
