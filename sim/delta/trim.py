@@ -176,26 +176,59 @@ def prose_hover_prop_cmd(p: DeltaParams) -> float:
     return math.sqrt(p.mass_kg * g / (rho * p.S_prop_m2 * p.C_prop)) / p.k_motor_mps
 
 
+THESIS_PRINTED_STEP = 1e-4
+"""Last printed digit of the thesis's trim values (4 decimals)."""
+
+
+def compare_printed(name: str, ours: float, printed: float, unit: str = "") -> str:
+    """One sentence setting ``ours`` beside a value the thesis prints with 4 decimals.
+
+    The verdict is computed: "agrees" when ``|ours - printed|`` is within half the last
+    printed digit (:data:`THESIS_PRINTED_STEP` / 2, i.e. ``ours`` rounds to the printed
+    value), "differs" otherwise; the difference is shown either way.
+    """
+    d = ours - printed
+    u = f" {unit}" if unit else ""
+    verdict = "agrees with" if abs(d) <= 0.5 * THESIS_PRINTED_STEP else "differs from"
+    rel = f", {d / printed:+.2%}" if printed != 0.0 else ""
+    return (
+        f"{name} {ours:.4f}{u} {verdict} the thesis's {printed:.4f}{u} "
+        f"(difference {d:+.2e}{u}{rel}; agreement means within half its last digit, "
+        f"{0.5 * THESIS_PRINTED_STEP:.0e})"
+    )
+
+
 def _explain(speed_mps: float, ours: Trim, p: DeltaParams) -> str:
+    """The trim beside the thesis; every verdict computed from the numbers shown."""
+    thesis = THESIS_TRIM.get(float(speed_mps))
     if speed_mps == 0.0:
+        assert thesis is not None
         return (
-            f"Hover (4.5): w = sqrt(m g / (rho S_prop C_prop)) / k_motor = {ours.prop_cmd:.4f} "
-            f"with the listing's rho = {p.rho_kgpm3} kg/m^3 and g = {p.g_mps2} m/s^2 (thesis "
-            f"0.4986). The prose's rho = {PROSE_RHO_KGPM3} (Sec. 2.3) with g = {PROSE_G_MPS2} "
+            f"Hover (4.5): w = sqrt(m g / (rho S_prop C_prop)) / k_motor with the listing's "
+            f"rho = {p.rho_kgpm3} kg/m^3 and g = {p.g_mps2} m/s^2: "
+            + compare_printed("w", ours.prop_cmd, float(thesis["prop_cmd"]))
+            + f". The prose's rho = {PROSE_RHO_KGPM3} (Sec. 2.3) with g = {PROSE_G_MPS2} "
             f"gives {prose_hover_prop_cmd(p):.4f}."
         )
     if abs(speed_mps - 20.0) < 1e-12:
+        assert thesis is not None
         t25 = solve_level(p, 25.0)
+        d_d = t25.elevon_rad - float(thesis["elevon_rad"])
+        d_w = t25.prop_cmd - float(thesis["prop_cmd"])
         return (
-            f"alpha agrees with the thesis (0.0254 rad). The thesis's inputs (-0.014, 0.6404) "
-            f"do not close the model at 20 m/s (residual "
-            f"{thesis_residual(p, 20.0):.3g}); they are the 25 m/s trim "
-            f"(ours there: delta {t25.elevon_rad:.4f} rad, w {t25.prop_cmd:.4f}). Listing "
-            f"A.3 solves 20 m/s then 25 m/s and the inputs it displays last (l.91) are "
-            f"u_trim2 of the second point, labelled 'u_trim'."
+            compare_printed("alpha", ours.alpha_rad, float(thesis["alpha_rad"]), "rad")
+            + f". The thesis's inputs ({thesis['elevon_rad']}, {thesis['prop_cmd']}) "
+            f"leave a residual {thesis_residual(p, 20.0):.3g} in the model at 20 m/s "
+            f"(ours: {ours.residual:.1e}); our 25 m/s trim is delta {t25.elevon_rad:.4f} rad "
+            f"({d_d:+.1e} from the thesis's delta), w {t25.prop_cmd:.4f} ({d_w:+.1e} from its "
+            f"w). Listing A.3 solves 20 m/s then 25 m/s and the inputs it displays last "
+            f"(l.91) are u_trim2 of the second point, labelled 'u_trim'."
         )
-    if abs(speed_mps - 25.0) < 1e-12:
-        return "alpha agrees with the thesis's alpha_trim2 = 0.0163 rad (Sec. 4.2.1)."
+    if thesis is not None and thesis.get("alpha_rad") is not None:
+        return (
+            compare_printed("alpha", ours.alpha_rad, float(thesis["alpha_rad"]), "rad")
+            + f" ({thesis['source']})."
+        )
     return "The thesis reports trim values at 20 and 25 m/s only."
 
 

@@ -20,8 +20,9 @@ def _json(args: list[str]) -> dict:
 
 def test_trim_hover_json() -> None:
     d = _json(["trim", "--airframe", "delta", "--hover", "--json"])
-    assert round(d["prop_cmd"], 4) == 0.4986
-    assert d["thesis"]["prop_cmd"] == 0.4986
+    assert round(d["prop_cmd"], 4) == 0.4986  # eq. (4.6)
+    assert "agrees with the thesis's 0.4986" in d["explanation"]  # computed, difference shown
+    assert f"difference {d['prop_cmd'] - 0.4986:+.2e}" in d["explanation"]
     assert round(d["prop_cmd_prose_rho"], 4) == 0.4901
     assert d["residual"] < 1e-12 and d["elevon_rad"] == 0.0
 
@@ -29,7 +30,8 @@ def test_trim_hover_json() -> None:
 def test_trim_20mps_json() -> None:
     d = _json(["trim", "--airframe", "delta", "--speed", "20", "--json"])
     assert d["residual"] < 1e-9
-    assert round(d["alpha_rad"], 4) == d["thesis"]["alpha_rad"] == 0.0254
+    assert round(d["alpha_rad"], 4) == 0.0254  # Sec. 4.2.1
+    assert f"difference {d['alpha_rad'] - 0.0254:+.2e} rad" in d["explanation"]
     for k in ("prop_cmd", "elevon_rad", "alpha_rad", "residual", "thesis", "explanation"):
         assert k in d
 

@@ -95,3 +95,31 @@ def test_free_fall_and_symmetry() -> None:
     k = 0.5 * P.rho_kgpm3 * P.S_prop_m2 * (P.k_motor_mps**2)
     assert tau[2] == pytest.approx(P.span_m / 4 * k * (0.52**2 - 0.48**2), rel=1e-9)
     assert tau[0] == pytest.approx(1e-6 * 1e6 * (0.52**2 - 0.48**2), rel=1e-9)
+
+
+def test_trim_sentences_show_computed_differences_and_follow_the_parameters() -> None:
+    """The printed verdict is computed: with the listing's parameters w and alpha round to
+    the thesis's digits ("agrees", difference shown); a heavier wing (dataclasses.replace on
+    the frozen params) needs w * sqrt(1.60 / 1.56) by (4.5), and the sentence says so."""
+    from dataclasses import replace
+
+    from sim.delta.trim import trim_summary
+
+    hover = str(trim_summary(P, 0.0)["explanation"])
+    w = math.sqrt(1.56 * 9.80665 / (1.225 * 0.0314 * 1.0)) / 40.0  # (4.5) by hand
+    assert f"w {w:.4f} agrees with the thesis's 0.4986" in hover
+    assert f"difference {w - 0.4986:+.2e}" in hover
+    heavy = str(trim_summary(replace(P, mass_kg=1.60), 0.0)["explanation"])
+    w_heavy = w * math.sqrt(1.60 / 1.56)  # 0.5049: 6.3e-3 above the printed 0.4986
+    assert f"w {w_heavy:.4f} differs from the thesis's 0.4986" in heavy
+    assert f"difference {w_heavy - 0.4986:+.2e}" in heavy
+    level = str(trim_summary(P, 20.0)["explanation"])
+    assert "alpha 0.0254 rad agrees with the thesis's 0.0254 rad" in level
+    # a heavier wing flies at a higher angle of attack: no longer the thesis's alpha
+    heavy20 = trim_summary(replace(P, mass_kg=1.60), 20.0)
+    a = float(heavy20["alpha_rad"])  # type: ignore[arg-type]
+    assert a > 0.0254 + 5e-5
+    assert f"alpha {a:.4f} rad differs from the thesis's 0.0254 rad" in str(
+        heavy20["explanation"]
+    )
+    assert f"difference {a - 0.0254:+.2e} rad" in str(heavy20["explanation"])
