@@ -11,7 +11,6 @@ from sim.annular.power import solve_trim
 from sim.annular.table1 import table1_check
 from sim.annular.upsets import run_upset_campaign
 
-
 LEVEL_BAND = {"white": (1.10, 1.25), "blue": (1.10, 1.25)}
 """Measured band of predicted / Table 1 level-flight power at 10 m/s (commit of issue 18:
 white 161.2 / 139 = 1.159, blue 117.2 / 100 = 1.172). The model draws more than the paper

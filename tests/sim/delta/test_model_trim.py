@@ -119,7 +119,5 @@ def test_trim_sentences_show_computed_differences_and_follow_the_parameters() ->
     heavy20 = trim_summary(replace(P, mass_kg=1.60), 20.0)
     a = float(heavy20["alpha_rad"])  # type: ignore[arg-type]
     assert a > 0.0254 + 5e-5
-    assert f"alpha {a:.4f} rad differs from the thesis's 0.0254 rad" in str(
-        heavy20["explanation"]
-    )
+    assert f"alpha {a:.4f} rad differs from the thesis's 0.0254 rad" in str(heavy20["explanation"])
     assert f"difference {a - 0.0254:+.2e} rad" in str(heavy20["explanation"])
