@@ -330,9 +330,8 @@ class AnnularGains:
     inner_iters: int = _f("-", "max fixed-point iterations of Algorithm 1")
     inner_tol_radps: float = _f("rad/s", "Algorithm 1 stopping tolerance")
     wind_obs_filter_s: float = _f(
-        "s",
-        "wind observer (sim.annular.wind_observer; not in the paper, whose allocation "
-        "assumes still air, Sec. 3.3): low-pass of force and acceleration",
+        "s", "wind observer (sim.annular.wind_observer; not in the paper, whose allocation "
+        "assumes still air, Sec. 3.3): low-pass of force and acceleration"
     )
     wind_obs_tau_s: float = _f("s", "wind observer: convergence time constant")
     wind_obs_rate_hz: float = _f("Hz", "wind observer update rate (a divisor of the 500 Hz)")
@@ -341,9 +340,8 @@ class AnnularGains:
     )
     wind_obs_max_mps: float = _f("m/s", "wind observer: clamp on |w_hat| (severe: W20 45 kt)")
     wind_obs_blend_mps: tuple[float, float] = _f(
-        "m/s",
-        "wind estimate used in the allocation from 0 at the first reference speed to "
-        "fully at the second (hover keeps the paper's no-wing solution)",
+        "m/s", "wind estimate used in the allocation from 0 at the first reference speed to "
+        "fully at the second (hover keeps the paper's no-wing solution)"
     )
     wind_obs_min_height_m: float = _f(
         "m", "wind observer frozen below this height (ground contact is not in its model)"
