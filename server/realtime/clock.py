@@ -1,19 +1,86 @@
-"""Wall clock -> simulation steps for one run.
+"""Wall clock -> simulation steps for one run, and the clocks the server reads.
 
 A run's clock is an affine map anchored at ``(wall_s, k)``: at wall time ``w`` the run
 should have completed ``k_anchor + floor((w - wall_anchor) * speed_factor / dt_s)``
 steps. Changing the speed factor, pausing and resuming re-anchor the map at the current
 step, so sim time never jumps. ``speed_factor = None`` means as fast as possible (replays,
 batch): the loop then gives the run a fixed chunk of steps per tick and no lag is defined.
+
+Every reader of time in the real-time loop and the MAVLink endpoint goes through a
+:class:`Clock`: :data:`WALL_CLOCK` in the server, a :class:`ManualClock` in tests, which
+moves only when told to, so that "skips no step", "tracks the clock" and message rates
+are exact logical checks instead of wall-clock thresholds (docs/testing.md).
 """
 
 from __future__ import annotations
 
 import math
-from typing import Final
+import threading
+import time
+from typing import Final, Protocol
 
 MIN_SPEED_FACTOR: Final = 0.1
 MAX_SPEED_FACTOR: Final = 10.0
+
+
+class Clock(Protocol):
+    """A monotonic time source the server's threads read and sleep on."""
+
+    def now(self) -> float:
+        """Current time, s (monotonic; the origin is arbitrary)."""
+        ...
+
+    def sleep(self, duration_s: float) -> None:
+        """Wait ``duration_s`` seconds of this clock's time."""
+        ...
+
+
+class WallClock:
+    """The machine's monotonic clock (``time.perf_counter``, ``time.sleep``)."""
+
+    def now(self) -> float:
+        return time.perf_counter()
+
+    def sleep(self, duration_s: float) -> None:
+        time.sleep(max(0.0, duration_s))
+
+
+WALL_CLOCK: Final = WallClock()
+"""The one wall clock of the server."""
+
+
+class ManualClock:
+    """A clock that moves only when :meth:`advance` (or :meth:`sleep`) is called.
+
+    Tests drive the real-time loop (:meth:`~server.realtime.loop.RealtimeLoop.tick`) and
+    the MAVLink endpoint (:meth:`~server.mavlink.endpoint.MavlinkEndpoint.tick`) on it,
+    so every expected count is a hand calculation on simulated seconds.
+
+    Parameters
+    ----------
+    start_s : float
+        Initial reading, s.
+    """
+
+    def __init__(self, start_s: float = 0.0) -> None:
+        self._t_s = float(start_s)
+        self._lock = threading.Lock()
+
+    def now(self) -> float:
+        with self._lock:
+            return self._t_s
+
+    def advance(self, duration_s: float) -> float:
+        """Move the clock forward by ``duration_s`` (>= 0) seconds; returns the new time, s."""
+        if not (math.isfinite(duration_s) and duration_s >= 0.0):
+            raise ValueError(f"field 'duration_s': {duration_s!r} must be finite and >= 0")
+        with self._lock:
+            self._t_s += duration_s
+            return self._t_s
+
+    def sleep(self, duration_s: float) -> None:
+        """Sleeping on a manual clock is advancing it (nothing else moves it)."""
+        self.advance(max(0.0, duration_s))
 
 
 def check_speed_factor(speed_factor: float | None) -> float | None:
@@ -36,7 +103,7 @@ class RunClock:
     dt_s : float
         Duration of one step, s.
     wall_s : float
-        Wall time (``time.perf_counter``) at which step ``k`` is due.
+        Time of the loop's :class:`Clock` at which step ``k`` is due, s.
     k : int
         Step index at ``wall_s``.
     speed_factor : float or None

@@ -19,13 +19,12 @@ from __future__ import annotations
 import collections
 import logging
 import threading
-import time
 from collections.abc import Callable
 from typing import Any, Protocol
 
 import numpy as np
 
-from server.realtime.clock import RunClock
+from server.realtime.clock import WALL_CLOCK, Clock, RunClock
 
 log = logging.getLogger("twin.realtime")
 _LAG_SAMPLES = 200_000
@@ -101,6 +100,10 @@ class RealtimeLoop:
         Sim time per tick given to as-fast-as-possible runs, s.
     on_finished : callable, optional
         Called (outside the lock, on the loop thread) with each run that finished.
+    clock : Clock, optional
+        Time source of the thread and of every run's :class:`RunClock` (the wall clock by
+        default; a :class:`~server.realtime.clock.ManualClock` in tests, which then call
+        :meth:`tick` themselves instead of starting the thread).
     """
 
     def __init__(
@@ -109,7 +112,9 @@ class RealtimeLoop:
         max_catch_up_s: float = 0.25,
         afap_chunk_s: float = 0.5,
         on_finished: Callable[[Any], None] | None = None,
+        clock: Clock = WALL_CLOCK,
     ) -> None:
+        self.clock = clock
         self.tick_period_s = tick_period_s
         self.max_catch_up_s = max_catch_up_s
         self.afap_chunk_s = afap_chunk_s
@@ -139,7 +144,7 @@ class RealtimeLoop:
 
     def add(self, run: Run) -> None:
         with self.lock:
-            run.clock.drop(time.perf_counter(), run.k)  # due from now on
+            run.clock.drop(self.clock.now(), run.k)  # due from now on
             self._runs[run.run_id] = run
 
     def remove(self, run_id: str) -> Run | None:
@@ -151,14 +156,15 @@ class RealtimeLoop:
             return list(self._runs.values())
 
     def now(self) -> float:
-        return time.perf_counter()
+        """Current time of the loop's clock, s."""
+        return self.clock.now()
 
     # ------------------------------------------------------------------ thread
     def _main(self) -> None:
         period = self.tick_period_s
-        next_wake = time.perf_counter()
+        next_wake = self.clock.now()
         while not self._stop.is_set():
-            woke = time.perf_counter()
+            woke = self.clock.now()
             if woke - next_wake > period:
                 self.stats.late_ticks += 1
             try:
@@ -173,16 +179,19 @@ class RealtimeLoop:
                 except Exception:
                     log.exception("finishing run %s failed", run.run_id)
             self.stats.max_tick_work_ms = max(
-                self.stats.max_tick_work_ms, (time.perf_counter() - woke) * 1e3
+                self.stats.max_tick_work_ms, (self.clock.now() - woke) * 1e3
             )
             next_wake += period
-            now = time.perf_counter()
+            now = self.clock.now()
             if next_wake < now:  # fell behind: do not try to make up ticks
                 next_wake = now + period
-            time.sleep(max(0.0, next_wake - now))
+            self.clock.sleep(max(0.0, next_wake - now))
 
     def tick(self) -> list[Run]:
-        """Advance every active run to the wall clock once; returns the runs that finished."""
+        """Advance every active run to the loop's clock once; returns the runs that finished.
+
+        The thread calls it every ``tick_period_s``; tests on a manual clock call it
+        directly after advancing the clock."""
         finished: list[Run] = []
         st = self.stats
         with self.lock:
@@ -194,20 +203,20 @@ class RealtimeLoop:
                 elif clk.speed_factor is None:
                     st.steps += run.advance(max(1, round(self.afap_chunk_s / clk.dt_s)))
                 else:
-                    now = time.perf_counter()
+                    now = self.clock.now()
                     k = run.k
                     st.wake_lag_ms.append(clk.lag_s(now, k) * 1e3)
                     due = clk.due(now, k)
                     limit = max(1, round(self.max_catch_up_s * clk.speed_factor / clk.dt_s))
                     dropped = max(0, due - limit)
                     st.steps += run.advance(due - dropped)
-                    after = time.perf_counter()
+                    after = self.clock.now()
                     if dropped:
                         st.skipped_steps += dropped
                         clk.drop(after, run.k)
                     if not run.finished:
                         st.lag_ms.append(clk.lag_s(after, run.k) * 1e3)
-                run.after_tick(time.perf_counter())
+                run.after_tick(self.clock.now())
                 if run.finished:
                     self._runs.pop(run.run_id, None)
                     finished.append(run)

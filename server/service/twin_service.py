@@ -30,7 +30,7 @@ from missions.schema import (
     TurbineInspectionMission,
     load_mission,
 )
-from server.realtime.clock import RunClock, check_speed_factor
+from server.realtime.clock import WALL_CLOCK, Clock, RunClock, check_speed_factor
 from server.realtime.loop import RealtimeLoop
 from server.realtime.runs import FlightRun, ReplayRun
 from server.service.campaigns import CampaignRunner, summarise
@@ -89,9 +89,12 @@ class TwinService:
     ----------
     settings : TwinSettings
         Data directory, limits, loop timing.
+    clock : Clock, optional
+        Time source of the real-time loop (the wall clock by default; tests pass a
+        :class:`~server.realtime.clock.ManualClock` and start with ``loop_thread=False``).
     """
 
-    def __init__(self, settings: TwinSettings) -> None:
+    def __init__(self, settings: TwinSettings, clock: Clock = WALL_CLOCK) -> None:
         self.settings = settings
         self.data = DataDir(settings.data_dir).ensure()
         self.db = Database(self.data.database)
@@ -102,7 +105,10 @@ class TwinService:
         self.campaigns = CampaignRunner(self.campaign_store)
         self.diagnoses = DiagnosisRunner(self.data)
         self.loop = RealtimeLoop(
-            settings.tick_period_s, settings.max_catch_up_s, on_finished=self._on_finished
+            settings.tick_period_s,
+            settings.max_catch_up_s,
+            on_finished=self._on_finished,
+            clock=clock,
         )
         self._runs: dict[str, Run] = {}
         self._lock = threading.RLock()
@@ -114,14 +120,18 @@ class TwinService:
         self.campaign_store.interrupt_running()
 
     # ------------------------------------------------------------------ lifecycle
-    def start(self) -> None:
+    def start(self, loop_thread: bool = True) -> None:
         """Store the default mission (if configured), start the loop, and load the compiled
-        kernel in the background (``health()["ready"]`` tells when; flights wait for it)."""
+        kernel in the background (``health()["ready"]`` tells when; flights wait for it).
+
+        With ``loop_thread=False`` the loop's thread is not started: the caller (a test on
+        a manual clock) steps the runs with ``self.loop.tick()``."""
         if self.settings.default_mission_file is not None:
             self.default_mission_id = self._ensure_default_mission(
                 self.settings.default_mission_file
             )
-        self.loop.start()
+        if loop_thread:
+            self.loop.start()
         threading.Thread(target=self._warm_up_logged, name="twin-warm-up", daemon=True).start()
 
     def wait_ready(self, timeout_s: float | None = None) -> bool:

@@ -1,21 +1,23 @@
-"""The real-time loop: clock arithmetic, skipped-step counting, land-now reference, and a
-short live flight through the service (no skipped steps at 1x; land now lands)."""
+"""The real-time loop on a manual clock (exact counts: steps taken, skipped, lag), the
+land-now reference, and flights through the service: at 1x on a manual clock (no skipped
+step, sim time = clock time), and land now on the wall clock (bounded waits only)."""
 
 from __future__ import annotations
 
-import time
+import math
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from server.realtime.clock import RunClock
+from server.realtime.clock import ManualClock, RunClock
 from server.realtime.loop import RealtimeLoop
 from server.service import TwinService
 from server.service.land_now import land_now_reference
 from server.settings import TwinSettings
 from sim.recording import read_recording
 from sim.trajectory.reference import PHASE_LANDED
+from tests.waiting import wait_until
 
 
 def test_clock_scales_pauses_and_reanchors() -> None:
@@ -32,13 +34,18 @@ def test_clock_scales_pauses_and_reanchors() -> None:
 
 
 class _FakeRun:
-    def __init__(self, stall_s: float = 0.0) -> None:
+    """A run of 2 ms steps; optionally one stall of ``stall_s`` on the manual clock (as of
+    a frozen machine) the first time it advances past step 50."""
+
+    def __init__(self, clock: ManualClock, stall_s: float = 0.0, n_total: int = 10**9) -> None:
         self.run_id = "fake"
         self.aborted = False
-        self.clock = RunClock(0.002, time.perf_counter(), 0, 1.0)
+        self.clock = RunClock(0.002, clock.now(), 0, 1.0)
+        self._manual = clock
         self._k = 0
         self.stall_s = stall_s
-        self.n_total = 10**9
+        self.n_total = n_total
+        self.flushes: list[float] = []
 
     @property
     def k(self) -> int:
@@ -50,40 +57,103 @@ class _FakeRun:
 
     def advance(self, n: int) -> int:
         if self.stall_s and self._k > 50:
-            time.sleep(self.stall_s)  # one long stall, as of a frozen machine
+            self._manual.advance(self.stall_s)
             self.stall_s = 0.0
+        n = min(n, self.n_total - self._k)
         self._k += n
         return n
 
-    def after_tick(self, wall_s: float) -> None: ...
+    def after_tick(self, wall_s: float) -> None:
+        self.flushes.append(wall_s)
 
     def close(self) -> None: ...
 
 
-def _run_loop(run: _FakeRun, seconds: float) -> RealtimeLoop:
-    loop = RealtimeLoop(tick_period_s=0.004, max_catch_up_s=0.1)
+def _loop(clock: ManualClock, run: _FakeRun, max_catch_up_s: float = 0.1) -> RealtimeLoop:
+    loop = RealtimeLoop(tick_period_s=0.004, max_catch_up_s=max_catch_up_s, clock=clock)
     loop.add(run)
-    loop.start()
-    time.sleep(seconds)
-    loop.stop()
     return loop
 
 
-def test_loop_counts_dropped_steps_after_a_stall() -> None:
-    loop = _run_loop(_FakeRun(stall_s=0.4), 0.8)
-    # the 0.4 s stall put it ~200 steps behind; 0.1 s (50 steps) is caught up, the rest dropped
-    assert loop.stats.skipped_steps > 100
-    assert loop.stats.summary()["lag_samples"] > 0
+def test_loop_drops_exactly_the_steps_beyond_the_catch_up_after_a_stall() -> None:
+    clock = ManualClock(100.0)
+    run = _FakeRun(clock, stall_s=0.4)
+    loop = _loop(clock, run)
+    for _ in range(200):
+        clock.advance(0.004)
+        loop.tick()
+    # by hand: 2 steps per 4 ms tick. Tick 27 (k 52 > 50) stalls 0.4 s and ends at k = 54.
+    # Tick 28 at t = 28 * 4 ms + 0.4 s = 0.512 s wants 256 steps: 202 due, the 0.1 s
+    # catch-up (50 steps) is taken, 152 are dropped; from there 2 per tick again.
+    assert loop.stats.skipped_steps == 152
+    assert run.k == 54 + 50 + 2 * (200 - 28)
+    assert loop.stats.ticks == 200 and loop.stats.steps == run.k
+    # after the drop the run is on its (re-anchored) clock again: no lag at all
+    assert loop.stats.summary()["lag_samples"] == 200
+    assert list(loop.stats.lag_ms)[-1] == pytest.approx(0.0, abs=1e-9)
 
 
-def test_loop_without_stall_skips_nothing_and_tracks_wall_clock() -> None:
-    run = _FakeRun()
-    t0 = time.perf_counter()
-    loop = _run_loop(run, 0.5)
-    elapsed = time.perf_counter() - t0
+def test_loop_on_its_clock_skips_nothing_and_tracks_the_clock_to_half_a_step() -> None:
+    """Late and irregular wake-ups (a loaded machine) below the catch-up limit: every step
+    is taken, none is skipped, and after each tick the sim time is the clock time rounded
+    to the step (|lag| <= dt / 2), whatever the intervals."""
+    clock = ManualClock(5.0)
+    run = _FakeRun(clock)
+    loop = _loop(clock, run)
+    rng = np.random.default_rng(18)
+    t0 = clock.now()
+    for gap in rng.uniform(0.0, 0.09, size=400):  # up to 90 ms late, limit 100 ms
+        clock.advance(float(gap))
+        loop.tick()
+        elapsed = clock.now() - t0
+        assert run.k == math.floor(elapsed / 0.002 + 0.5)  # rounding to nearest step
     assert loop.stats.skipped_steps == 0
-    # never ahead of the wall clock (by more than the half step of rounding), and it ran
-    assert 0.1 < run.k * 0.002 <= elapsed + 0.001
+    lag = np.array(loop.stats.lag_ms)
+    assert lag.size == 400 and np.max(np.abs(lag)) <= 0.5 * 2.0 + 1e-9  # ms
+    assert run.flushes[-1] == clock.now()  # the run saw the loop clock's time
+
+
+def test_speed_factor_and_pause_on_the_loop_clock() -> None:
+    clock = ManualClock()
+    run = _FakeRun(clock)
+    loop = _loop(clock, run, max_catch_up_s=0.25)
+    for _ in range(250):  # 1 s at 1x: 500 steps
+        clock.advance(0.004)
+        loop.tick()
+    assert run.k == 500
+    run.clock.set_speed(clock.now(), run.k, 2.0)
+    for _ in range(250):  # 1 s at 2x: 1000 more
+        clock.advance(0.004)
+        loop.tick()
+    assert run.k == 1500
+    run.clock.pause(clock.now(), run.k)
+    for _ in range(100):
+        clock.advance(0.004)
+        loop.tick()
+    assert run.k == 1500
+    run.clock.resume(clock.now(), run.k)
+    clock.advance(0.004)
+    loop.tick()
+    assert run.k == 1504 and loop.stats.skipped_steps == 0
+
+
+def test_finished_run_leaves_the_loop_and_is_reported() -> None:
+    clock = ManualClock()
+    run = _FakeRun(clock, n_total=7)
+    loop = _loop(clock, run)
+    done = []
+    for _ in range(5):
+        clock.advance(0.004)
+        done += loop.tick()
+    assert done == [run] and run.k == 7 and loop.active() == []
+
+
+def test_manual_clock_refuses_going_back() -> None:
+    clock = ManualClock(1.0)
+    clock.sleep(0.5)
+    assert clock.now() == 1.5
+    with pytest.raises(ValueError, match="duration_s"):
+        clock.advance(-0.1)
 
 
 def test_land_now_reference_is_continuous_and_ends_on_the_ground() -> None:
@@ -117,25 +187,42 @@ def service(tmp_path: Path):
     s.close()
 
 
+@pytest.fixture()
+def manual_service(tmp_path: Path):
+    """A service whose loop runs on a manual clock: the test ticks it."""
+    clock = ManualClock()
+    s = TwinService(
+        TwinSettings(data_dir=tmp_path / "data", default_mission_file=Path("missions/line.json")),
+        clock=clock,
+    )
+    s.start(loop_thread=False)
+    assert s.wait_ready(240)
+    yield s, clock
+    s.close()
+
+
 def _wait_state(svc: TwinService, fid: str, states: set[str], timeout_s: float) -> dict:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        st = svc.flight_status(fid)
-        if st["state"] in states:
-            return st
-        time.sleep(0.05)
-    raise TimeoutError(f"flight {fid} still {svc.flight_status(fid)['state']}")
+    return wait_until(
+        lambda: (st := svc.flight_status(fid))["state"] in states and st,
+        timeout_s,
+        f"flight {fid} in {states}",
+    )
 
 
-def test_live_flight_at_1x_skips_no_step_and_follows_the_wall_clock(service: TwinService) -> None:
+def test_live_flight_at_1x_skips_no_step_and_follows_the_loop_clock(manual_service) -> None:
+    service, clock = manual_service
     st = service.start_flight(seed=1)
-    t0 = time.perf_counter()  # the flight's clock starts when start_flight hands it over
-    time.sleep(2.0)
+    tick = service.settings.tick_period_s
+    n_ticks = round(2.0 / tick)
+    for _ in range(n_ticks):  # 2 s of the loop's clock, one tick per period
+        clock.advance(tick)
+        service.loop.tick()
     snap = service.telemetry(st["id"])
-    wall = time.perf_counter() - t0
     stats = service.sim_status()
-    assert stats["skipped_steps"] == 0
-    assert snap["t_s"] == pytest.approx(wall, abs=0.1)
+    assert stats["skipped_steps"] == 0 and stats["ticks"] == n_ticks
+    # sim time = clock time (2 s), to the latest recorded row: rows at 100 Hz, so at most
+    # one 10 ms row period behind (plus the half step of rounding)
+    assert 2.0 - 0.011 <= snap["t_s"] <= 2.0 + 0.001
     assert snap["phase"] in ("ground", "takeoff")
     service.abort_flight(st["id"])
     assert service.flight_status(st["id"])["state"] == "aborted"
@@ -144,9 +231,7 @@ def test_live_flight_at_1x_skips_no_step_and_follows_the_wall_clock(service: Twi
 def test_land_now_lands_the_flight_and_closes_its_recording(service: TwinService) -> None:
     st = service.start_flight(seed=2, speed_factor=10.0)
     fid = st["id"]
-    deadline = time.monotonic() + 10
-    while (service.telemetry(fid)["t_s"] or 0.0) < 4.0 and time.monotonic() < deadline:
-        time.sleep(0.02)
+    wait_until(lambda: (service.telemetry(fid)["t_s"] or 0.0) >= 4.0, 60, "t_s >= 4 s")
     z_before = service.telemetry(fid)["p_W_m"][2]
     assert service.land_now(fid)["state"] == "landing"
     end = _wait_state(service, fid, {"landed", "crashed"}, timeout_s=10)

@@ -1,0 +1,33 @@
+"""The one bounded wait of the tests that talk to a live thread, process or socket.
+
+A bounded wait is not a measurement: its timeout only stops a broken test from hanging,
+so it is generous (a loaded 2-core machine), and no test asserts how long the wait took.
+Timing belongs in ``benchmarks/``; behaviour in time is tested on a
+:class:`server.realtime.clock.ManualClock` (docs/testing.md).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from typing import TypeVar
+
+T = TypeVar("T")
+
+
+def wait_until(cond: Callable[[], T], timeout_s: float, what: str, poll_s: float = 0.02) -> T:
+    """Poll ``cond`` until it returns a truthy value (returned) or ``timeout_s`` passes.
+
+    Raises
+    ------
+    TimeoutError
+        Naming ``what`` was waited for.
+    """
+    deadline = time.monotonic() + timeout_s
+    while True:
+        v = cond()
+        if v:
+            return v
+        if time.monotonic() >= deadline:
+            raise TimeoutError(f"waited {timeout_s:g} s for {what}")
+        time.sleep(poll_s)
