@@ -43,6 +43,7 @@ from server.mavlink.protocol_version import protocol_version
 from server.mavlink.telemetry import BUILDERS, DEFAULT_RATES_HZ
 from server.mavlink.tlog import TlogWriter
 from server.mavlink.vehicle import Vehicle
+from server.realtime.clock import WALL_CLOCK, Clock
 from server.service import TwinService
 
 log = logging.getLogger("twin.mavlink")
@@ -93,20 +94,28 @@ class MavlinkEndpoint:
         Service layer the vehicle flies through.
     config : EndpointConfig
         Ports, home, key, log directory.
+    clock : Clock, optional
+        Time source of the message schedule, the mission-protocol timeouts and the
+        sessions (the wall clock by default; tests pass a
+        :class:`~server.realtime.clock.ManualClock` and call :meth:`tick` themselves
+        instead of :meth:`start`).
     """
 
-    def __init__(self, service: TwinService, config: EndpointConfig) -> None:
+    def __init__(
+        self, service: TwinService, config: EndpointConfig, clock: Clock = WALL_CLOCK
+    ) -> None:
         self.config = config
+        self.clock = clock
         self.vehicle = Vehicle(
-            service, config.home, config.system_id, config.airframe, config.speed_factor
+            service, config.home, config.system_id, config.airframe, config.speed_factor, clock
         )
         self._sink = Sink()
         self.mav = mav.MAVLink(self._sink, srcSystem=config.system_id, srcComponent=1)
         if config.signing_key is not None:
             self._setup_signing(self.mav, sign=True)
-        self.missions = MissionProtocol(self.vehicle, self._send_to, self.note)
+        self.missions = MissionProtocol(self.vehicle, self._send_to, self.note, clock)
         self.commands = CommandHandler(self.vehicle, self.set_interval, self.send_now, self.note)
-        self.fleet = Fleet(service, config.home, lambda: self.vehicle.flight_id)
+        self.fleet = Fleet(service, config.home, lambda: self.vehicle.flight_id, clock)
         self.intervals_s: dict[int, float] = {k: 1.0 / hz for k, hz in DEFAULT_RATES_HZ.items()}
         self._next_s: dict[int, float] = {}
         self.sessions: dict[Peer, _Session] = {}
@@ -235,15 +244,28 @@ class MavlinkEndpoint:
     # ------------------------------------------------------------------ thread
     def _main(self) -> None:
         while not self._stop.is_set():
-            try:
-                r, _, _ = select.select([self._sock], [], [], TICK_S)
-                if r:
-                    self._receive_all()
-                with self.lock:
-                    self._timers()
-            except Exception:  # never die: count and go on
-                self.stats["errors"] += 1
-                log.exception("MAVLink endpoint tick failed")
+            self.tick(TICK_S)
+
+    def tick(self, wait_s: float = 0.0) -> None:
+        """One pass of the endpoint: receive what arrived (waiting up to ``wait_s`` of wall
+        time for the first datagram), then the timers (retries, streams, sessions) at the
+        endpoint clock's current time. The thread calls it in a loop; tests on a manual
+        clock call it directly, with ``wait_s = 0``."""
+        try:
+            r, _, _ = select.select([self._sock], [], [], wait_s)
+            if r:
+                self._receive_all()
+            with self.lock:
+                self._timers()
+        except Exception:  # never die: count and go on
+            self.stats["errors"] += 1
+            log.exception("MAVLink endpoint tick failed")
+
+    def feed(self, data: bytes, peer: Peer) -> None:
+        """Handle one datagram from ``peer`` as if it had arrived on the socket."""
+        self.stats["packets"] += 1
+        with self.lock:
+            self._datagram(data, peer)
 
     def _receive_all(self) -> None:
         for _ in range(256):
@@ -253,9 +275,7 @@ class MavlinkEndpoint:
                 return
             except OSError:
                 return
-            self.stats["packets"] += 1
-            with self.lock:
-                self._datagram(data, (str(peer[0]), int(peer[1])))
+            self.feed(data, (str(peer[0]), int(peer[1])))
 
     def _session(self, peer: Peer) -> _Session:
         s = self.sessions.get(peer)
@@ -268,7 +288,7 @@ class MavlinkEndpoint:
             if self.config.tlog_dir is not None:
                 stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%S%fZ")
                 tlog = TlogWriter(self.config.tlog_dir / f"{stamp}-{peer[0]}_{peer[1]}.tlog")
-            s = _Session(parser, time.monotonic(), tlog)
+            s = _Session(parser, self.clock.now(), tlog)
         return s
 
     def _datagram(self, data: bytes, peer: Peer) -> None:
@@ -288,7 +308,7 @@ class MavlinkEndpoint:
             return
         if peer not in self.sessions:
             self.sessions[peer] = s
-        s.last_s = time.monotonic()
+        s.last_s = self.clock.now()
         for m in good:
             if s.tlog is not None:
                 s.tlog.write(bytes(m.get_msgbuf()))
@@ -368,7 +388,7 @@ class MavlinkEndpoint:
         self.broadcast(self._param_msg(i))
 
     def _timers(self) -> None:
-        now = time.monotonic()
+        now = self.clock.now()
         self.missions.poll()
         for seq in self.vehicle.update():
             self.broadcast(mav.MAVLink_mission_item_reached_message(seq))

@@ -10,7 +10,6 @@ API). A system id is kept for its flight while it lives, then freed.
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, Final
@@ -20,6 +19,7 @@ from pymavlink.dialects.v20 import ardupilotmega as mav
 from server.mavlink.frames import Home
 from server.mavlink.params import airframe_params
 from server.mavlink.telemetry import BUILDERS, VehicleView
+from server.realtime.clock import WALL_CLOCK, Clock
 from server.service import ServiceError, TwinService
 
 RATES_HZ: Final = {
@@ -61,16 +61,23 @@ class Fleet:
         Geodetic origin.
     own_flight : callable
         Returns the flight id flown by system 1 (excluded), or ``None``.
+    clock : Clock, optional
+        Time source of the stream schedule (the endpoint's).
     """
 
     def __init__(
-        self, service: TwinService, home: Home, own_flight: Callable[[], str | None]
+        self,
+        service: TwinService,
+        home: Home,
+        own_flight: Callable[[], str | None],
+        clock: Clock = WALL_CLOCK,
     ) -> None:
         self.service = service
+        self.clock = clock
         self.home = home
         self.own_flight = own_flight
         self.members: dict[str, _Member] = {}
-        self._boot = time.monotonic()
+        self._boot = clock.now()
 
     def _live_flights(self) -> list[str]:
         own = self.own_flight()
@@ -88,7 +95,7 @@ class Fleet:
             if fid not in live:
                 del self.members[fid]
         out: list[bytes] = []
-        now = time.monotonic()
+        now = self.clock.now()
         for fid in live:
             m = self.members.get(fid)
             if m is None:
@@ -121,7 +128,7 @@ class Fleet:
         p = airframe_params(m.airframe)
         n = p.n_rotors
         return VehicleView(
-            time_boot_ms=int((time.monotonic() - self._boot) * 1e3) & 0xFFFFFFFF,
+            time_boot_ms=int((self.clock.now() - self._boot) * 1e3) & 0xFFFFFFFF,
             snap=snap,
             home=self.home,
             mav_type=mav.MAV_TYPE_VTOL_QUADROTOR if n >= 4 else mav.MAV_TYPE_VTOL_DUOROTOR,

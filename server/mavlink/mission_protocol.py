@@ -13,7 +13,6 @@ an upload of a non-empty one is refused as unsupported.
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, Final
@@ -23,6 +22,7 @@ from pymavlink.dialects.v20 import ardupilotmega as mav
 from server.mavlink.mission_convert import PlanRefusedError
 from server.mavlink.mission_items import MissionItem
 from server.mavlink.vehicle import Vehicle
+from server.realtime.clock import WALL_CLOCK, Clock
 
 ITEM_TIMEOUT_S: Final = 1.5
 """Time to wait for a requested item before asking again (the protocol's default)."""
@@ -60,8 +60,9 @@ class MissionProtocol:
         ``note(text, severity)``: STATUSTEXT to every ground station.
     """
 
-    def __init__(self, vehicle: Vehicle, send: Send, note: Note) -> None:
+    def __init__(self, vehicle: Vehicle, send: Send, note: Note, clock: Clock = WALL_CLOCK) -> None:
         self.vehicle = vehicle
+        self.clock = clock
         self.send = send
         self.note = note
         self.upload: _Upload | None = None
@@ -76,7 +77,7 @@ class MissionProtocol:
 
     def _request(self, up: _Upload, seq: int) -> None:
         self.send(mav.MAVLink_mission_request_int_message(up.sysid, up.compid, seq, 0), up.peer)
-        up.last_s = time.monotonic()
+        up.last_s = self.clock.now()
 
     # ------------------------------------------------------------------ dispatch
     def handle(self, m: Any, peer: Peer) -> bool:
@@ -205,7 +206,7 @@ class MissionProtocol:
     def poll(self) -> None:
         """Re-request a missing item after the timeout; cancel after the retries."""
         up = self.upload
-        if up is None or time.monotonic() - up.last_s < ITEM_TIMEOUT_S:
+        if up is None or self.clock.now() - up.last_s < ITEM_TIMEOUT_S:
             return
         if up.retries >= MAX_RETRIES:
             self.upload = None

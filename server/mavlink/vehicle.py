@@ -12,7 +12,6 @@ Not thread-safe: only the endpoint thread calls it.
 from __future__ import annotations
 
 import math
-import time
 from collections.abc import Callable
 from typing import Any
 
@@ -27,6 +26,7 @@ from server.mavlink.mission_convert import Converted, PlanRefusedError, convert_
 from server.mavlink.mission_items import MissionItem
 from server.mavlink.params import ParamSet, airframe_params
 from server.mavlink.telemetry import VehicleView
+from server.realtime.clock import WALL_CLOCK, Clock
 from server.service import ServiceError, TwinService
 
 ENDED = frozenset({"landed", "aborted", "crashed"})
@@ -58,8 +58,10 @@ class Vehicle:
         system_id: int = 1,
         airframe: str = "white",
         speed_factor: float = 1.0,
+        clock: Clock = WALL_CLOCK,
     ) -> None:
         self.service = service
+        self.clock = clock
         self.home = home
         self.system_id = system_id
         self.params = ParamSet(airframe, speed_factor)
@@ -73,7 +75,7 @@ class Vehicle:
         self._passed: set[int] = set()  # reached, or missed by more than the acceptance
         self._flown: Converted | None = None  # the plan of the running flight, if any
         self._seg_end_s: list[float] = []
-        self._boot = time.monotonic()
+        self._boot = clock.now()
         self._last_snap: dict[str, Any] = {}
         self._last_t_s: float | None = None
         self.consumed_mAh = 0.0
@@ -314,7 +316,7 @@ class Vehicle:
         return mav.MAV_TYPE_VTOL_QUADROTOR if n >= 4 else mav.MAV_TYPE_VTOL_DUOROTOR
 
     def time_boot_ms(self) -> int:
-        return int((time.monotonic() - self._boot) * 1e3) & 0xFFFFFFFF
+        return int((self.clock.now() - self._boot) * 1e3) & 0xFFFFFFFF
 
     def view(self) -> VehicleView:
         snap = self._last_snap if self.flight_id is not None else {}

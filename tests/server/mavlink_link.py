@@ -17,6 +17,7 @@ from pymavlink import mavutil
 from pymavlink.dialects.v20 import ardupilotmega as mav
 
 from server.mavlink import EndpointConfig, Home, MavlinkEndpoint
+from server.realtime.clock import ManualClock
 from server.service import TwinService
 from server.settings import TwinSettings
 
@@ -55,6 +56,48 @@ def twin_vehicle(
     finally:
         ep.stop()
         svc.close()
+
+
+@contextmanager
+def manual_vehicle(
+    tmp_path: Path, target_ports: tuple[int, ...] = ()
+) -> Iterator[tuple[TwinService, MavlinkEndpoint, ManualClock]]:
+    """Service and endpoint on one manual clock, neither thread started: the test advances
+    the clock and calls ``ep.tick()`` (and ``svc.loop.tick()``) itself."""
+    clock = ManualClock(1000.0)
+    svc = TwinService(TwinSettings(data_dir=tmp_path / "data"), clock=clock)
+    svc.start(loop_thread=False)
+    assert svc.wait_ready(600), "the flight kernel did not load"
+    ep = MavlinkEndpoint(
+        svc,
+        EndpointConfig(bind_port=0, target_ports=target_ports, home=HOME, tlog_dir=None),
+        clock=clock,
+    )
+    try:
+        yield svc, ep, clock
+    finally:
+        ep.stop()
+        svc.close()
+
+
+def listener() -> socket.socket:
+    """A UDP socket on a free loopback port (non-blocking), to receive the vehicle's stream."""
+    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 20)
+    s.bind(("127.0.0.1", 0))
+    s.setblocking(False)
+    return s
+
+
+def drain(sock: socket.socket, parser: Any) -> list[Any]:
+    """Every MAVLink message waiting on ``sock`` (loopback delivers within ``sendto``)."""
+    out: list[Any] = []
+    while True:
+        try:
+            data = sock.recv(65535)
+        except BlockingIOError:
+            return out
+        out += parser.parse_buffer(data) or []
 
 
 def gcs(port: int, source_system: int = 255) -> Any:

@@ -12,8 +12,23 @@ import numpy as np
 import pytest
 
 from server.mavlink.frames import attitude_ned_frd, enu_to_ned, ned_to_enu
+from tests.waiting import wait_until
 
-from .mavlink_link import HOME, command, download, gcs, hello, item, mav, twin_vehicle, upload, wait
+from .mavlink_link import (
+    HOME,
+    command,
+    download,
+    drain,
+    gcs,
+    hello,
+    item,
+    listener,
+    manual_vehicle,
+    mav,
+    twin_vehicle,
+    upload,
+    wait,
+)
 
 pytestmark = pytest.mark.slow
 LAT0, LON0 = HOME.lat_lon_e7()
@@ -110,16 +125,12 @@ def test_identity_version_params_and_telemetry(tmp_path: Path) -> None:
             "ESC_TELEMETRY_1_TO_4",
         ):
             wait(m, t)
-        # SET_MESSAGE_INTERVAL: ATTITUDE at 50 Hz, measured over 1 s
+        # SET_MESSAGE_INTERVAL: ATTITUDE at 50 Hz (the rate itself: the manual-clock test)
         assert (
             command(m, mav.MAV_CMD_SET_MESSAGE_INTERVAL, mav.MAVLINK_MSG_ID_ATTITUDE, 20_000)
             == mav.MAV_RESULT_ACCEPTED
         )
-        t0, k = time.monotonic(), 0
-        while time.monotonic() - t0 < 1.0:
-            if m.recv_match(type="ATTITUDE", blocking=True, timeout=0.1) is not None:
-                k += 1
-        assert 35 <= k <= 60, k
+        assert ep.intervals_s[mav.MAVLINK_MSG_ID_ATTITUDE] == pytest.approx(0.02)
         assert command(m, 31999) == mav.MAV_RESULT_UNSUPPORTED  # unknown command: still ACKed
 
 
@@ -211,18 +222,83 @@ def test_mission_round_trip_in_every_frame_and_refusals(tmp_path: Path) -> None:
         assert download(m) == []
 
 
-def test_upload_retries_a_lost_item_request(tmp_path: Path) -> None:
-    with twin_vehicle(tmp_path) as (_svc, ep):
+TICK_S = 1 / 128
+"""Endpoint tick of the manual-clock tests: exact in binary, so clock sums are exact."""
+
+
+def test_stream_rates_are_exact_on_the_endpoint_clock(tmp_path: Path) -> None:
+    """Over 2 s of the endpoint's clock (256 ticks of 1/128 s) every default stream sends
+    exactly f * 2 s messages (the first at the first tick, then one per period; 0.5 Hz: one),
+    and after SET_MESSAGE_INTERVAL 31250 us ATTITUDE comes at exactly 32 per second."""
+    from server.mavlink.telemetry import DEFAULT_RATES_HZ
+
+    sock = listener()
+    with manual_vehicle(tmp_path, target_ports=(sock.getsockname()[1],)) as (_svc, ep, clock):
+        parser = mav.MAVLink(None)
+        counts: dict[int, int] = {}
+        for _ in range(256):
+            clock.advance(TICK_S)
+            ep.tick()
+            for msg in drain(sock, parser):
+                counts[msg.get_msgId()] = counts.get(msg.get_msgId(), 0) + 1
+        for msg_id, hz in DEFAULT_RATES_HZ.items():
+            assert counts.get(msg_id, 0) == max(1, round(hz * 2.0)), (msg_id, hz, counts)
         m = gcs(ep.port)
-        hello(m)
-        plan = circle_plan()
-        m.mav.mission_count_send(1, 1, len(plan), 0)
+        m.mav.command_long_send(
+            1, 1, mav.MAV_CMD_SET_MESSAGE_INTERVAL, 0, mav.MAVLINK_MSG_ID_ATTITUDE, 31_250,
+            0, 0, 0, 0, 0,
+        )  # fmt: skip
+        ep.tick(wait_s=5.0)  # bounded wait for the datagram; the clock does not move
+        ack = wait(m, "COMMAND_ACK")
+        assert ack.result == mav.MAV_RESULT_ACCEPTED
+        drain(sock, parser)
+        n = 0
+        for _ in range(128):
+            clock.advance(TICK_S)
+            ep.tick()
+            n += sum(1 for msg in drain(sock, parser) if msg.get_type() == "ATTITUDE")
+        assert n == 32
+    sock.close()
+
+
+def test_upload_retries_a_lost_item_request_after_its_timeout(tmp_path: Path) -> None:
+    """MISSION_COUNT, then silence: the request is repeated when the endpoint clock passes
+    ITEM_TIMEOUT_S (1.5 s) since the last one, not before; after MAX_RETRIES (5) repeats
+    the upload is cancelled (OPERATION_CANCELLED)."""
+    with manual_vehicle(tmp_path) as (_svc, ep, clock):
+        m = gcs(ep.port)
+        m.mav.mission_count_send(1, 1, 4, 0)
+        ep.tick(wait_s=5.0)
         first = wait(m, "MISSION_REQUEST_INT")
-        assert first.seq == 0  # ignore it: the vehicle must ask again after its timeout
-        t0 = time.monotonic()
-        again = wait(m, "MISSION_REQUEST_INT", 4.0)
-        assert again.seq == 0 and 1.2 < time.monotonic() - t0 < 2.5
-        assert upload(m, plan) == mav.MAV_MISSION_ACCEPTED
+        assert first.seq == 0
+        requests = []
+        for _ in range(round(1.4 / TICK_S)):  # 1.40 s: no repeat yet
+            clock.advance(TICK_S)
+            ep.tick()
+            requests += [x for x in _pending(m) if x.get_type() == "MISSION_REQUEST_INT"]
+        assert requests == []
+        for _ in range(round(0.2 / TICK_S)):  # past 1.5 s: one repeat of item 0
+            clock.advance(TICK_S)
+            ep.tick()
+            requests += [x for x in _pending(m) if x.get_type() == "MISSION_REQUEST_INT"]
+        assert [r.seq for r in requests] == [0]
+        acks = []
+        for _ in range(round(10.0 / TICK_S)):  # 4 more repeats, then cancelled
+            clock.advance(TICK_S)
+            ep.tick()
+            got = _pending(m)
+            requests += [x for x in got if x.get_type() == "MISSION_REQUEST_INT"]
+            acks += [x for x in got if x.get_type() == "MISSION_ACK"]
+        assert len(requests) == 5
+        assert [a.type for a in acks] == [mav.MAV_MISSION_OPERATION_CANCELLED]
+
+
+def _pending(m: Any) -> list[Any]:
+    """Messages already received by the ground station (no waiting)."""
+    out = []
+    while (msg := m.recv_match(blocking=False)) is not None:
+        out.append(msg)
+    return out
 
 
 def test_arm_start_and_fly_the_circle_at_its_radius(tmp_path: Path) -> None:
@@ -307,8 +383,7 @@ def test_every_other_live_flight_is_its_own_system(tmp_path: Path) -> None:
         assert abs(g.lat - LAT0) < 100 and abs(g.lon - LON0) < 200
         assert ep.vehicle.flight_id is None  # system 1 is not flying it
         svc.abort_flight(fid)
-        time.sleep(1.0)
-        assert not ep.fleet.members
+        wait_until(lambda: not ep.fleet.members, 30, "system 2 to leave the fleet")
 
 
 def _fly_and_divert(m: Any, ep: Any, send: Any, settle_m: float = 4.0) -> list[tuple[float, float]]:

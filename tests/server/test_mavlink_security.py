@@ -6,11 +6,12 @@ import random
 import socket
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
 from pymavlink import mavutil
+
+from tests.waiting import wait_until
 
 from .mavlink_link import command, download, gcs, hello, item, mav, twin_vehicle, upload, wait
 from .test_mavlink import circle_plan
@@ -33,9 +34,10 @@ def test_signing_refuses_unsigned_and_badly_signed_commands(tmp_path: Path) -> N
             wrong.mav.command_long_send(
                 1, 1, mav.MAV_CMD_COMPONENT_ARM_DISARM, 0, 1, 0, 0, 0, 0, 0, 0
             )
-        time.sleep(1.5)
+        # all 10 arrived (a bounded wait on the count, not a sleep), none was obeyed
+        wait_until(lambda: ep.stats["rejected_signature"] >= 10, 30, "10 rejected packets")
         assert not ep.vehicle.armed
-        assert ep.stats["rejected_signature"] >= 10 and ep.stats["commands"] == 0
+        assert ep.stats["rejected_signature"] == 10 and ep.stats["commands"] == 0
         assert plain.recv_match(type="COMMAND_ACK", blocking=True, timeout=0.5) is None
         good = gcs(ep.port, source_system=252)
         good.setup_signing(KEY, sign_outgoing=True)
@@ -91,7 +93,27 @@ def _mutate(rng: random.Random, pkt: bytes) -> bytes:
     return bytes(b)
 
 
+def _fuzz_packets(rng: random.Random, n: int) -> list[bytes]:
+    corpus = _corpus()
+    out = []
+    for _ in range(n):
+        k = rng.random()
+        if k < 0.3:
+            pkt = bytes(rng.randrange(256) for _ in range(rng.randrange(1, 300)))
+        elif k < 0.4:  # random bytes behind a MAVLink 2 magic
+            pkt = b"\xfd" + bytes(rng.randrange(256) for _ in range(rng.randrange(300)))
+        else:
+            pkt = _mutate(rng, rng.choice(corpus))
+        out.append(pkt or b"\x00")
+    return out
+
+
 def test_fuzz_100k_packets_no_crash_no_state_change(tmp_path: Path) -> None:
+    """100 000 corrupt packets handed to the endpoint's datagram handler (``feed``, what
+    the socket thread calls for each datagram): every one is counted, none raises, none
+    changes the plan, the parameters, arming or the stored missions and flights. The
+    socket path is then checked with normal traffic (UDP may drop a flood on a loaded
+    machine, so the flood itself does not go through it)."""
     with twin_vehicle(tmp_path) as (svc, ep):
         m = gcs(ep.port)
         hello(m)
@@ -104,44 +126,17 @@ def test_fuzz_100k_packets_no_crash_no_state_change(tmp_path: Path) -> None:
             len(svc.list_missions()),
             len(svc.list_flights()),
         )
-        rng = random.Random(20261215)
-        corpus = _corpus()
-        sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        sent, n0 = 0, ep.stats["packets"]
-        t0 = time.monotonic()
-        while sent < N_FUZZ:
-            for _ in range(100):
-                k = rng.random()
-                if k < 0.3:
-                    pkt = bytes(rng.randrange(256) for _ in range(rng.randrange(1, 300)))
-                elif k < 0.4:  # random bytes behind a MAVLink 2 magic
-                    pkt = b"\xfd" + bytes(rng.randrange(256) for _ in range(rng.randrange(300)))
-                else:
-                    pkt = _mutate(rng, rng.choice(corpus))
-                if not pkt:
-                    pkt = b"\x00"
-                sock.sendto(pkt, ("127.0.0.1", ep.port))
-                sent += 1
-            # let the endpoint keep up (loopback buffers are finite): wait until it has
-            # caught up or stops making progress (a dropped datagram never arrives)
-            seen, still = ep.stats["packets"], time.monotonic()
-            while ep.stats["packets"] - n0 < sent - 200 and time.monotonic() - still < 0.3:
-                time.sleep(0.002)
-                if ep.stats["packets"] != seen:
-                    seen, still = ep.stats["packets"], time.monotonic()
-        deadline = time.monotonic() + 10
-        while ep.stats["packets"] - n0 < sent and time.monotonic() < deadline:
-            time.sleep(0.01)
-        wall = time.monotonic() - t0
-        received = ep.stats["packets"] - n0
-        sock.close()
-        print(f"fuzz: {sent} sent, {received} received in {wall:.1f} s, stats {ep.stats}")
-        assert sent >= N_FUZZ and received >= 0.99 * sent
-        assert ep.alive and ep.stats["errors"] == 0
-        # still answering normal traffic, and nothing changed. First drain what the vehicle
-        # streamed to this ground station meanwhile: a full socket buffer drops new replies
-        drain_end = time.monotonic() + 3
-        while m.recv_match(blocking=True, timeout=0.2) is not None and time.monotonic() < drain_end:
+        packets = _fuzz_packets(random.Random(20261215), N_FUZZ)
+        n0, errors0 = ep.stats["packets"], ep.stats["errors"]
+        peer = ("127.0.0.1", 9)  # a ground station that never listens (discard port)
+        for pkt in packets:
+            ep.feed(pkt, peer)
+        print(f"fuzz: {len(packets)} fed, stats {ep.stats}")
+        assert ep.stats["packets"] - n0 == N_FUZZ
+        assert ep.alive and ep.stats["errors"] == errors0 == 0
+        # still answering normal traffic, and nothing changed. First drop what the vehicle
+        # streamed to this ground station meanwhile (a full socket buffer drops replies)
+        while m.recv_match(blocking=False) is not None:
             pass
         hello(m)
         m.mav.param_request_read_send(1, 1, b"TWIN_SEED", -1)
@@ -158,6 +153,24 @@ def test_fuzz_100k_packets_no_crash_no_state_change(tmp_path: Path) -> None:
         )
         assert after == before
         assert command(m, mav.MAV_CMD_COMPONENT_ARM_DISARM, 1) == mav.MAV_RESULT_ACCEPTED
+
+
+def test_a_burst_over_udp_is_received_whole(tmp_path: Path) -> None:
+    """The socket path under a burst: 2 000 corrupt datagrams sent in batches of 100, each
+    batch waited for (bounded) before the next; loopback within the 1 MiB receive buffer
+    delivers all of them, and every one is counted."""
+    with twin_vehicle(tmp_path) as (_svc, ep):
+        packets = _fuzz_packets(random.Random(7), 2_000)
+        sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        n0 = ep.stats["packets"]
+        for i in range(0, len(packets), 100):
+            for pkt in packets[i : i + 100]:
+                sock.sendto(pkt, ("127.0.0.1", ep.port))
+            sent = i + 100
+            wait_until(lambda s=sent: ep.stats["packets"] - n0 >= s, 60, f"{sent} packets")
+        sock.close()
+        assert ep.stats["packets"] - n0 == len(packets) and ep.stats["errors"] == 0
+        assert ep.alive
 
 
 def test_each_session_is_a_tlog_that_pymavlink_and_mavlogdump_open(tmp_path: Path) -> None:
