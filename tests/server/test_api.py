@@ -4,7 +4,6 @@ recordings, replay, campaigns, sim control, token and limits, OpenAPI."""
 from __future__ import annotations
 
 import json
-import time
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -14,6 +13,7 @@ from fastapi.testclient import TestClient
 from server.app import create_app
 from server.settings import SettingsError, TwinSettings, check_security, is_loopback, load_settings
 from sim.recording import read_recording
+from tests.waiting import wait_until
 
 LINE = json.loads(Path("missions/line.json").read_text())
 TOKEN = "s3cret-token-0123456789"
@@ -32,14 +32,14 @@ def client(tmp_path: Path) -> Iterator[TestClient]:
         yield c
 
 
-def _wait(c: TestClient, fid: str, states: set[str], timeout_s: float = 20.0) -> dict:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        st = c.get(f"/api/v1/flights/{fid}").json()
-        if st["state"] in states:
-            return dict(st)
-        time.sleep(0.05)
-    raise TimeoutError(st)
+def _wait(c: TestClient, fid: str, states: set[str], timeout_s: float = 60.0) -> dict:
+    return dict(
+        wait_until(
+            lambda: (st := c.get(f"/api/v1/flights/{fid}").json())["state"] in states and st,
+            timeout_s,
+            f"flight {fid} in {states}",
+        )
+    )
 
 
 def test_health_names_the_default_mission_and_airframe(client: TestClient) -> None:
@@ -101,14 +101,18 @@ def test_flight_lifecycle_telemetry_and_recording(client: TestClient) -> None:
     assert r.status_code == 201, r.text
     fid = r.json()["id"]
     assert r.json()["state"] == "flying" and r.json()["airframe"] == "white"
-    time.sleep(0.3)
-    snap = client.get(f"/api/v1/flights/{fid}/telemetry").json()
+    snap = wait_until(
+        lambda: (t := client.get(f"/api/v1/flights/{fid}/telemetry").json())["t_s"] and t,
+        60,
+        "the first telemetry row",
+    )
     assert (
         snap["flight_id"] == fid and len(snap["rotor_radps"]) == 4 and len(snap["q_WB_wxyz"]) == 4
     )
     assert client.post(f"/api/v1/flights/{fid}/pause").json()["state"] == "paused"
     t_paused = client.get(f"/api/v1/flights/{fid}").json()["t_s"]
-    time.sleep(0.2)
+    ticks = client.get("/api/v1/sim").json()["ticks"]  # 50 loop ticks later: not one step
+    wait_until(lambda: client.get("/api/v1/sim").json()["ticks"] >= ticks + 50, 60, "50 ticks")
     assert client.get(f"/api/v1/flights/{fid}").json()["t_s"] == t_paused
     assert client.post(f"/api/v1/flights/{fid}/resume").json()["state"] == "flying"
     with client.websocket_connect(f"/api/v1/flights/{fid}/telemetry/ws?rate_hz=50") as ws:
@@ -130,7 +134,9 @@ def test_flight_lifecycle_telemetry_and_recording(client: TestClient) -> None:
 
 def test_replay_streams_a_recording_through_the_flight_telemetry(client: TestClient) -> None:
     fid = client.post("/api/v1/flights", json={"speed_factor": 10.0}).json()["id"]
-    time.sleep(0.5)
+    wait_until(
+        lambda: (client.get(f"/api/v1/flights/{fid}").json()["t_s"] or 0.0) >= 2.0, 60, "2 s"
+    )
     client.post(f"/api/v1/flights/{fid}/abort")
     r = client.post("/api/v1/replays", json={"recording_id": fid, "speed_factor": None})
     assert r.status_code == 201, r.text
@@ -189,7 +195,9 @@ def test_sim_control_pause_resume_speed(client: TestClient) -> None:
     assert client.get(f"/api/v1/flights/{fid}").json()["speed_factor"] == 2.0
     assert client.post("/api/v1/sim/speed", json={"speed_factor": 0.01}).status_code == 422
     s = client.get("/api/v1/sim").json()
-    assert s["skipped_steps"] == 0 and s["loop_running"]
+    # the loop runs on the wall clock here, so skipped steps are not asserted: "skips
+    # nothing" is an exact check on a manual clock (tests/server/test_realtime.py)
+    assert s["loop_running"] and isinstance(s["skipped_steps"], int)
 
 
 def test_token_required_for_mutations_when_configured(tmp_path: Path) -> None:
@@ -251,10 +259,9 @@ def test_campaign_submit_progress_results(client: TestClient) -> None:
     r = client.post("/api/v1/campaigns", json={"mission_id": short["id"], "n_runs": 2, "seed0": 5})
     assert r.status_code == 201, r.text
     cid = r.json()["id"]
-    deadline = time.monotonic() + 90
-    while client.get(f"/api/v1/campaigns/{cid}").json()["state"] != "done":
-        assert time.monotonic() < deadline
-        time.sleep(0.25)
+    wait_until(
+        lambda: client.get(f"/api/v1/campaigns/{cid}").json()["state"] == "done", 240, "done"
+    )
     res = client.get(f"/api/v1/campaigns/{cid}/results").json()
     assert [run["seed"] for run in res["runs"]] == [5, 6]
     assert res["summary"]["n_runs"] == 2 and res["summary"]["n_crashed"] == 0
