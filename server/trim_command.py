@@ -35,6 +35,8 @@ def run_trim(airframe: str, speed_mps: float, quiet: bool) -> dict[str, Any]:
         "table1_specific_power_W_per_kg": table.get(airframe) if speed_mps in (0.0, 10.0) else None,
         "residual": t.residual,
     }
+    t1 = out["table1_specific_power_W_per_kg"]
+    out["table1_difference_W_per_kg"] = sp - t1 if t1 else None
     con = Console(stderr=quiet)
     con.print(
         f"{airframe}: {'hover' if speed_mps == 0 else f'level flight at {speed_mps:g} m/s'}: "
@@ -42,8 +44,8 @@ def run_trim(airframe: str, speed_mps: float, quiet: bool) -> dict[str, Any]:
         f"rotors {', '.join(f'{w:.1f}' for w in t.omega_radps)} rad/s, "
         f"{t.power_W:.1f} W = {sp:.1f} W/kg"
         + (
-            f" (Table 1: {out['table1_specific_power_W_per_kg']:g} W/kg)"
-            if out["table1_specific_power_W_per_kg"]
+            f" (Table 1: {t1:g} W/kg; difference {sp - t1:+.1f} W/kg, {(sp - t1) / t1:+.1%})"
+            if t1
             else ""
         )
         + f", residual {t.residual:.1e}"

@@ -1,6 +1,7 @@
 """`twin` command line: bad input gives one line and exit code 2; --json ends with JSON."""
 
 import json
+import math
 import subprocess
 import sys
 from pathlib import Path
@@ -74,5 +75,13 @@ def test_trim_hover_json():
     r = run(["trim", "--airframe", "white", "--hover", "--json"])
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout.strip().splitlines()[-1])
-    assert out["rotor_radps"] == pytest.approx([271.03] * 4, abs=0.01)
-    assert out["specific_power_W_per_kg"] == pytest.approx(116.0)
+    # by hand, (28) in hover: 4 k c_PT0 (Omega R)^2 = m g, k = rho (pi R)^2 / 2, with
+    # m = 0.71 kg, R = 0.1016 m, c_PT0 = 0.0368 (Tables 1-3), rho 1.225, g 9.81
+    k = 0.5 * 1.225 * (math.pi * 0.1016) ** 2
+    omega = math.sqrt(0.71 * 9.81 / (4 * k * 0.0368)) / 0.1016  # 271.03 rad/s
+    assert out["rotor_radps"] == pytest.approx([omega] * 4, rel=1e-6)
+    assert out["specific_power_W_per_kg"] == pytest.approx(out["power_W"] / 0.71, rel=1e-12)
+    # 116 W/kg is the calibration point: its residual, printed with the difference
+    assert abs(out["table1_difference_W_per_kg"]) < 1e-9
+    printed = r.stdout + r.stderr  # the human line goes to stderr with --json
+    assert "difference +0.0 W/kg" in printed or "difference -0.0 W/kg" in printed

@@ -13,9 +13,7 @@ from missions.schema import load_mission
 from sim.annular.allocation_outer import air_frame, outer_allocation, solve_planar
 from sim.annular.model import pack
 from sim.annular.params import white
-from sim.annular.rotor import rotor_loads_B
 from sim.annular.wind_observer import aero_force_W
-from sim.annular.wing import wing_loads_B
 from sim.flight import fly
 from sim.rotations import dot_t
 
@@ -24,27 +22,49 @@ LINE = load_mission("missions/line.json")
 CIRCLE = load_mission("missions/circle.json")
 
 
-def test_aero_force_is_wing_plus_rotors_in_world_frame():
-    # GIVEN the vehicle pitched 80 deg toward +x (k_B almost along +x), flying at 10 m/s
-    # along x into a 3 m/s cross wind toward +y, hover rotor speeds
+def _yaw(psi: float):
+    c, s = math.cos(psi), math.sin(psi)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _quat_mul(a, b):
+    aw, ax, ay, az = a
+    bw, bx, by, bz = b
+    return (
+        aw * bw - ax * bx - ay * by - az * bz,
+        aw * bx + ax * bw + ay * bz - az * by,
+        aw * by - ax * bz + ay * bw + az * bx,
+        aw * bz + ax * by - ay * bx + az * bw,
+    )
+
+
+@pytest.mark.parametrize("psi_deg", [30.0, 90.0, 217.0])
+def test_aero_force_is_frame_and_galilean_invariant(psi_deg):
+    """Properties of any aerodynamic force, independent of how (11) and (26) are coded:
+    it depends on the air velocity w - v only (Galilean), it turns with the whole scene
+    (vehicle, velocity and wind yawed together by psi: F turns by psi), and it vanishes
+    with the air at rest and the rotors stopped."""
+    # GIVEN the vehicle pitched 80 deg toward +x, flying at 10 m/s into a 3 m/s cross wind
     th = math.radians(80.0)
     q = (math.cos(th / 2), 0.0, math.sin(th / 2), 0.0)  # rotation about +y by th
-    v_W = (10.0, 0.0, 0.0)
-    wind_W = (0.0, 3.0, 0.0)
+    v_W = np.array([10.0, 0.0, 0.0])
+    wind_W = np.array([0.0, 3.0, 0.0])
     omega = np.full(4, 300.0)
-    # WHEN the observer's model force is evaluated
-    F = aero_force_W(M, q, v_W, (0.0, 0.0, 0.0), omega, wind_W)
-    # THEN it equals the mean wing force (11) plus the four rotor forces (26), rotated to W,
-    # with the air velocity w - v expressed in B by hand: R_y(th)^T (-10, 3, 0)
-    c, s = math.cos(th), math.sin(th)
-    v_AB_B = (c * -10.0, 3.0, s * -10.0)
-    Fw, _m, _a, _v = wing_loads_B(M, v_AB_B, 0.0, 0.0, 0.0)
-    fx, fy, fz = Fw
-    for i in range(4):
-        Fi, _mi, _t, _q = rotor_loads_B(M, v_AB_B, 300.0, M.spin[i])
-        fx, fy, fz = fx + Fi[0], fy + Fi[1], fz + Fi[2]
-    expect = (c * fx + s * fz, fy, -s * fx + c * fz)
-    assert F == pytest.approx(expect, abs=1e-12)
+    F = np.array(aero_force_W(M, q, tuple(v_W), (0.0, 0.0, 0.0), omega, tuple(wind_W)))
+    assert np.linalg.norm(F) > 1.0  # a real force to compare
+    # Galilean: the same air velocity from another ground speed and wind
+    c = np.array([-4.0, 2.5, 1.0])
+    F_c = aero_force_W(M, q, tuple(v_W + c), (0.0, 0.0, 0.0), omega, tuple(wind_W + c))
+    assert np.array(F_c) == pytest.approx(F, abs=1e-9)
+    # yawed scene: q_psi q, R v, R w  ->  R F
+    psi = math.radians(psi_deg)
+    R = _yaw(psi)
+    q_psi = _quat_mul((math.cos(psi / 2), 0.0, 0.0, math.sin(psi / 2)), q)
+    F_psi = aero_force_W(M, q_psi, tuple(R @ v_W), (0.0, 0.0, 0.0), omega, tuple(R @ wind_W))
+    assert np.array(F_psi) == pytest.approx(R @ F, abs=1e-9)
+    # still air, rotors stopped: no force
+    F0 = aero_force_W(M, q, (1.0, 2.0, 0.0), (0.0, 0.0, 0.0), np.zeros(4), (1.0, 2.0, 0.0))
+    assert np.array(F0) == pytest.approx(np.zeros(3), abs=1e-12)
 
 
 def test_restart_finds_the_braking_solution_newton_misses():

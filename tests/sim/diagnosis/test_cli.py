@@ -12,6 +12,7 @@ from sim.diagnosis.proof import _mission
 from sim.effects.fly import fly_spec
 from sim.effects.override import parse_airframe
 from sim.recording import write_recording
+from tests.tools import skip_absent_data
 
 LOGS = Path(__file__).resolve().parents[4] / "shared" / "data" / "real-logs"
 
@@ -47,12 +48,16 @@ def test_diagnose_writes_report_correction_and_json(tmp_path: Path, capsys) -> N
     )
 
 
+def test_a_real_px4_log_without_airframe_is_one_line_exit_2(capsys) -> None:
+    ulg = LOGS / "sample_log_small.ulg"
+    if not ulg.exists():  # the shared real logs are not part of a clone
+        skip_absent_data(f"real PX4 log {ulg} (../shared/data/real-logs)")
+    assert "field 'airframe'" in _bad(["diagnose", str(ulg)], capsys)
+
+
 def test_bad_input_is_one_line_exit_2(tmp_path: Path, capsys) -> None:
     assert "does not exist" in _bad(["diagnose", str(tmp_path / "nope.csv")], capsys)
     assert "field 'recording'" in _bad(["diagnose"], capsys)
-    if (LOGS / "sample_log_small.ulg").exists():
-        err = _bad(["diagnose", str(LOGS / "sample_log_small.ulg")], capsys)
-        assert "field 'airframe'" in err
     f = tmp_path / "a.json"
     f.write_text('{"format": "twin-airframe", "version": 1, "base": "pink"}')
     spec = parse_airframe({"format": "twin-airframe", "version": 1, "base": "white"})

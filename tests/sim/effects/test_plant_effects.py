@@ -187,14 +187,19 @@ def test_battery_sag_terminal_voltage_satisfies_ohms_law() -> None:
     om = np.array([300.0, 320.0, 280.0, 340.0])
     V = terminal_voltage(M, u, om)
     d = u / M.V_batt
-    current = np.sum(d * (d * V - M.K_m * om) / M.R_m) / M.eta_esc
-    assert V == pytest.approx(M.V_batt - 0.2 * current, rel=1e-12)
+    # by hand: I is linear in V, so V = V0 - R_int I(V) has the closed form
+    # V = (V0 + R_int K_m sum(d om) / (R_m eta)) / (1 + R_int sum(d^2) / (R_m eta))
+    k = 0.2 / (M.R_m * M.eta_esc)
+    V_hand = (M.V_batt + k * M.K_m * np.sum(d * om)) / (1.0 + k * np.sum(d * d))
+    assert V == pytest.approx(V_hand, rel=1e-12)
+    current = np.sum(d * (d * V_hand - M.K_m * om) / M.R_m) / M.eta_esc
+    assert V_hand == pytest.approx(M.V_batt - 0.2 * current, rel=1e-12)  # Ohm's law
     assert V < M.V_batt
     # the motors get d_i V: the rotor accelerations fall by K_m (u_i - d_i V) / (R_m J_P)
     x = _state(omega=300.0)
     x[13:] = om
     dd = _dx_eta(pack(p), x, np.zeros(3), u) - _dx_eta(M, x, np.zeros(3), u)
-    assert dd[13:] == pytest.approx(M.K_m * (u - d * V) / (M.R_m * M.J_P), rel=1e-9)
+    assert dd[13:] == pytest.approx(M.K_m * (u - d * V_hand) / (M.R_m * M.J_P), rel=1e-9)
 
 
 def test_slipstream_adds_disc_loading_times_wing_coefficients() -> None:

@@ -78,7 +78,16 @@ def test_unit_noise_mistake_would_be_caught():
 
     cov = discretise(ss, 1e-3).stationary_output_covariance()
     assert cov[0, 0] == pytest.approx(s.sigma_u_mps**2, rel=1e-9)
-    assert NOISE_INTENSITY == pytest.approx(math.pi)
+    # second method: the continuous Lyapunov equation A P + P A^T + pi B B^T = 0 (the
+    # pi-form gains need white noise of intensity pi), solved by scipy, gives sigma_u^2 too;
+    # with unit intensity it would give sigma_u^2 / pi, the mistake
+    from scipy.linalg import solve_continuous_lyapunov
+
+    P = solve_continuous_lyapunov(ss.A, -math.pi * ss.B @ ss.B.T)
+    assert (ss.C @ P @ ss.C.T)[0, 0] == pytest.approx(s.sigma_u_mps**2, rel=1e-9)
+    P1 = solve_continuous_lyapunov(ss.A, -ss.B @ ss.B.T)
+    assert (ss.C @ P1 @ ss.C.T)[0, 0] == pytest.approx(s.sigma_u_mps**2 / math.pi, rel=1e-9)
+    assert NOISE_INTENSITY * (ss.C @ P1 @ ss.C.T)[0, 0] == pytest.approx(s.sigma_u_mps**2)
 
 
 def test_van_loan_and_lyapunov_form_agree():
