@@ -4,8 +4,9 @@ time): no generated request, valid or not, gets a 5xx response."""
 from __future__ import annotations
 
 import subprocess
-import sys
 from pathlib import Path
+
+from tests.tools import require_tool
 
 from .live_server import live_server
 
@@ -13,8 +14,7 @@ MAX_TIME_S = 30
 
 
 def test_schemathesis_finds_no_server_error(tmp_path: Path) -> None:
-    st = Path(sys.executable).parent / "st"
-    assert st.exists(), "schemathesis (test extra) is not installed"
+    st = require_tool("schemathesis")
     with live_server(tmp_path / "data") as srv:
         r = subprocess.run(
             [

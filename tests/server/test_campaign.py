@@ -12,6 +12,7 @@ from pathlib import Path
 import pytest
 
 from server.campaign.stats import aggregate, clopper_pearson, paired
+from tests.tools import require_tool
 
 TWIN = [sys.executable, "-m", "server.cli"]
 
@@ -123,7 +124,7 @@ def test_interrupted_campaign_keeps_rows_and_resumes(tmp_path: Path, sig):
 
 @pytest.mark.slow
 def test_dask_backend_on_a_local_cluster_gives_the_same_rows(tmp_path: Path):
-    distributed = pytest.importorskip("distributed")
+    distributed = require_tool("distributed")
     from missions.scenarios import load_scenario
     from missions.schema import load_mission
     from server.campaign.runner import run_campaign

@@ -13,6 +13,8 @@ from pathlib import Path
 
 import pytest
 
+from tests.tools import require_tool
+
 from .mavlink_link import HOME, free_udp_port, mav, twin_vehicle
 
 pytestmark = pytest.mark.slow
@@ -99,7 +101,7 @@ def test_mavsdk_flies_takeoff_waypoints_a_loiter_turns_circle_and_landing(
     """Issue 8's must-show: MAVSDK-Python uploads take-off, two waypoints, a LOITER_TURNS
     circle and a landing, downloads it back identical, arms, starts it, and sees through
     telemetry the vehicle reach each waypoint and fly the circle at its radius (+-1 m)."""
-    pytest.importorskip("mavsdk")
+    require_tool("mavsdk")
     port, grpc = free_udp_port(), free_udp_port()
     with twin_vehicle(tmp_path, target_ports=(port,), speed_factor=5.0) as (svc, ep):
         t0 = time.monotonic()
@@ -161,9 +163,7 @@ def _rows(text: str) -> list[list[float]]:
 
 
 def test_mavproxy_loads_a_wpl_file_and_lists_it_back(tmp_path: Path) -> None:
-    exe = Path(sys.executable).with_name("mavproxy.py")
-    if not exe.exists():
-        pytest.skip("MAVProxy not installed")
+    exe = require_tool("MAVProxy")
     port = free_udp_port()
     lat1 = 47.398012  # ~30 m north of home; 6 decimals, as MAVProxy saves WPL files
     length_m = HOME.to_enu(round(lat1 * 1e7), round(HOME.lon_deg * 1e7))[1]

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import contextlib
 import os
-import shutil
 import socket
 import subprocess
 import sys
@@ -21,6 +20,8 @@ from typing import Any
 
 import httpx
 import pytest
+
+from tests.tools import require_tool
 
 REPO = Path(__file__).resolve().parents[2]
 ARTIFACTS = REPO / "out" / "test-artifacts" / "console"
@@ -105,10 +106,8 @@ def twin(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Twin]:
 
 @pytest.fixture(scope="module")
 def browser() -> Iterator[Any]:
-    exe = shutil.which("chromium")
-    if exe is None:
-        pytest.fail("Debian's chromium is required (apt-get install -y chromium; .ci/run does)")
-    from playwright.sync_api import sync_playwright
+    exe = str(require_tool("chromium"))  # Debian's package; .ci/run installs it
+    sync_playwright = require_tool("playwright").sync_playwright
 
     with sync_playwright() as p:
         b = p.chromium.launch(executable_path=exe, headless=True, args=CHROMIUM_ARGS)

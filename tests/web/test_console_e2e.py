@@ -27,7 +27,6 @@ from tests.web.conftest import REPO, VIEWPORT, Twin
 
 pytestmark = pytest.mark.slow
 LOCAL_HOSTS = {"127.0.0.1", "localhost", "[::1]", "::1"}
-MIN_POSE_MSGS_PER_S = 30.0
 
 
 class Console:
@@ -181,13 +180,16 @@ def test_rest_flight_appears_in_every_browser_and_the_vehicle_moves(
     assert np.linalg.norm(np.subtract(p1, p0)) > 1.0
     scene = (slice(0, VIEWPORT["height"]), slice(0, 680))  # left of the GUI panel
     assert _diff(a[scene], b[scene]) > 0.05  # the drawn vehicle (and trail) moved
-    # pose stream: websocket messages per second reaching the browser mid-flight
+    # pose stream: websocket messages keep reaching the browser mid-flight. Their rate is
+    # measured and kept as an artefact (printed with -s), never asserted: it depends on
+    # the machine's load; rates are exact checks on a manual clock elsewhere.
     n0, t0 = console.frames, time.monotonic()
     console.pump(3000)
     rate = (console.frames - n0) / (time.monotonic() - t0)
     (artifacts / "pose-rate.json").write_text(json.dumps({"messages_per_s": rate}))
+    print(f"pose messages reaching the browser: {rate:.1f} per s (measured, not asserted)")
     assert twin.get(f"/flights/{f['id']}")["state"] in ("flying", "landing")
-    assert rate >= MIN_POSE_MSGS_PER_S, rate
+    assert console.frames > n0
     _abort_all(twin)
 
 
@@ -403,8 +405,11 @@ def test_diagnosis_and_campaign_results_are_viewable(
     page.get_by_role("tab", name="Records").click()
     _choose(console, "Recording", rid)
     page.get_by_role("button", name="Diagnose recording").click()
-    done = _until(lambda: [d for d in twin.get("/diagnoses")
-                           if d["id"] == rid and d["state"] != "running"], console.pump, 120.0)
+    done = _until(
+        lambda: [d for d in twin.get("/diagnoses") if d["id"] == rid and d["state"] != "running"],
+        console.pump,
+        120.0,
+    )
     assert done[0]["state"] == "done", done  # fmt: skip
     link = page.get_by_role("link", name="open report")
     link.first.wait_for(timeout=20_000)

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from sim.recording import MAGIC, write_recording
+from tests.tools import require_tool
 
 from .builders import sample_columns, sample_meta
 
@@ -40,7 +41,7 @@ def test_csv_module_and_json(recording: tuple[Path, dict[str, np.ndarray]]) -> N
 
 
 def test_pandas_read_csv_with_comment(recording: tuple[Path, dict[str, np.ndarray]]) -> None:
-    pd = pytest.importorskip("pandas")
+    pd = require_tool("pandas")
     path, cols = recording
     df = pd.read_csv(path, comment="#")
     np.testing.assert_allclose(df["v_W_mps_y"].to_numpy(), cols["v_W_mps_y"], rtol=5e-9)
