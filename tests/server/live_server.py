@@ -9,11 +9,12 @@ import signal
 import socket
 import subprocess
 import sys
-import time
 from collections.abc import Iterator
 from pathlib import Path
 
 import httpx
+
+from tests.waiting import wait_until
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -47,16 +48,16 @@ class LiveServer:
         )  # fmt: skip
 
     def wait_ready(self, timeout_s: float = 240.0) -> dict:
-        deadline = time.monotonic() + timeout_s
-        while time.monotonic() < deadline:
+        def ready() -> dict | None:
             if self.proc.poll() is not None:
                 raise RuntimeError(f"server exited with {self.proc.returncode}")
             with contextlib.suppress(httpx.HTTPError):
                 r = httpx.get(f"{self.url}/health", timeout=2.0)
                 if r.status_code == 200 and r.json()["ready"]:
                     return dict(r.json())
-            time.sleep(0.2)
-        raise TimeoutError("server did not become ready")
+            return None
+
+        return wait_until(ready, timeout_s, "the server to be ready", poll_s=0.2)
 
     def kill9(self) -> None:
         self.proc.send_signal(signal.SIGKILL)

@@ -6,13 +6,13 @@ import signal
 import subprocess
 import sys
 import threading
-import time
 from pathlib import Path
 
 import pytest
 
 from server.campaign.stats import aggregate, clopper_pearson, paired
 from tests.tools import require_tool
+from tests.waiting import wait_until
 
 TWIN = [sys.executable, "-m", "server.cli"]
 
@@ -65,11 +65,11 @@ def _lines(path: Path) -> list[str]:
 
 
 def _wait_rows(path: Path, n: int, proc: subprocess.Popen, timeout_s: float = 240.0) -> None:
-    t0 = time.monotonic()
-    while len(_lines(path)) < n:
+    def enough() -> bool:
         assert proc.poll() is None, proc.communicate()
-        assert time.monotonic() - t0 < timeout_s
-        time.sleep(0.05)
+        return len(_lines(path)) >= n
+
+    wait_until(enough, timeout_s, f"{n} rows", poll_s=0.05)
 
 
 @pytest.mark.slow

@@ -6,7 +6,6 @@ written is refused."""
 from __future__ import annotations
 
 import json
-import time
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -16,6 +15,7 @@ from fastapi.testclient import TestClient
 from server.app import create_app
 from server.settings import TwinSettings
 from server.storage.layout import DataDir, PathEscapeError
+from tests.waiting import wait_until
 
 pytestmark = pytest.mark.slow
 SHORT = {**json.loads(Path("missions/line.json").read_text()), "name": "short-diag",
@@ -39,13 +39,7 @@ def client(tmp_path: Path) -> Iterator[TestClient]:
 
 
 def _until(cond, timeout_s: float):  # type: ignore[no-untyped-def]
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        v = cond()
-        if v:
-            return v
-        time.sleep(0.2)
-    raise TimeoutError
+    return wait_until(cond, timeout_s, "the diagnosis", poll_s=0.2)
 
 
 def test_diagnose_a_recording_then_list_and_open_its_report(client: TestClient) -> None:

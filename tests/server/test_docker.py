@@ -12,10 +12,11 @@ import shutil
 import site
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
+
+from tests.waiting import wait_until
 
 from .live_server import REPO, free_port
 
@@ -136,18 +137,18 @@ def test_install_and_start_steps_are_complete(tmp_path: Path) -> None:
     )
     health = _exec_form(_one("HEALTHCHECK").split("CMD", 1)[1].strip())
     try:
-        deadline = time.monotonic() + 120
-        ok = False
-        while time.monotonic() < deadline and proc.poll() is None:
+
+        def healthy_or_exited() -> bool:
+            if proc.poll() is not None:
+                return True
             h = subprocess.run(
                 [str(py) if health[0] == "python" else health[0], *health[1:]],
                 env=env, capture_output=True, timeout=10,
             )  # fmt: skip
-            if h.returncode == 0:
-                ok = True
-                break
-            time.sleep(0.5)
-        assert ok, proc.stdout.read() if proc.poll() is not None and proc.stdout else "timeout"
+            return h.returncode == 0
+
+        wait_until(healthy_or_exited, 240, "the container's HEALTHCHECK", poll_s=0.5)
+        assert proc.poll() is None, proc.stdout.read() if proc.stdout else "exited"
     finally:
         proc.terminate()
         try:

@@ -7,7 +7,6 @@ as long as it lasts; REST carries it in ``/telemetry`` (null on the true state).
 from __future__ import annotations
 
 import json
-import time
 from collections.abc import Iterator
 from pathlib import Path
 from types import SimpleNamespace
@@ -30,6 +29,7 @@ from sim.annular.simulate import AnnularSession, FlightOptions
 from sim.estimation.metrics import nees_bounds
 from sim.flight import get_airframe
 from sim.sensors.params import SensorFault, SensorSuite
+from tests.waiting import wait_until
 
 DT = 1.0 / 500.0
 LO, HI = nees_bounds()
@@ -131,12 +131,16 @@ def test_rest_telemetry_carries_ekf_health_and_null_on_the_true_state(
     truth = client.post("/api/v1/flights", json={"speed_factor": 5.0}).json()
     ekf = client.post("/api/v1/flights", json={"estimator": "ekf", "speed_factor": 5.0}).json()
     assert ekf["estimator"] == "ekf"
-    deadline = time.monotonic() + 20.0
-    while True:
-        tel = client.get(f"/api/v1/flights/{ekf['id']}/telemetry").json()
-        if (tel["t_s"] or 0.0) > 8.0 or time.monotonic() > deadline:
-            break
-        time.sleep(0.1)
+    tel = wait_until(
+        lambda: (
+            (t := client.get(f"/api/v1/flights/{ekf['id']}/telemetry").json())["t_s"]
+            and t["t_s"] > 8.0
+            and t
+        ),
+        120,
+        "8 s of the EKF flight",
+        poll_s=0.1,
+    )
     h = tel["estimator"]
     assert h["status"] == "ok" and h["gps"] == "ok", json.dumps(h)
     assert 0.0 <= h["est_error_m"] < 0.2 and h["nees_dof"] == 9

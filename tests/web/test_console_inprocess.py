@@ -4,7 +4,6 @@ export writes a ``.viser`` file and an HTML player with the scene embedded."""
 
 from __future__ import annotations
 
-import time
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -12,6 +11,7 @@ import pytest
 
 from server.service import TwinService
 from server.settings import TwinSettings
+from tests.waiting import wait_until
 from web.console import Console
 
 pytestmark = pytest.mark.slow
@@ -31,10 +31,7 @@ def console(tmp_path: Path) -> Iterator[Console]:
 
 
 def _wait(cond: object, timeout_s: float) -> None:
-    deadline = time.monotonic() + timeout_s
-    while not cond():  # type: ignore[operator]
-        assert time.monotonic() < deadline, "timed out"
-        time.sleep(0.05)
+    wait_until(cond, timeout_s, "the console", poll_s=0.05)  # type: ignore[arg-type]
 
 
 def test_publisher_draws_a_windy_flight_then_scrubs_and_exports(console: Console) -> None:
