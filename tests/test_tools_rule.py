@@ -12,7 +12,7 @@ import pytest
 from tests import tools
 
 REPO = Path(__file__).resolve().parents[1]
-INNER = '''
+INNER = """
 from tests import tools
 tools.TOOLS["no-such-tool"] = ("module", "no_such_module_for_issue_18", "nowhere")
 
@@ -23,7 +23,7 @@ def test_needs_the_tool():
 
 def test_needs_absent_data():
     tools.skip_absent_data("a log that is not here")
-'''
+"""
 
 
 def _inner(tmp_path: Path, ci: str) -> subprocess.CompletedProcess[str]:
