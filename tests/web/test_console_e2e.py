@@ -27,6 +27,7 @@ from tests.web.conftest import REPO, VIEWPORT, Twin
 
 pytestmark = pytest.mark.slow
 LOCAL_HOSTS = {"127.0.0.1", "localhost", "[::1]", "::1"}
+SHOT_TIMEOUT_MS = 180_000
 
 
 class Console:
@@ -61,7 +62,9 @@ class Console:
 
     def shot(self, path: Path | None = None) -> np.ndarray:
         self.dismiss_notifications()
-        png = self.page.screenshot(path=str(path) if path else None)
+        # SwiftShader renders the frame on the CPU: on a loaded 2-core machine a screenshot
+        # can take far longer than playwright's default 30 s (a bounded wait, not a rate)
+        png = self.page.screenshot(path=str(path) if path else None, timeout=SHOT_TIMEOUT_MS)
         return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), dtype=float)
 
     def pump(self, ms: int) -> None:
