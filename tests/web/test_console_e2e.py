@@ -35,6 +35,8 @@ class Console:
 
     def __init__(self, browser: Any, twin: Twin) -> None:
         self.page = browser.new_page(viewport=VIEWPORT)
+        # clicks and screenshots wait for SwiftShader's CPU rendering: bounded, generous
+        self.page.set_default_timeout(SHOT_TIMEOUT_MS)
         self.requests: list[str] = []
         self.frames = 0
         self.page.on("request", lambda r: self.requests.append(r.url))
