@@ -32,7 +32,7 @@ from missions.schema import (
     load_any_mission,
     load_mission,
 )
-from server.realtime.clock import RunClock, check_speed_factor
+from server.realtime.clock import WALL_CLOCK, Clock, RunClock, check_speed_factor
 from server.realtime.loop import RealtimeLoop
 from server.realtime.runs import FlightRun, ReplayRun
 from server.service import example_missions
@@ -92,9 +92,12 @@ class TwinService:
     ----------
     settings : TwinSettings
         Data directory, limits, loop timing.
+    clock : Clock, optional
+        Time source of the real-time loop (the wall clock by default; tests pass a
+        :class:`~server.realtime.clock.ManualClock` and start with ``loop_thread=False``).
     """
 
-    def __init__(self, settings: TwinSettings) -> None:
+    def __init__(self, settings: TwinSettings, clock: Clock = WALL_CLOCK) -> None:
         self.settings = settings
         self.data = DataDir(settings.data_dir).ensure()
         self.db = Database(self.data.database)
@@ -105,7 +108,10 @@ class TwinService:
         self.campaigns = CampaignRunner(self.campaign_store)
         self.diagnoses = DiagnosisRunner(self.data)
         self.loop = RealtimeLoop(
-            settings.tick_period_s, settings.max_catch_up_s, on_finished=self._on_finished
+            settings.tick_period_s,
+            settings.max_catch_up_s,
+            on_finished=self._on_finished,
+            clock=clock,
         )
         self._runs: dict[str, Run] = {}
         self._lock = threading.RLock()
@@ -117,13 +123,17 @@ class TwinService:
         self.campaign_store.interrupt_running()
 
     # ------------------------------------------------------------------ lifecycle
-    def start(self) -> None:
+    def start(self, loop_thread: bool = True) -> None:
         """Store the default mission (``default_mission_file``, else the paper's line
         ``missions/line.json``), start the loop, and load the compiled kernel in the
-        background (``health()["ready"]`` tells when; flights wait for it)."""
+        background (``health()["ready"]`` tells when; flights wait for it).
+
+        With ``loop_thread=False`` the loop's thread is not started: the caller (a test on
+        a manual clock) steps the runs with ``self.loop.tick()``."""
         path = self.settings.default_mission_file or example_missions.default_mission_path()
         self.default_mission_id = self._ensure_mission_file(path, "default_mission_file")
-        self.loop.start()
+        if loop_thread:
+            self.loop.start()
         threading.Thread(target=self._warm_up_logged, name="twin-warm-up", daemon=True).start()
 
     def wait_ready(self, timeout_s: float | None = None) -> bool:

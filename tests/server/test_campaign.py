@@ -6,12 +6,13 @@ import signal
 import subprocess
 import sys
 import threading
-import time
 from pathlib import Path
 
 import pytest
 
 from server.campaign.stats import aggregate, clopper_pearson, paired
+from tests.tools import require_tool
+from tests.waiting import wait_until
 
 TWIN = [sys.executable, "-m", "server.cli"]
 
@@ -64,11 +65,11 @@ def _lines(path: Path) -> list[str]:
 
 
 def _wait_rows(path: Path, n: int, proc: subprocess.Popen, timeout_s: float = 240.0) -> None:
-    t0 = time.monotonic()
-    while len(_lines(path)) < n:
+    def enough() -> bool:
         assert proc.poll() is None, proc.communicate()
-        assert time.monotonic() - t0 < timeout_s
-        time.sleep(0.05)
+        return len(_lines(path)) >= n
+
+    wait_until(enough, timeout_s, f"{n} rows", poll_s=0.05)
 
 
 @pytest.mark.slow
@@ -123,7 +124,7 @@ def test_interrupted_campaign_keeps_rows_and_resumes(tmp_path: Path, sig):
 
 @pytest.mark.slow
 def test_dask_backend_on_a_local_cluster_gives_the_same_rows(tmp_path: Path):
-    distributed = pytest.importorskip("distributed")
+    distributed = require_tool("distributed")
     from missions.scenarios import load_scenario
     from missions.schema import load_mission
     from server.campaign.runner import run_campaign
