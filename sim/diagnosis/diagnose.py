@@ -388,14 +388,16 @@ def diagnose(
                 # refitted against the re-linearised model: its increment on the total
                 fits[e] = tuple(x + tot for x in fits[e])
     ctx = L.ctx
+    # the re-linearised effects: their totals sit in the model the design is built on
+    totals = {"steady_wind": wind_total, "motor_lag": np.array([lag_total]),
+              "thrust_axis_misalignment": tilt_total}  # fmt: skip
+
+    def increments(th: dict) -> dict:
+        """Parameters as increments on the re-linearised model (totals removed)."""
+        return {e: v - totals[e] if e in totals else v for e, v in th.items()}
+
     theta = {e: f[0] for e, f in fits.items()}
-    theta_inc = dict(theta)
-    if "steady_wind" in theta_inc:
-        theta_inc["steady_wind"] = theta["steady_wind"] - wind_total
-    if "thrust_axis_misalignment" in theta_inc:
-        theta_inc["thrust_axis_misalignment"] = theta["thrust_axis_misalignment"] - tilt_total
-    if "motor_lag" in theta_inc:
-        theta_inc["motor_lag"] = theta["motor_lag"] - lag_total
+    theta_inc = increments(theta)
     demoted: list[dict[str, Any]] = []
     notes: list[dict[str, Any]] = []
     refused: list[dict[str, Any]] = list(sel.refused)
@@ -405,20 +407,11 @@ def diagnose(
         sel = (
             _refit_selection(d, _drop(sel, gone)) if len(gone) < len(sel.ids) else _drop(sel, gone)
         )
-        keep_tot = {e: fits[e] for e in ("steady_wind", "motor_lag", "thrust_axis_misalignment")
-                    if e in sel.ids}  # fmt: skip
+        keep_tot = {e: fits[e] for e in totals if e in sel.ids}
         fits = fit_with_ci(d, sel.fitted) if sel.fitted else {}
         fits.update(keep_tot)  # the refined totals stay (the design is linearised there)
         theta = {e: f[0] for e, f in fits.items()}
-        theta_inc = dict(theta)
-        if "steady_wind" in theta_inc:
-            theta_inc["steady_wind"] = theta["steady_wind"] - wind_total
-        if "motor_lag" in theta_inc:
-            theta_inc["motor_lag"] = theta["motor_lag"] - lag_total
-        if "thrust_axis_misalignment" in theta_inc:
-            theta_inc["thrust_axis_misalignment"] = (
-                theta["thrust_axis_misalignment"] - tilt_total
-            )
+        theta_inc = increments(theta)
 
     def contributions(c) -> dict[str, NDArray[np.float64]]:
         out = {}
@@ -483,12 +476,8 @@ def diagnose(
         for e in sel.ids:
             rest = [x for x in sel.ids if x != e]
             th_r = fit_theta(d, [*sel.offsets, *rest]) if rest else {}
-            if "steady_wind" in th_r:  # the design is linearised about the refined totals
-                th_r["steady_wind"] = th_r["steady_wind"] + wind_total
-            if "motor_lag" in th_r:
-                th_r["motor_lag"] = th_r["motor_lag"] + lag_total
-            if "thrust_axis_misalignment" in th_r:
-                th_r["thrust_axis_misalignment"] = th_r["thrust_axis_misalignment"] + tilt_total
+            # the design is linearised about the refined totals
+            th_r = {e: v + totals[e] if e in totals else v for e, v in th_r.items()}
             trial[e] = held_worst(rest, th_r)[0] if rest else 1.0
         e_out = min(trial, key=lambda e: trial[e])
         refused.append({"effect": e_out, "axis": AXES[a_w], "nrmse_ratio": ratio,
