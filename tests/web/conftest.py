@@ -35,31 +35,49 @@ CHROMIUM_ARGS = [
 VIEWPORT = {"width": 1024, "height": 640}
 
 
-def _free_port() -> int:
+def free_port(host: str = "127.0.0.1") -> int:
+    """A TCP port free on ``host`` now."""
     with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
-        s.bind(("127.0.0.1", 0))
+        s.bind((host, 0))
         return int(s.getsockname()[1])
 
 
 class Twin:
-    """A ``twin serve`` subprocess with the console; ``base`` is ``http://127.0.0.1:P``."""
+    """A ``twin serve`` subprocess with the console; ``base`` is ``http://HOST:P``.
 
-    def __init__(self, data_dir: Path) -> None:
-        self.port = _free_port()
-        self.base = f"http://127.0.0.1:{self.port}"
+    ``mission=None`` starts it without ``--mission`` (the server's own default);
+    ``token`` sets ``TWIN_API_TOKEN`` and sends it with every request; ``env`` adds
+    settings (e.g. ``TWIN_MAX_CONCURRENT_FLIGHTS``)."""
+
+    def __init__(
+        self,
+        data_dir: Path,
+        host: str = "127.0.0.1",
+        mission: str | None = "missions/line.json",
+        token: str | None = None,
+        env: dict[str, str] | None = None,
+    ) -> None:
+        self.port = free_port(host)
+        self.base = f"http://{host}:{self.port}"
         self.api = f"{self.base}/api/v1"
         self.data_dir = data_dir
-        env = {k: v for k, v in os.environ.items() if not k.startswith("TWIN_")}
-        env.update(TWIN_VIEWER_PORT=str(_free_port()))
+        self.viewer_port = free_port()
+        self.headers = {"authorization": f"Bearer {token}"} if token else {}
+        penv = {k: v for k, v in os.environ.items() if not k.startswith("TWIN_")}
+        penv.update(TWIN_VIEWER_PORT=str(self.viewer_port), **(env or {}))
+        if token:
+            penv["TWIN_API_TOKEN"] = token
         if "TWIN_JIT_CACHE_DIR" in os.environ:
-            env["TWIN_JIT_CACHE_DIR"] = os.environ["TWIN_JIT_CACHE_DIR"]
+            penv["TWIN_JIT_CACHE_DIR"] = os.environ["TWIN_JIT_CACHE_DIR"]
         self.log_path = data_dir.parent / "server.log"
         self._log = self.log_path.open("w")
+        argv = [sys.executable, "-m", "server.cli", "serve", "--host", host,
+                "--port", str(self.port), "--data-dir", str(data_dir)]  # fmt: skip
+        if mission is not None:
+            argv += ["--mission", mission]
         self.proc = subprocess.Popen(
-            [sys.executable, "-m", "server.cli", "serve", "--port", str(self.port),
-             "--data-dir", str(data_dir), "--mission", "missions/line.json"],
-            cwd=REPO, env=env, stdout=self._log, stderr=subprocess.STDOUT,
-        )  # fmt: skip
+            argv, cwd=REPO, env=penv, stdout=self._log, stderr=subprocess.STDOUT
+        )
 
     def wait_ready(self, timeout_s: float = 150.0) -> None:
         deadline = time.monotonic() + timeout_s
@@ -74,12 +92,13 @@ class Twin:
         raise TimeoutError("twin serve did not become ready")
 
     def get(self, path: str) -> Any:
-        r = httpx.get(f"{self.api}{path}", timeout=10.0)
+        r = httpx.get(f"{self.api}{path}", timeout=10.0, headers=self.headers)
         r.raise_for_status()
         return r.json()
 
     def post(self, path: str, body: Any = None) -> Any:
-        r = httpx.post(f"{self.api}{path}", json=body if body is not None else {}, timeout=10.0)
+        r = httpx.post(f"{self.api}{path}", json=body if body is not None else {}, timeout=10.0,
+                       headers=self.headers)  # fmt: skip
         r.raise_for_status()
         return r.json()
 

@@ -13,21 +13,16 @@ user acts again. Every wait is bounded; no rate is asserted.
 from __future__ import annotations
 
 import contextlib
-import os
 import re
-import socket
-import subprocess
-import sys
 import time
 from collections.abc import Callable, Iterator
-from pathlib import Path
 from typing import Any
 from urllib.parse import urlparse
 
 import httpx
 import pytest
 
-from tests.web.conftest import REPO, VIEWPORT
+from tests.web.conftest import REPO, VIEWPORT, Twin
 
 pytestmark = pytest.mark.slow
 HOST = "127.0.0.2"
@@ -35,70 +30,11 @@ TOKEN = "e2e-proxy-token-0123456789abcdef"
 EXAMPLE_FILES = ("line.json", "circle.json", "turbine_inspection.json", "waypoints_example.json")
 
 
-def _free_port(host: str) -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
-        s.bind((host, 0))
-        return int(s.getsockname()[1])
-
-
-class TokenTwin:
-    """``twin serve --host 127.0.0.2`` with a token, no ``--mission``, one flight at a time."""
-
-    def __init__(self, data_dir: Path) -> None:
-        self.port = _free_port(HOST)
-        self.base = f"http://{HOST}:{self.port}"
-        self.api = f"{self.base}/api/v1"
-        self.viewer_port = _free_port("127.0.0.1")
-        env = {k: v for k, v in os.environ.items() if not k.startswith("TWIN_")}
-        if "TWIN_JIT_CACHE_DIR" in os.environ:
-            env["TWIN_JIT_CACHE_DIR"] = os.environ["TWIN_JIT_CACHE_DIR"]
-        env.update(TWIN_API_TOKEN=TOKEN, TWIN_VIEWER_PORT=str(self.viewer_port),
-                   TWIN_MAX_CONCURRENT_FLIGHTS="1")  # fmt: skip
-        self.log_path = data_dir.parent / "server.log"
-        self._log = self.log_path.open("w")
-        self.proc = subprocess.Popen(
-            [sys.executable, "-m", "server.cli", "serve", "--host", HOST, "--port",
-             str(self.port), "--data-dir", str(data_dir)],
-            cwd=REPO, env=env, stdout=self._log, stderr=subprocess.STDOUT,
-        )  # fmt: skip
-
-    def wait_ready(self, timeout_s: float = 150.0) -> None:
-        deadline = time.monotonic() + timeout_s
-        while time.monotonic() < deadline:
-            if self.proc.poll() is not None:
-                raise RuntimeError(f"twin serve exited: {self.log_path.read_text()[-2000:]}")
-            with contextlib.suppress(httpx.HTTPError):
-                r = httpx.get(f"{self.api}/health", timeout=2.0)
-                if r.status_code == 200 and r.json()["ready"]:
-                    return
-            time.sleep(0.3)
-        raise TimeoutError("twin serve did not become ready")
-
-    def get(self, path: str) -> Any:
-        r = httpx.get(f"{self.api}{path}", timeout=10.0)
-        r.raise_for_status()
-        return r.json()
-
-    def post(self, path: str) -> Any:
-        r = httpx.post(f"{self.api}{path}", json={}, timeout=10.0,
-                       headers={"authorization": f"Bearer {TOKEN}"})  # fmt: skip
-        r.raise_for_status()
-        return r.json()
-
-    def stop(self) -> None:
-        if self.proc.poll() is None:
-            self.proc.terminate()
-            try:
-                self.proc.wait(15)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait(10)
-        self._log.close()
-
-
 @pytest.fixture(scope="module")
-def twin(tmp_path_factory: pytest.TempPathFactory) -> Iterator[TokenTwin]:
-    srv = TokenTwin(tmp_path_factory.mktemp("proxy") / "data")
+def twin(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Twin]:
+    """``twin serve --host 127.0.0.2`` with a token, no ``--mission``, one flight at a time."""
+    srv = Twin(tmp_path_factory.mktemp("proxy") / "data", host=HOST, mission=None, token=TOKEN,
+               env={"TWIN_MAX_CONCURRENT_FLIGHTS": "1"})  # fmt: skip
     try:
         srv.wait_ready()
         yield srv
@@ -183,7 +119,7 @@ def _choose(p: Page, label: str, text: str) -> bool:
     return True
 
 
-def test_without_the_token_the_console_is_refused(twin: TokenTwin, browser: Any) -> None:
+def test_without_the_token_the_console_is_refused(twin: Twin, browser: Any) -> None:
     p = Page(browser, f"{twin.base}/viewer")
     try:
         body = p.page.inner_text("body")
@@ -194,7 +130,7 @@ def test_without_the_token_the_console_is_refused(twin: TokenTwin, browser: Any)
 
 
 def test_console_through_the_api_port_flies_an_example_and_keeps_a_refusal(
-    twin: TokenTwin, browser: Any
+    twin: Twin, browser: Any
 ) -> None:
     p = Page(browser, f"{twin.base}/viewer?token={TOKEN}")
     try:
