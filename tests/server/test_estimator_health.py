@@ -144,7 +144,9 @@ def test_rest_telemetry_carries_ekf_health_and_null_on_the_true_state(
     h = tel["estimator"]
     assert h["status"] == "ok" and h["gps"] == "ok", json.dumps(h)
     assert 0.0 <= h["est_error_m"] < 0.2 and h["nees_dof"] == 9
-    assert 0.1 <= h["gps_fix_age_s"] <= 0.3 + 1e-9  # 100 ms latency + one 200 ms period
+    # 100 ms latency + up to one 200 ms period; the age is a difference of sample times,
+    # so the latency bound holds to rounding (it read 0.09999999999999964 once)
+    assert 0.1 - 1e-9 <= h["gps_fix_age_s"] <= 0.3 + 1e-9
     assert client.get(f"/api/v1/flights/{truth['id']}/telemetry").json()["estimator"] is None
     client.post("/api/v1/sim/reset")
 
