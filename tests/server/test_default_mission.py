@@ -8,13 +8,13 @@ The expected mission is read here from missions/line.json itself.
 from __future__ import annotations
 
 import json
-import time
 from pathlib import Path
 
 from fastapi.testclient import TestClient
 
 from server.app import create_app
 from server.settings import TwinSettings
+from tests.waiting import wait_until
 
 REPO = Path(__file__).resolve().parents[2]
 LINE = json.loads((REPO / "missions" / "line.json").read_text())
@@ -36,12 +36,11 @@ def test_empty_flight_request_flies_the_papers_line_without_a_mission_flag(
         assert r.status_code == 201, r.text
         f = r.json()
         assert f["mission_id"] == h["default_mission_id"] and f["mission_name"] == LINE["name"]
-        deadline = time.monotonic() + 20.0
-        t_s = 0.0
-        while time.monotonic() < deadline and t_s <= 0.0:
-            t_s = c.get(f"/api/v1/flights/{f['id']}/telemetry").json()["t_s"] or 0.0
-            time.sleep(0.05)
-        assert t_s > 0.0  # it flies
+        wait_until(  # it flies
+            lambda: (c.get(f"/api/v1/flights/{f['id']}/telemetry").json()["t_s"] or 0.0) > 0.0,
+            20.0,
+            "the default flight's first telemetry",
+        )
         c.post(f"/api/v1/flights/{f['id']}/abort")
     # a restart reuses the stored line instead of storing it again
     with TestClient(create_app(s)) as c:

@@ -14,7 +14,6 @@ import contextlib
 import hashlib
 import hmac
 import threading
-import time
 from collections.abc import Iterator
 from types import SimpleNamespace
 from typing import Any
@@ -30,6 +29,7 @@ from websockets.exceptions import ConnectionClosed, InvalidStatus
 from websockets.sync.client import connect
 
 from server.app import viewer_proxy
+from tests.waiting import wait_until
 
 from .live_server import free_port
 
@@ -53,16 +53,6 @@ def _app(srv: Any, token: str | None = None, origins: list[str] | None = None) -
         None if srv is None else SimpleNamespace(host="127.0.0.1", port=srv.get_port())
     )
     return app
-
-
-def _wait(cond: Any, timeout_s: float) -> Any:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        v = cond()
-        if v:
-            return v
-        time.sleep(0.05)
-    raise AssertionError("condition not met in time")
 
 
 def test_page_is_vipers_own_page(viser_server: viser.ViserServer) -> None:
@@ -126,7 +116,7 @@ def _served(app: FastAPI) -> Iterator[str]:
     t = threading.Thread(target=server.run, daemon=True)
     t.start()
     try:
-        _wait(lambda: server.started, 20.0)
+        wait_until(lambda: server.started, 20.0, "the uvicorn server to start")
         yield f"ws://127.0.0.1:{port}"
     finally:
         server.should_exit = True
@@ -155,11 +145,15 @@ def test_websocket_relays_both_ways_and_closes_upstream() -> None:
                 first = ws.recv(timeout=10)
                 assert isinstance(first, bytes) and len(first) > 0  # viser's binary frames
                 ws.send(_camera_message(7.25))
-                clients = _wait(lambda: srv.get_clients(), 10.0)
+                clients = wait_until(lambda: srv.get_clients(), 10.0, "viser to see the client")
                 (client,) = clients.values()
-                _wait(lambda: abs(client.camera.position[0] - 7.25) < 1e-9, 10.0)
+                wait_until(
+                    lambda: abs(client.camera.position[0] - 7.25) < 1e-9, 10.0, "the camera message"
+                )
                 assert tuple(client.camera.position) == pytest.approx((7.25, 2.0, 3.0))
-            _wait(lambda: gone, 10.0)  # the browser closed -> viser saw its client leave
+            wait_until(
+                lambda: gone, 10.0, "viser to see the client leave"
+            )  # the browser closed -> viser saw its client leave
     finally:
         srv.stop()
 
