@@ -175,7 +175,8 @@ def _newton(M: Model, x, t, mode: int, u, r) -> None:
             u[j] -= du[j]
 
 
-def _mrp_batch(R_bo: A) -> A:
+def mrp_batch(R_bo: A) -> A:
+    """MRPs (n, 3) of the attitudes ``R_bo`` (n, 3, 3), the shortest of the two (beta_0 >= 0)."""
     from scipy.spatial.transform import Rotation
 
     # beta (scalar-first Hamilton quaternion of R_b^o, active B -> I), shortest (beta_0 >= 0)
@@ -212,7 +213,7 @@ def flat_state_and_inputs(
     X = np.zeros((n, 12))
     X[:, 0:3] = d[0]
     X[:, 3:6] = v_B
-    X[:, 6:9] = _mrp_batch(R_bo)
+    X[:, 6:9] = mrp_batch(R_bo)
     X[:, 9:12] = w
     T = np.zeros((n, 4))
     if mode == MODE_HOVER:

@@ -40,7 +40,7 @@ from scipy.optimize import fsolve, minimize
 
 from sim.delta.minsnap import min_snap
 from sim.delta.model import Model, loads
-from sim.delta.transition import _R_ob
+from sim.delta.transition import R_ob_course_pitch
 
 A = NDArray[np.float64]
 
@@ -56,7 +56,7 @@ SHOOT_TOL: Final = 1e-8
 def _accel(M: Model, th: float, q: float, qd: float, w: float, vx: float, vz: float):
     """(a_N, a_D, delta): symmetric elevon from M^B = I_yy q' (linear in delta), then the
     acceleration in I (heading north) from the total force (2.58) incl. gravity."""
-    R = _R_ob(0.0, th)
+    R = R_ob_course_pitch(0.0, th)
     vb0 = R[0] * vx + R[2] * vz
     vb2 = R[6] * vx + R[8] * vz
     _F0, t0, _a0 = loads(M, R, (vb0, 0.0, vb2), (0.0, q, 0.0), (0.0, 0.0, w, w))

@@ -34,7 +34,7 @@ A = NDArray[np.float64]
 
 
 @nb.njit(cache=True)
-def _R_ob(chi: float, theta: float):
+def R_ob_course_pitch(chi: float, theta: float):
     """R_o^b of R_b^o = R_z(chi) R_y(theta) (row-major)."""
     cc, sc, ct, st = math.cos(chi), math.sin(chi), math.cos(theta), math.sin(theta)
     # R_b^o = [[cc ct, -sc, cc st], [sc ct, cc, sc st], [-st, 0, ct]]
@@ -43,7 +43,7 @@ def _R_ob(chi: float, theta: float):
 
 @nb.njit(cache=True)
 def _res(M: Model, z, v_I, a_I, chi: float, q: float, qd: float, out) -> None:
-    R = _R_ob(chi, z[0])
+    R = R_ob_course_pitch(chi, z[0])
     vb0 = R[0] * v_I[0] + R[1] * v_I[1] + R[2] * v_I[2]
     vb1 = R[3] * v_I[0] + R[4] * v_I[1] + R[5] * v_I[2]
     vb2 = R[6] * v_I[0] + R[7] * v_I[1] + R[8] * v_I[2]
@@ -194,9 +194,9 @@ def longitudinal_feedforward(
     x[:, 0:3] = p_I
     x[:, 3:6] = np.einsum("nji,nj->ni", R_bo, V)
     # MRP of a yaw-then-pitch rotation via quaternions
-    from sim.delta.flatness import _mrp_batch
+    from sim.delta.flatness import mrp_batch
 
-    x[:, 6:9] = _mrp_batch(R_bo)
+    x[:, 6:9] = mrp_batch(R_bo)
     x[:, 10] = q
     u = np.stack([Z[:, 1], Z[:, 1], Z[:, 2], Z[:, 2]], 1)
     return LongitudinalFF(th, q, Z[:, 1], Z[:, 2], res, R_bo, x, u)
@@ -232,11 +232,11 @@ def trim_family(M: Model, speeds_mps: A) -> LongitudinalFF:
     R_bo[:] = 0.0
     R_bo[:, 0, 0], R_bo[:, 0, 2], R_bo[:, 1, 1] = ct, st, 1.0
     R_bo[:, 2, 0], R_bo[:, 2, 2] = -st, ct
-    from sim.delta.flatness import _mrp_batch
+    from sim.delta.flatness import mrp_batch
 
     x = np.zeros((s.size, 12))
     x[:, 3:6] = np.einsum("nji,nj->ni", R_bo, v)
-    x[:, 6:9] = _mrp_batch(R_bo)
+    x[:, 6:9] = mrp_batch(R_bo)
     u = np.stack([Zs[:, 1], Zs[:, 1], Zs[:, 2], Zs[:, 2]], 1)
     return LongitudinalFF(th, np.zeros(s.size), Zs[:, 1], Zs[:, 2], rs, R_bo, x, u)
 
@@ -282,7 +282,7 @@ def normal_sensitivity(M: Model, V, chi, theta, u, out) -> None:
     into a pitch increment. Attitudes ``R_b^o = R_z(chi) R_y(theta)``."""
     R_ob = np.empty((V.shape[0], 9))
     for k in range(V.shape[0]):
-        R = _R_ob(chi[k], theta[k])
+        R = R_ob_course_pitch(chi[k], theta[k])
         for i in range(9):
             R_ob[k, i] = R[i]
     # theta + h of R_z(chi) R_y(theta) is R_b^o R_y(h), the general body-y perturbation

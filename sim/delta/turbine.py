@@ -56,11 +56,11 @@ from sim.delta.wingborne import (
     WINGBORNE_MIN_MPS,
     LegDesign,
     WingborneReference,
-    _enu,
-    _from_ref,
-    _leg,
     design_leg,
     from_rest,
+    leg_piece,
+    ned_point_to_enu,
+    piece_from_reference,
 )
 from sim.grid import ANGLE_TOL_RAD, round_half_up
 from sim.trajectory.reference import (
@@ -70,7 +70,7 @@ from sim.trajectory.reference import (
     straight_move,
 )
 from sim.turbine.camera import CameraModel
-from sim.turbine.planner import Activity, InspectionPlan, _proof
+from sim.turbine.planner import Activity, InspectionPlan, prove_clearance
 from sim.wind.kernel import MEAN_DIR_X, MEAN_DIR_Y, MEAN_SPEED, mean_speed_at
 
 A = NDArray[np.float64]
@@ -233,7 +233,7 @@ def _derivs(P: A, V: A, Acc: A, dt: float) -> A:
     return np.stack([P, V, Acc, j, s])
 
 
-def _hover_block(
+def hover_block(
     p: DeltaParams,
     P: A,
     V: A,
@@ -302,7 +302,7 @@ def _transit_blocks(
         if phis is None:
             z = np.zeros(P.shape[0])
             phis = np.stack([np.full(P.shape[0], phi), z, z])
-        r, aa, ph2, _x = _hover_block(p, P, Vel, Acc, phis, ph, feedback, wind_NED(wind_mean, P))
+        r, aa, ph2, _x = hover_block(p, P, Vel, Acc, phis, ph, feedback, wind_NED(wind_mean, P))
         blocks.append((kind, label, r, aa, ph2))
 
     def drifting_turn(p0: A, phi0: float, phi1: float, label: str) -> A:
@@ -321,9 +321,9 @@ def _transit_blocks(
     if backoff > 0.0:
         e_back = -np.array([math.cos(chi), math.sin(chi), 0.0])
         back = start + backoff * e_back
-        pre = _from_ref(sample_segments(
-            [straight_move(_enu(start), _enu(back), DELTA_REPOSITION_MPS, DRIFT_ACCEL_MPS2,
-                           m.jerk_pulse_s, psi)],
+        pre = piece_from_reference(sample_segments(
+            [straight_move(ned_point_to_enu(start), ned_point_to_enu(back), DELTA_REPOSITION_MPS,
+                           DRIFT_ACCEL_MPS2, m.jerk_pulse_s, psi)],
             CONTROL_RATE_HZ,
         ))  # fmt: skip
         # edge-on to the air the move itself meets (wind minus the move's top speed)
@@ -340,7 +340,7 @@ def _transit_blocks(
         hover("reposition", "drift with the wind before the transit", P, Vel, Acc,
               _hover_phase(P))  # fmt: skip
         start = drifting_turn(P[-1].copy(), phi, phi_leg, "turn to the course in the air mass")
-    air = from_rest(start, _leg(leg, start, chi, L, dt))
+    air = from_rest(start, leg_piece(leg, start, chi, L, dt))
     n = air.P.shape[0]
     t = np.arange(n, dtype=np.float64) * dt
     w3 = np.array([w_NED[0], w_NED[1], 0.0])
@@ -357,12 +357,12 @@ def _transit_blocks(
         P, Vel, Acc = _drift(top, w_NED, False, dt)
         hover("reposition", "stop drifting after the flare", P, Vel, Acc, _hover_phase(P))
         top = P[-1].copy()
-    mid = _from_ref(sample_segments(
+    mid = piece_from_reference(sample_segments(
         [
-            hold(_enu(top), DESCENT_HOLD_S, PHASE_HOVER, psi),
-            straight_move(_enu(top), _enu(end_NED), m.descent_rate_mps, m.max_accel_mps2,
-                          m.jerk_pulse_s, psi),
-            hold(_enu(end_NED), DESCENT_HOLD_S, PHASE_HOVER, psi),
+            hold(ned_point_to_enu(top), DESCENT_HOLD_S, PHASE_HOVER, psi),
+            straight_move(ned_point_to_enu(top), ned_point_to_enu(end_NED), m.descent_rate_mps,
+                          m.max_accel_mps2, m.jerk_pulse_s, psi),
+            hold(ned_point_to_enu(end_NED), DESCENT_HOLD_S, PHASE_HOVER, psi),
         ],
         CONTROL_RATE_HZ,
     ))  # fmt: skip
@@ -470,7 +470,7 @@ def plan_delta_inspection(
             return phi0
         tp, tphi = _turn(p_NED, phi0, phi1, dt)
         z = np.zeros_like(tp)
-        r, aa, ph, _x = _hover_block(
+        r, aa, ph, _x = hover_block(
             p, tp, z, z, tphi, _hover_phase(tp), feedback, wind_NED(wind_mean, tp)
         )
         act("aim", label, add(r, aa, ph))
@@ -493,7 +493,7 @@ def plan_delta_inspection(
             k = round_half_up((phi_in - phi[0, 0]) / (2 * math.pi))  # half a turn: up
             phi[0] += 2 * math.pi * k
             turn(P[i0], phi_in, float(phi[0, 0]), f"turn before {a.label}")
-        r, aa, ph, x_first = _hover_block(
+        r, aa, ph, x_first = hover_block(
             p, P[sl], Vel[sl], Acc[sl], phi, ref.phase[sl].astype(np.int64), feedback, w_sl
         )
         if not x0:
@@ -533,14 +533,14 @@ def plan_delta_inspection(
             phi_cur = phi_h
     R = np.concatenate(rows)
     plan = DeltaPlan(
-        np.arange(R.shape[0], dtype=np.float64) * dt, R, _at_rest(x0[0]), np.concatenate(a_I),
+        np.arange(R.shape[0], dtype=np.float64) * dt, R, at_rest(x0[0]), np.concatenate(a_I),
         np.concatenate(phases), "turbine_inspection",
         info={"transit_speed_mps": V},
     )  # fmt: skip
     from sim.delta.fly import reference_of  # (fly imports this module lazily)
 
     new_ref = reference_of(plan)
-    proved, t_close, part = _proof(new_ref, base.clearance, base.settings.proof_decimation)
+    proved, t_close, part = prove_clearance(new_ref, base.clearance, base.settings.proof_decimation)
     if proved < base.settings.required_clearance_m:
         raise MissionError(
             f"cannot be flown safely by the delta: its reference comes within {proved:.2f} m "
@@ -557,7 +557,7 @@ def plan_delta_inspection(
     return DeltaInspection(plan, insp)
 
 
-def _at_rest(x: A) -> A:
+def at_rest(x: A) -> A:
     """The first flat state with zero velocity and body rates (the vehicle on the ground)."""
     x0 = x.copy()
     x0[3:6] = 0.0

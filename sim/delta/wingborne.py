@@ -196,7 +196,9 @@ class _Piece:
     chi: A  # (n,) course of the manoeuvre samples (rad), nan elsewhere
 
 
-def _from_ref(ref: ReferenceTrajectory) -> _Piece:
+def piece_from_reference(ref: ReferenceTrajectory) -> _Piece:
+    """A hover reference (world ENU) as a piece in NED, with no flat-output pins."""
+
     def ned(a: A) -> A:
         return np.stack([a[:, 1], a[:, 0], -a[:, 2]], axis=1)
 
@@ -206,7 +208,7 @@ def _from_ref(ref: ReferenceTrajectory) -> _Piece:
                   np.full(n, np.nan))  # fmt: skip
 
 
-def _leg(d: LegDesign, start_NED: A, chi: float, length_m: float, dt: float) -> _Piece:
+def leg_piece(d: LegDesign, start_NED: A, chi: float, length_m: float, dt: float) -> _Piece:
     """Along-track pieces of one leg in NED (see module docstring)."""
     e = np.array([math.cos(chi), math.sin(chi)])
     s_list: list[A] = []  # columns: s, d, s', d', s'', d''
@@ -261,7 +263,7 @@ def _leg(d: LegDesign, start_NED: A, chi: float, length_m: float, dt: float) -> 
 
 
 def from_rest(start_NED: A, leg: _Piece) -> _Piece:
-    """``leg`` (from :func:`_leg`) preceded by its start sample, at rest in hover."""
+    """``leg`` (from :func:`leg_piece`) preceded by its start sample, at rest in hover."""
     return _Piece(np.vstack([start_NED, leg.P]), np.vstack([np.zeros(3), leg.V]),
                   np.vstack([np.zeros(3), leg.Acc]),
                   np.concatenate([[PHASE_HOVER], leg.phase]),
@@ -269,7 +271,8 @@ def from_rest(start_NED: A, leg: _Piece) -> _Piece:
                   np.concatenate([[np.nan], leg.chi]))  # fmt: skip
 
 
-def _enu(a: A) -> tuple[float, float, float]:
+def ned_point_to_enu(a: A) -> tuple[float, float, float]:
+    """One NED point (m) as an ENU tuple (m)."""
     return (float(a[1]), float(a[0]), float(-a[2]))
 
 
@@ -337,28 +340,28 @@ def wingborne_reference(
         takeoff(ground, h_start, m.climb_rate_mps, a, tj, psi),
         hold(air, m.hover_s, PHASE_HOVER, psi),
     ], rate_hz)  # fmt: skip
-    pieces = [_from_ref(pre)]
+    pieces = [piece_from_reference(pre)]
     start = pieces[0].P[-1].copy()
-    out = _leg(leg, start, chi, m.length_m, dt)
+    out = leg_piece(leg, start, chi, m.length_m, dt)
     pieces.append(from_rest(start, out))
-    far = _enu(out.P[-1])
+    far = ned_point_to_enu(out.P[-1])
     far_low = (far[0], far[1], h_start)
     mid = sample_segments([
         hold(far, m.hover_s, PHASE_HOVER, psi),
         straight_move(far, far_low, m.descent_rate_mps, a, tj, psi),
         hold(far_low, m.hover_s, PHASE_HOVER, psi),
     ], rate_hz)  # fmt: skip
-    pieces.append(_from_ref(mid))
+    pieces.append(piece_from_reference(mid))
     start2 = pieces[-1].P[-1].copy()
-    back = _leg(leg, start2, chi + math.pi, m.length_m, dt)
+    back = leg_piece(leg, start2, chi + math.pi, m.length_m, dt)
     pieces.append(from_rest(start2, back))
-    end = _enu(back.P[-1])
+    end = ned_point_to_enu(back.P[-1])
     post = sample_segments([
         hold(end, m.hover_s, PHASE_HOVER, psi),
         landing(end, env.rest_height_m, m.descent_rate_mps, a, tj, psi),
         hold((end[0], end[1], env.rest_height_m), LANDED_S, PHASE_LANDED, psi),
     ], rate_hz)  # fmt: skip
-    pieces.append(_from_ref(post))
+    pieces.append(piece_from_reference(post))
     allp = _cat(pieces)
     n = allp.P.shape[0]
     fixed = ~np.isnan(allp.Z[:, 0])

@@ -24,11 +24,11 @@ from sim.diagnosis.explain import (
     REF_FRACTION,
     Z_EFFECT,
     Design,
-    _filter,
     build_design,
     find_aliases,
     fit_theta,
     fit_with_ci,
+    savgol_smooth,
     select,
     separability,
 )
@@ -456,9 +456,9 @@ def diagnose(
         worst = (0.0, -1, -1)
         for i, Lh in enumerate(held_loc):
             Lb = held_loc0[i]
-            rb = np.sqrt(np.mean(_filter(Lb.residual, Lb.ctx.dt_s) ** 2, axis=0))
+            rb = np.sqrt(np.mean(savgol_smooth(Lb.residual, Lb.ctx.dt_s) ** 2, axis=0))
             dh = held_delta(Lh, ids, th)
-            ra = np.sqrt(np.mean(_filter(Lh.residual - dh, Lh.ctx.dt_s) ** 2, axis=0))
+            ra = np.sqrt(np.mean(savgol_smooth(Lh.residual - dh, Lh.ctx.dt_s) ** 2, axis=0))
             for a in range(6):
                 ratio = float(ra[a] / max(rb[a], 1e-12))
                 added = np.sqrt(max(ra[a] ** 2 - rb[a] ** 2, 0.0))
@@ -496,7 +496,7 @@ def diagnose(
     sep = separability(d, sel.ids, theta, sel.offsets) if sel.ids else []
     findings: list[dict[str, Any]] = []
     ss0 = float(np.sum(d.y**2))
-    filt = {e: _filter(contrib_by[e], ctx.dt_s) / scale for e in sel.ids}
+    filt = {e: savgol_smooth(contrib_by[e], ctx.dt_s) / scale for e in sel.ids}
     full_res = d.y - sum(filt.values(), np.zeros_like(d.y))
     ss_full = float(np.sum(full_res**2))
     for _step_i, e in enumerate(sel.ids):
@@ -533,7 +533,7 @@ def diagnose(
                 (
                     d.y
                     - sum(
-                        (_filter(contrib_by[e], ctx.dt_s) / scale for e in sel.ids),
+                        (savgol_smooth(contrib_by[e], ctx.dt_s) / scale for e in sel.ids),
                         np.zeros_like(d.y),
                     )
                 )
@@ -592,7 +592,7 @@ def diagnose(
     # minus the findings' held-out prediction (the offsets fitted beside them not removed)
     y_before = build_design(L0.ctx, L0.residual, scale).y * scale if L is not L0 else d.y * scale
     y_after = (d.y - sel.cv_theta_pred) * scale
-    implied_f = _filter(ctx.implied, ctx.dt_s)
+    implied_f = savgol_smooth(ctx.implied, ctx.dt_s)
     nr_before = _nrmse(y_before, implied_f)
     nr_after = _nrmse(y_after, implied_f)
     held: dict[str, Any] = {
@@ -608,9 +608,9 @@ def diagnose(
     }
     for h, Lh, Lb in zip(heldout or [], held_loc, held_loc0, strict=True):
         dh = held_delta(Lh, sel.ids, theta)
-        imp = _filter(Lh.ctx.implied, Lh.ctx.dt_s)
-        rb = _filter(Lb.residual, Lb.ctx.dt_s)
-        ra = _filter(Lh.residual - dh, Lh.ctx.dt_s)
+        imp = savgol_smooth(Lh.ctx.implied, Lh.ctx.dt_s)
+        rb = savgol_smooth(Lb.residual, Lb.ctx.dt_s)
+        ra = savgol_smooth(Lh.residual - dh, Lh.ctx.dt_s)
         held["files"].append({
             "source": h.source,
             "samples": int(Lh.ctx.n),

@@ -74,7 +74,8 @@ class Design:
         return self.X[e] if e in self.X else self.nuisance[e]
 
 
-def _filter(x: NDArray[np.float64], dt_s: float) -> NDArray[np.float64]:
+def savgol_smooth(x: NDArray[np.float64], dt_s: float) -> NDArray[np.float64]:
+    """``x`` (rows sampled every ``dt_s`` s) smoothed by the fit's Savitzky-Golay window."""
     n = sg_window(dt_s, FIT_WINDOW_S, 2)
     if x.shape[0] <= n:
         return x
@@ -96,13 +97,16 @@ def add_offsets(d: Design) -> None:
 def build_design(ctx: Context, residual: NDArray[np.float64], scale: NDArray[np.float64]) -> Design:
     """Filtered, scaled residual and candidate regressors (applicable effects only)."""
     dt = ctx.dt_s
-    y = _filter(residual, dt) / scale
+    y = savgol_smooth(residual, dt) / scale
     X: dict[str, NDArray[np.float64]] = {}
     for e in CATALOGUE:
         phi = e.regressor(ctx)
         if phi is None or not np.all(np.isfinite(phi)):
             continue
-        xs = _filter(phi.reshape(phi.shape[0], -1), dt).reshape(phi.shape) / scale[None, :, None]
+        xs = (
+            savgol_smooth(phi.reshape(phi.shape[0], -1), dt).reshape(phi.shape)
+            / scale[None, :, None]
+        )
         if np.sqrt(np.mean(xs**2)) < 1e-9:
             continue
         X[e.id] = xs

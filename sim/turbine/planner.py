@@ -495,9 +495,12 @@ def _transit(b: _Builder, p: FloatArray, label: str) -> None:
 # ----------------------------------------------------------------------------- public
 
 
-def _proof(
+def prove_clearance(
     ref: ReferenceTrajectory, field_: ClearanceField, decimation: int
 ) -> tuple[float, float, str]:
+    """Proved minimum clearance (m) of ``ref`` from the structures of ``field_``, checked every
+    ``decimation`` samples less half the longest step between checked samples; the time (s)
+    and part name where it is reached."""
     idx = np.arange(0, len(ref), max(1, decimation))
     if idx[-1] != len(ref) - 1:
         idx = np.append(idx, len(ref) - 1)
@@ -609,7 +612,7 @@ def plan_inspection(
             nxt = a.elevation_rad
         elif a.kind in ("reposition", "aim"):
             fixed[i] = Activity(a.kind, a.label, a.t0_s, a.t1_s, nxt, a.turbine, a.length_m)
-    proved, t_close, part = _proof(ref, b.clear, st.proof_decimation)
+    proved, t_close, part = prove_clearance(ref, b.clear, st.proof_decimation)
     if proved < st.required_clearance_m:
         raise PlanError(
             f"the reference comes within {proved:.2f} m of the {part} at t = {t_close:.1f} s, "

@@ -157,7 +157,7 @@ def _block_diag(blocks: list[Block]) -> Block:
     return A, B, C
 
 
-def _assemble(
+def assemble_forming_filters(
     u: Block,
     v: Block,
     w: Block,
@@ -179,7 +179,9 @@ def _assemble(
     return StateSpace(A, B, C[order], OUTPUTS)
 
 
-def _p_filter(sigma_w: float, L_w_eff: float, V: float, b: float) -> Block:
+def p_gust_filter(sigma_w: float, L_w_eff: float, V: float, b: float) -> Block:
+    """Forming filter of the roll-rate gust p (module docstring; ``L_w_eff`` = L_w', m; V, m/s;
+    wingspan b, m)."""
     g = sigma_w * math.sqrt(0.8 / V) * (math.pi / (4.0 * b)) ** (1.0 / 6.0) / L_w_eff ** (1 / 3)
     return _ss([g], [1.0, 4.0 * b / (math.pi * V)])
 
@@ -244,8 +246,8 @@ def mil_model(
     p = None
     if rotational:
         L_w_eff = s.L_w_m if model in (DRYDEN_8785C, VON_KARMAN_8785C) else 2.0 * s.L_w_m
-        p = _p_filter(s.sigma_w_mps, L_w_eff, V, span_m)
-    return _assemble(u, lat[0], lat[1], p, V, span_m)
+        p = p_gust_filter(s.sigma_w_mps, L_w_eff, V, span_m)
+    return assemble_forming_filters(u, lat[0], lat[1], p, V, span_m)
 
 
 def dryden_psd_one_sided_hz(

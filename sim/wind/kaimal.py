@@ -31,8 +31,8 @@ from sim.wind.forms import (
     NOISE_INTENSITY,
     Block,
     StateSpace,
-    _assemble,
-    _p_filter,
+    assemble_forming_filters,
+    p_gust_filter,
 )
 
 IREF = {"A": 0.16, "B": 0.14, "C": 0.12}
@@ -90,5 +90,5 @@ def kaimal_model(
         raise ValueError("airspeed and span must be > 0")
     sig, L = kaimal_parameters(turbine_class, V_hub_mps, z_hub_m)
     u, v, w = (_ou_sum(s, ell, V_mps) for s, ell in zip(sig, L, strict=True))
-    p = _p_filter(sig[2], L[2], V_mps, span_m) if rotational else None
-    return _assemble(u, v, w, p, V_mps, span_m)
+    p = p_gust_filter(sig[2], L[2], V_mps, span_m) if rotational else None
+    return assemble_forming_filters(u, v, w, p, V_mps, span_m)

@@ -20,9 +20,9 @@ from sim.delta.model import loads, mrp_dcm, pack
 from sim.delta.params import DeltaParams
 from sim.delta.plan import DeltaPlan
 from sim.delta.simulate import simulate_plan
-from sim.delta.transition import _R_ob, normal_sensitivity, normal_sensitivity_R
+from sim.delta.transition import R_ob_course_pitch, normal_sensitivity, normal_sensitivity_R
 from sim.delta.trim import solve_hover
-from sim.delta.turbine import _at_rest, _hover_block, edge_on_profile, wind_NED
+from sim.delta.turbine import at_rest, edge_on_profile, hover_block, wind_NED
 from sim.wind.kernel import constant_wind
 
 P = DeltaParams()
@@ -39,12 +39,12 @@ def _hover(wind_toward_ENU: tuple[float, float, float], forecast: bool, scale: f
     z = np.zeros((N, 3))
     m, seq = constant_wind(wind_toward_ENU)
     phase = np.full(N, 2, dtype=np.int64)
-    r, a, ph, x0 = _hover_block(P, pos, z, z, np.zeros((3, N)), phase, True,
+    r, a, ph, x0 = hover_block(P, pos, z, z, np.zeros((3, N)), phase, True,
                                 wind_NED(m, pos) if forecast else None)  # fmt: skip
     r[:, cl.R_KP + 2] *= scale
     r[:, cl.R_KI + 2] *= scale
     r[:, cl.R_KD + 2] *= scale
-    x = _at_rest(x0)
+    x = at_rest(x0)
     x[10] += kick_radps
     res = simulate_plan(P, DeltaPlan(np.arange(N) / 500.0, r, x, a, ph, "test"), m, seq)
     c = res.columns
@@ -104,12 +104,12 @@ def test_normal_sensitivity_for_any_attitude_equals_the_longitudinal_one(
     a = np.zeros(1)
     b = np.zeros(1)
     normal_sensitivity(M, V, np.array([chi]), np.array([theta]), u, a)
-    normal_sensitivity_R(M, np.array([_R_ob(chi, theta)]), V, u, b)
-    z_ref = np.array(_R_ob(chi, theta)).reshape(3, 3)[2]
+    normal_sensitivity_R(M, np.array([R_ob_course_pitch(chi, theta)]), V, u, b)
+    z_ref = np.array(R_ob_course_pitch(chi, theta)).reshape(3, 3)[2]
     h = 1e-5
     proj = []
     for th in (theta + h, theta - h):
-        R = np.array(_R_ob(chi, th)).reshape(3, 3)
+        R = np.array(R_ob_course_pitch(chi, th)).reshape(3, 3)
         F, _t, _a = loads(M, tuple(R.ravel()), tuple(R @ V[0]), (0.0, 0.0, 0.0), tuple(u[0]))
         proj.append(z_ref @ (R.T @ np.array(F)))
     expected = -(proj[0] - proj[1]) / (2.0 * h * M.m)

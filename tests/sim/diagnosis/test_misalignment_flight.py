@@ -28,7 +28,7 @@ import pytest
 from sim.annular.params import white
 from sim.diagnosis.catalogue import BY_ID
 from sim.diagnosis.diagnose import _nrmse, diagnose
-from sim.diagnosis.explain import _filter
+from sim.diagnosis.explain import savgol_smooth
 from sim.diagnosis.locate import Z_SIGNIFICANT, locate
 from sim.diagnosis.models import AnnularNominal
 from sim.effects.excitation import doublets
@@ -95,7 +95,9 @@ def test_tilted_board_and_rotor_drag_are_named_and_held_out_error_falls() -> Non
             phi = BY_ID[e].regressor(L.ctx)
             if phi is not None:
                 res -= phi @ theta[e]
-        return np.array(_nrmse(_filter(res, L.ctx.dt_s), _filter(L.ctx.implied, L.ctx.dt_s)))
+        return np.array(
+            _nrmse(savgol_smooth(res, L.ctx.dt_s), savgol_smooth(L.ctx.implied, L.ctx.dt_s))
+        )
 
     rest = [e for e in D.ids if e != "thrust_axis_misalignment"]
     full = nr(Lh, rest)
