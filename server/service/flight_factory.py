@@ -4,7 +4,7 @@ The session's reference is the mission's plus :func:`land_now_margin_s` of stand
 ground, so that "land now" issued late in a mission still has steps to fly its full
 descent; the flight itself ends at the end of the mission's reference (or of the land-now
 reference). The recording's metadata is built as by ``twin fly``
-(:func:`server.fly_command.write_flight_recording`).
+(:func:`server.cli.fly_annular.write_flight_recording`).
 """
 
 from __future__ import annotations

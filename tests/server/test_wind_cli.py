@@ -79,7 +79,7 @@ def test_default_report_folder_keeps_calm_and_wind_flights_apart():
     # airframe; WHEN no --out is given THEN the two reports go to different folders (the
     # wind one suffixed with the scenario), so the wind flight does not overwrite the calm one
     from missions.scenarios.schema import load_scenario
-    from server.fly_command import default_out_dir
+    from server.cli.fly_common import default_out_dir
 
     wind = load_scenario("paper-outdoor")
     for airframe, alloc in (("white", "algorithm1"), ("delta", "flatness-svdpid")):

@@ -109,7 +109,7 @@ def test_real_vtol_ulog_is_refused_as_ground_time_by_its_land_detector(tmp_path:
     """The VTOL ULog never leaves the ground by its own land detector (0.5 s of spin-up
     airborne); its airframe file parses, and the diagnosis refuses the log with one line
     naming the airborne time instead of fitting ground contact as flight."""
-    from server.diagnose_command import run_diagnose
+    from server.cli.diagnose import run_diagnose
 
     with pytest.raises(ValueError, match=r"field 'recording': .* 0\.\d s airborne"):
         run_diagnose(ULG, str(VTOL), [], tmp_path, quiet=True, resim=False)

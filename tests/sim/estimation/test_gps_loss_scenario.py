@@ -24,7 +24,7 @@ def flight():
 
 @pytest.fixture(scope="module")
 def recording(flight, tmp_path_factory):
-    from server.fly_command import write_flight_recording
+    from server.cli.fly_annular import write_flight_recording
 
     return read_recording(write_flight_recording(flight, tmp_path_factory.mktemp("r") / "r.csv"))
 

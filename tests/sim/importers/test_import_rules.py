@@ -146,7 +146,7 @@ def test_wing_block_missing_key_is_one_line() -> None:
 
 
 def test_airframe_resolution_before_import(tmp_path: Path) -> None:
-    from server.diagnose_command import resolve_airframe
+    from server.cli.diagnose import resolve_airframe
 
     # a flight log is refused before it is read (the file need not even exist)
     with pytest.raises(ValueError, match=r"twin airframe-from-log .*nothere\.ulg --out FILE"):
@@ -163,7 +163,7 @@ def test_airframe_resolution_before_import(tmp_path: Path) -> None:
 
 
 def test_window_and_heldout_arguments() -> None:
-    from server.diagnose_command import parse_window, split_heldout
+    from server.cli.diagnose import parse_window, split_heldout
 
     assert parse_window("3:12.5") == (3.0, 12.5)
     assert parse_window(":5") == (float("-inf"), 5.0)

@@ -13,19 +13,19 @@ from __future__ import annotations
 import argparse
 import math
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import numpy as np
-from rich.console import Console
-from rich.progress import Progress
-from rich.table import Table
+from server.cli.output import bad_input, finish, human_console, progress_bar
+
+if TYPE_CHECKING:
+    from rich.console import Console
 
 DEFAULT_ALTITUDE_M = 50.0  # the field notes' reference altitude (h = 50 m)
 DEFAULT_AIRSPEED_MPS = 10.0  # the annular wing's cruise speed (seed 000 experiments)
 
 
-def add_wind_check_parser(sub: Any) -> None:
-    """Register ``wind-check`` on the ``twin`` sub-parsers."""
+def register(sub: Any) -> argparse.ArgumentParser:
+    """Add ``wind-check`` to the ``twin`` sub-parsers; its parser."""
     w = sub.add_parser("wind-check", help="turbulence variance and PSD vs the analytic spectra")
     w.add_argument("scenario", help="wind scenario name or file")
     w.add_argument("--altitude-m", type=float, default=None, help="default: scenario or 50 m")
@@ -36,20 +36,20 @@ def add_wind_check_parser(sub: Any) -> None:
     w.add_argument("--seed", type=int, default=0)
     w.add_argument("--out", default=None, help="directory of the PSD plot (default out/)")
     w.add_argument("--json", action="store_true")
-    w.set_defaults(func=cmd_wind_check)
+    return w
 
 
-def cmd_wind_check(args: argparse.Namespace) -> int:
+def command(args: argparse.Namespace) -> int:
+    """Check the input (one line and exit 2 if bad), run the check, print the result."""
     from missions.errors import MissionError
     from missions.scenarios import load_scenario
-    from server.cli import _bad_input, _print_json
 
     try:
         scenario = load_scenario(args.scenario)
     except MissionError as e:
-        _bad_input(str(e))
+        bad_input(str(e))
     if scenario.turbulence is None:
-        _bad_input(f"field 'turbulence': scenario {scenario.name!r} has no turbulence to check")
+        bad_input(f"field 'turbulence': scenario {scenario.name!r} has no turbulence to check")
     checks = [
         ("altitude_m", args.altitude_m, 0.0, 1000.0),
         ("airspeed_mps", args.airspeed_mps, 0.0, 100.0),
@@ -59,19 +59,20 @@ def cmd_wind_check(args: argparse.Namespace) -> int:
     ]
     for name, v, lo, hi in checks:
         if v is not None and not (math.isfinite(v) and lo < v <= hi):
-            _bad_input(f"field '{name}': value {v:g} must be within ({lo:g}, {hi:g}]")
+            bad_input(f"field '{name}': value {v:g} must be within ({lo:g}, {hi:g}]")
     if args.seed < 0:
-        _bad_input(f"field 'seed': value {args.seed} must be >= 0")
+        bad_input(f"field 'seed': value {args.seed} must be >= 0")
     try:
         out = run_wind_check(scenario, args)
     except ValueError as e:
-        _bad_input(str(e))
-    if args.json:
-        _print_json(out)
-    return 0
+        bad_input(str(e))
+    return finish(out, args.json)
 
 
 def run_wind_check(scenario: Any, args: argparse.Namespace) -> dict[str, Any]:
+    """Generate the record, compare with the analytic spectra, plot; the summary."""
+    import numpy as np
+
     from sim.report.canvas import new_figure, save_png
     from sim.wind.build import FlightConditions
     from sim.wind.check import check_turbulence
@@ -80,15 +81,8 @@ def run_wind_check(scenario: Any, args: argparse.Namespace) -> dict[str, Any]:
     h = args.altitude_m or (t.altitude_m if t.altitude_m else DEFAULT_ALTITUDE_M)
     V = args.airspeed_mps or (t.airspeed_mps if t.airspeed_mps else DEFAULT_AIRSPEED_MPS)
     cond = FlightConditions(h, V, args.duration_s, args.dt_s, args.span_m)
-    con = Console(stderr=True)
-    with Progress(console=con, transient=True) as prog:
-        task = prog.add_task(f"wind-check {scenario.name}", total=1.0)
-        res = check_turbulence(
-            scenario,
-            cond,
-            np.random.default_rng(args.seed),
-            progress=lambda d, n: prog.update(task, completed=d / n),
-        )
+    with progress_bar(f"wind-check {scenario.name}", transient=True) as update:
+        res = check_turbulence(scenario, cond, np.random.default_rng(args.seed), progress=update)
     out_dir = Path(args.out) if args.out else Path("out") / f"wind-check-{scenario.name}"
     out_dir.mkdir(parents=True, exist_ok=True)
     fig, axes = new_figure(2, 3, width_in=12.0, row_height_in=3.0)
@@ -137,11 +131,13 @@ def run_wind_check(scenario: Any, args: argparse.Namespace) -> dict[str, Any]:
     if res.rational_vs_exact_db:
         summary["rational_vs_exact_von_karman_db"] = res.rational_vs_exact_db
     summary["plot"] = str(plot)
-    _print_table(Console(stderr=args.json), summary, res)
+    _print_table(human_console(args.json), summary, res)
     return summary
 
 
 def _print_table(con: Console, s: dict[str, Any], res: Any) -> None:
+    from rich.table import Table
+
     tab = Table(
         title=f"wind-check {s['scenario']} ({s['model']}, h {s['altitude_m']:g} m, "
         f"V_eff {s['V_eff_mps']:g} m/s, {s['duration_s']:g} s)"

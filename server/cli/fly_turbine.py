@@ -1,5 +1,5 @@
-"""``twin fly`` extras for a ``turbine_inspection`` mission: the hover-mode-transit
-comparison flight, the inspection figures and report sections.
+"""``twin fly`` extras for a ``turbine_inspection`` mission (every airframe): the
+hover-mode-transit comparison flight, the inspection figures and report sections.
 
 The comparison flies the same farm, seed and wind with the transit at
 :data:`HOVER_TRANSIT_SPEED_MPS` (a hover-like speed: the tail-sitter stays near its hover
@@ -9,6 +9,7 @@ compared on the same vehicle model.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Final
 
@@ -17,7 +18,6 @@ import numpy as np
 from missions.scenarios.schema import WindScenario
 from missions.schema import TurbineInspectionMission
 from missions.turbine_plan import plan_mission
-from sim.delta.params import DeltaParams
 from sim.flight import Flight, fly
 from sim.report.fig_turbine import (
     plot_clearance,
@@ -53,15 +53,16 @@ def _cols_p(flight: Flight) -> np.ndarray:
     return np.stack([c["p_W_m_x"], c["p_W_m_y"], c["p_W_m_z"]], axis=1)
 
 
-def _vehicle(flight: Flight) -> tuple[float, CameraModel, str]:
-    """Bounding radius (m), camera and a description of its mounting, per airframe."""
-    af = flight.airframe
-    if isinstance(af, DeltaParams):
-        from sim.delta.turbine import DELTA_CAMERA
+@dataclass(frozen=True)
+class TurbineVehicle:
+    """What the inspection figures need of the vehicle (given by each airframe's fly path)."""
 
-        return 0.5 * af.span_m, DELTA_CAMERA, "under the belly (aimed in azimuth by the heading)"
-    radius = 0.5 * float(getattr(af, "wing_diameter_m", 0.0))
-    return radius, CameraModel(), "on the body i axis (aimed in azimuth by the twist psi)"
+    radius_m: float
+    """Radius of the vehicle's bounding sphere, m (clearances are to its surface)."""
+    camera: CameraModel
+    """The inspection camera."""
+    mount: str
+    """Where the camera sits and how it is aimed, for the report."""
 
 
 def turbine_report(
@@ -69,6 +70,7 @@ def turbine_report(
     out: Path,
     summary: dict[str, Any],
     write_recording: Any,
+    vehicle: TurbineVehicle,
     *,
     wind: WindScenario | None,
     estimator: str,
@@ -96,7 +98,7 @@ def turbine_report(
     plan = primary.inspection or plan_mission(mission, primary.airframe.envelope)
     c = primary.result.columns
     p = _cols_p(primary)
-    radius, cam, mount = _vehicle(primary)
+    radius, cam, mount = vehicle.radius_m, vehicle.camera, vehicle.mount
     clear = plan.clearance.distance_m(p) - radius
     patches, seen = coverage(c, plan, cam)
     figs = [

@@ -14,14 +14,16 @@ scenario and seed with the nominal and the corrected airframe.
 
 from __future__ import annotations
 
+import argparse
 import json
 import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import numpy as np
+from server.cli.output import bad_input, finish, human_console
 
-from sim.effects.override import AirframeSpec, parse_airframe, save_airframe
+if TYPE_CHECKING:
+    from sim.effects.override import AirframeSpec
 
 LOG_SUFFIXES = (".ulg", ".bin", ".log", ".tlog")
 BUILTIN_AIRFRAMES = ("white", "blue", "delta")
@@ -29,6 +31,52 @@ AIRFRAME_SUFFIXES = ("", ".yaml", ".yml", ".json")
 MIN_AIRBORNE_S = 4.0  # less airborne time than this cannot be split into folds
 LAG_RESOLVE_FACTOR = 2.0  # a first-order lag below ~2 / actuator rate is not resolvable
 WINDOW_HELP = "T0:T1 (seconds of the recording's t_s)"
+
+
+def register(sub: Any) -> argparse.ArgumentParser:
+    """Add ``diagnose`` to the ``twin`` sub-parsers; its parser."""
+    dg = sub.add_parser("diagnose", help="locate, explain and model a recording's mismatch")
+    dg.add_argument("recording", nargs="?", default=None, help=".csv | .ulg | .bin | .tlog")
+    dg.add_argument("--airframe", default=None, help="white | blue | airframe file (default: "
+                    "the recording's airframe)")  # fmt: skip
+    dg.add_argument("--heldout", nargs="*", default=[], help="held-out recordings, each FILE "
+                    "or FILE@T0:T1 (a window; the main file again works)")  # fmt: skip
+    dg.add_argument("--window", default=None, help="fit only T0:T1 (s of the recording's t_s)")
+    dg.add_argument("--out", default=None, help="output directory (default out/diagnose-<name>)")
+    dg.add_argument("--json", action="store_true", help="last stdout line is the JSON result")
+    dg.add_argument("--proof", action="store_true", help="run the concealed-effect proof suite")
+    dg.add_argument("--no-resim", action="store_true", help="do not re-fly twin recordings")
+    return dg
+
+
+def command(args: argparse.Namespace) -> int:
+    """Check the input (one line and exit 2 if bad), diagnose (or run the proof suite)."""
+    from sim.recording import RecordingFormatError
+
+    if args.proof:
+        out = run_proof_command(quiet=args.json)
+    else:
+        if args.recording is None:
+            bad_input("field 'recording': missing (give a recording file or --proof)")
+        try:
+            held = [split_heldout(h)[0] for h in args.heldout]
+            window = parse_window(args.window) if args.window else None
+        except ValueError as e:
+            bad_input(str(e))
+        for p, what in [(args.recording, "recording"), *((h, "heldout") for h in held)]:
+            if not Path(p).exists():
+                bad_input(f"field {what!r}: value {str(p)!r} does not exist")
+        try:
+            out = run_diagnose(
+                Path(args.recording), args.airframe, list(args.heldout),
+                Path(args.out) if args.out else None, quiet=args.json, resim=not args.no_resim,
+                window=window,
+            )  # fmt: skip
+        except (RecordingFormatError, ValueError) as e:
+            bad_input(str(e).splitlines()[0])
+    # the rows (one per effect or proof case) last, after the scalars
+    rows = {"rows": out["rows"]} if "rows" in out else {}
+    return finish({k: v for k, v in out.items() if k != "rows"} | rows, args.json)
 
 
 def parse_window(text: str, field: str = "window") -> tuple[float, float]:
@@ -155,6 +203,8 @@ def correction_spec(model_spec: AirframeSpec, result: dict[str, Any]) -> Airfram
     rec.update(result["correction"]["recording"])
     d = model_spec.to_dict("correction")
     d.update({"name": f"{model_spec.name}-corrected", "effects": eff, "recording": rec})
+    from sim.effects.override import parse_airframe
+
     return parse_airframe(d, "<correction>")
 
 
@@ -165,9 +215,12 @@ def resimulate(rec: Any, nominal: AirframeSpec, corrected: AirframeSpec) -> dict
     mission = (meta.get("mission") or {}).get("content")
     if mission is None or meta.get("seed") is None:
         return None
+    import numpy as np
+
     from missions.scenarios import load_scenario
     from missions.schema import parse_mission
     from sim.effects.fly import fly_spec
+    from sim.effects.override import AirframeSpec
 
     m = parse_mission(mission)
     wind = None
@@ -237,13 +290,12 @@ def run_diagnose(
     """The command (see module docstring). ``heldout``: paths, or ``FILE@T0:T1`` strings
     (a window of a file, possibly the main recording itself); ``window``: the part of the
     main recording to fit. Raises ValueError subclasses on bad input."""
-    from rich.console import Console
-
     from sim.diagnosis.diagnose import diagnose
     from sim.diagnosis.report import write_report
+    from sim.effects.override import save_airframe
     from sim.importers import load_any
 
-    console = Console(stderr=quiet)
+    console = human_console(quiet)
     t0 = time.perf_counter()
     from sim.diagnosis.models import load_model
 
@@ -322,11 +374,9 @@ def run_diagnose(
 
 def run_proof_command(quiet: bool) -> dict[str, Any]:
     """``twin diagnose --proof``: print the table, return the summary."""
-    from rich.console import Console
-
     from sim.diagnosis.proof import run_proof
 
-    console = Console(stderr=quiet)
+    console = human_console(quiet)
     t0 = time.perf_counter()
 
     def show(row: dict[str, Any]) -> None:

@@ -9,11 +9,57 @@ would eat the 5 ms lag budget).
 
 from __future__ import annotations
 
+import argparse
 import sys
+from typing import TYPE_CHECKING, Any
 
-from server.settings import TwinSettings
+from server.cli.output import bad_input
+
+if TYPE_CHECKING:
+    from server.settings import TwinSettings
 
 SWITCH_INTERVAL_S = 0.001
+
+
+def register(sub: Any) -> argparse.ArgumentParser:
+    """Add ``serve`` to the ``twin`` sub-parsers; its parser."""
+    s = sub.add_parser("serve", help="serve the real-time twin (REST API, telemetry)")
+    s.add_argument("--host", default=None, help="bind address (TWIN_HOST; default 127.0.0.1)")
+    s.add_argument("--port", type=int, default=None, help="TCP port (TWIN_PORT; default 8000)")
+    s.add_argument("--data-dir", default=None, help="data directory (TWIN_DATA_DIR; ./data)")
+    s.add_argument("--mission", default=None, help="default mission file stored at start-up")
+    s.add_argument("--airframe", default=None, help="default airframe (white | blue)")
+    s.add_argument(
+        "--mavlink",
+        action="store_true",
+        help="run the MAVLink 2 UDP endpoint (TWIN_MAVLINK_ENABLED; docs/mavlink.md)",
+    )
+    return s
+
+
+def command(args: argparse.Namespace) -> int:
+    """Check the settings (one line and exit 2 if bad), then serve until interrupted."""
+    from pydantic import ValidationError
+
+    from server.settings import SettingsError, load_settings
+    from sim.flight import AirframeError, get_airframe
+
+    try:
+        settings = load_settings(
+            host=args.host,
+            port=args.port,
+            data_dir=args.data_dir,
+            default_mission_file=args.mission,
+            default_airframe=args.airframe,
+            mavlink_enabled=True if args.mavlink else None,
+        )
+        get_airframe(settings.default_airframe)
+    except (SettingsError, AirframeError) as e:
+        bad_input(str(e))
+    except ValidationError as e:
+        err = e.errors()[0]
+        bad_input(f"field '{'.'.join(map(str, err['loc']))}': {err['msg']}")
+    return run_serve(settings)
 
 
 def run_serve(settings: TwinSettings) -> int:

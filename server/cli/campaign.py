@@ -9,25 +9,24 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from rich.console import Console
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+from server.cli.options import add_mission_options, add_wind_observer_option
+from server.cli.output import bad_input, bad_mission, finish, human_console, progress_bar
+
+if TYPE_CHECKING:
+    from rich.console import Console
 
 EXIT_INTERRUPTED = 130
 
 
-def add_campaign_parser(sub: Any) -> None:
-    """Register ``campaign`` on the ``twin`` sub-parsers."""
-    from server.cli import add_wind_observer_option
-
+def register(sub: Any) -> argparse.ArgumentParser:
+    """Add ``campaign`` to the ``twin`` sub-parsers; its parser."""
     c = sub.add_parser("campaign", help="Monte Carlo flights over seeds (local or Dask)")
-    c.add_argument("mission", help="mission file (.json or .yaml)")
-    c.add_argument("--airframe", default="white", help="white | blue")
+    add_mission_options(c, "white | blue")
     c.add_argument("--wind", default="calm", help="wind scenario name or file")
     c.add_argument("--seeds", type=int, default=100, help="number of seeds")
     c.add_argument("--first-seed", type=int, default=0, help="seeds first..first+N-1")
-    c.add_argument("--allocation", default="algorithm1", help="algorithm1 | hover")
     c.add_argument(
         "--compare-airframe", default=None, help="also fly this airframe on the same seeds"
     )
@@ -45,10 +44,12 @@ def add_campaign_parser(sub: Any) -> None:
     c.add_argument("--scheduler", default=None, help="Dask scheduler address (tcp://host:port)")
     c.add_argument("--out", default=None, help="output directory (default out/campaign-...)")
     c.add_argument("--json", action="store_true", help="last stdout line is the aggregate")
-    c.set_defaults(func=cmd_campaign)
+    return c
 
 
-def cmd_campaign(args: argparse.Namespace) -> int:
+def command(args: argparse.Namespace) -> int:
+    """Check the input (one line and exit 2 if bad), run or resume the campaign, print the
+    aggregate; Ctrl-C exits 130 with every finished run kept."""
     if args.backend == "local":  # the workers' imports overlap this command's own
         from server.campaign.backends import start_forkserver
 
@@ -61,7 +62,6 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     from server.campaign.backends import BACKENDS, default_workers
     from server.campaign.runner import CampaignMismatchError, run_campaign
     from server.campaign.spec import CampaignSpec, Variant
-    from server.cli import _bad_input, _print_json
     from sim.flight import AirframeError, check_allocation, get_airframe
 
     try:
@@ -78,22 +78,22 @@ def cmd_campaign(args: argparse.Namespace) -> int:
         for v in variants:
             check_envelope(mission, get_airframe(v.airframe).envelope)
     except MissionError as e:
-        _bad_input(str(e) if e.source else str(e.with_source(args.mission)))
+        bad_mission(e, args.mission)
     except (AirframeError, ValueError) as e:
-        _bad_input(str(e))
+        bad_input(str(e))
     if len(set(variants)) != len(variants):
-        _bad_input("field 'compare-*': the compared variant equals the primary one")
+        bad_input("field 'compare-*': the compared variant equals the primary one")
     if not 1 <= args.seeds <= 1_000_000:
-        _bad_input(f"field 'seeds': value {args.seeds} must be within [1, 1000000]")
+        bad_input(f"field 'seeds': value {args.seeds} must be within [1, 1000000]")
     if args.first_seed < 0:
-        _bad_input(f"field 'first-seed': value {args.first_seed} must be >= 0")
+        bad_input(f"field 'first-seed': value {args.first_seed} must be >= 0")
     if args.backend not in BACKENDS:
-        _bad_input(f"field 'backend': value {args.backend!r} must be one of {', '.join(BACKENDS)}")
+        bad_input(f"field 'backend': value {args.backend!r} must be one of {', '.join(BACKENDS)}")
     if args.backend == "dask" and not args.scheduler:
-        _bad_input("field 'scheduler': required with --backend dask (e.g. tcp://host:8786)")
+        bad_input("field 'scheduler': required with --backend dask (e.g. tcp://host:8786)")
     workers = args.workers if args.workers is not None else default_workers()
     if not 1 <= workers <= 512:
-        _bad_input(f"field 'workers': value {workers} must be within [1, 512]")
+        bad_input(f"field 'workers': value {workers} must be within [1, 512]")
     spec = CampaignSpec(
         mission=mission.model_dump(mode="json"),
         mission_file=str(args.mission),
@@ -108,36 +108,27 @@ def cmd_campaign(args: argparse.Namespace) -> int:
         else Path("out")
         / (f"campaign-{mission.name}-{wind.name}-{args.airframe}-{args.allocation}")
     )
-    con = Console(stderr=True)
-    columns = (
-        TextColumn("campaign"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TimeRemainingColumn(),
-    )
     try:
-        with Progress(*columns, console=con) as prog:
-            task = prog.add_task("runs", total=len(spec.tasks()))
+        with progress_bar("campaign") as update:
+            update(0, len(spec.tasks()))
             summary = run_campaign(
                 spec,
                 out,
                 backend=args.backend,
                 workers=workers,
                 scheduler=args.scheduler,
-                on_row=lambda d, n: prog.update(task, completed=d, total=n),
+                on_row=update,
             )
     except CampaignMismatchError as e:
-        _bad_input(str(e))
+        bad_input(str(e))
     except KeyboardInterrupt:
-        con.print(
+        human_console(True).print(
             f"interrupted: finished runs are in {out / 'runs.jsonl'}; "
             "run the same command again to resume"
         )
         return EXIT_INTERRUPTED
-    _print_summary(Console(stderr=args.json), summary)
-    if args.json:
-        _print_json(summary)
-    return 0
+    _print_summary(human_console(args.json), summary)
+    return finish(summary, args.json)
 
 
 def _print_summary(con: Console, s: dict[str, Any]) -> None:

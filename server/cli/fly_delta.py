@@ -3,19 +3,17 @@ feedforward only against feedforward + feedback (Figures 5.3-5.16)."""
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
-from rich.console import Console
-
-import sim
-from missions.scenarios.schema import WindScenario
-from server.fly_command import _print_summary, default_out_dir
+from server.cli.fly_common import FlyRequest, default_out_dir, finish_fly, write_fly_recording
+from server.cli.fly_turbine import TurbineVehicle, turbine_report
+from server.cli.output import human_console
 from sim.delta.params import DeltaParams
 from sim.delta.report import thesis_comparison_figure, transition_figure
-from sim.flight import Flight, Mission, fly
-from sim.recording import make_metadata, read_recording, write_recording
+from sim.delta.turbine import DELTA_CAMERA
+from sim.flight import Flight, fly
+from sim.recording import read_recording
 from sim.report.flight_report import BuiltFigure, write_flight_report
 from sim.report.html import TextSection
 
@@ -37,57 +35,45 @@ BODY_FRAME_NOTE = (
 
 def write_delta_recording(flight: Flight, path: Path) -> Path:
     """Native recording of a delta flight; metadata ``extra`` states the body frame."""
-    res = flight.result
-    meta = make_metadata(
+    feedback = bool(flight.metrics.get("feedback", True))
+    return write_fly_recording(
+        flight,
+        path,
         airframe="delta",
         n_rotors=2,
-        software_version=sim.__version__,
-        mission_name=flight.mission.name,
-        mission_content=flight.mission.model_dump(mode="json"),
-        wind_scenario=flight.options.wind.scenario if flight.options.wind else "calm",
-        wind_seed=flight.seed if flight.options.wind else None,
-        seed=flight.seed,
-        allocation="flatness-svdpid" if flight.metrics.get("feedback", True) else "flatness-ff",
+        allocation="flatness-svdpid" if feedback else "flatness-ff",
         physics_rate_hz=1000.0,
-        control_rate_hz=flight.reference.rate_hz,
-        record_rate_hz=flight.options.record_rate_hz,
-        phase_names=dict(flight.reference.phase_names),
         extra={
-            "crashed": res.crashed,
-            "crash_reason": res.crash_reason,
-            "feedback": bool(flight.metrics.get("feedback", True)),
+            "feedback": feedback,
             "body_frame": BODY_FRAME_NOTE,
             "elevon_order": "elevon_rad_0 left, elevon_rad_1 right; trailing edge down positive",
             "rotor_order": "rotor 0 left, rotor 1 right; rotor_radps = k_omega w (eq. 2.48)",
-            **({"wind": flight.wind_info} if flight.wind_info else {}),
         },
     )
-    return write_recording(path, meta, res.columns)
+
+
+def turbine_vehicle(airframe: DeltaParams) -> TurbineVehicle:
+    """Bounding radius and camera of the delta wing for the inspection figures."""
+    return TurbineVehicle(
+        0.5 * airframe.span_m, DELTA_CAMERA, "under the belly (aimed in azimuth by the heading)"
+    )
 
 
 def _label(f: Flight) -> str:
     return "ff+fb" if f.metrics.get("feedback", True) else "ff only"
 
 
-def run_fly_delta(
-    *,
-    mission_path: Path,
-    mission: Mission,
-    seed: int,
-    out_dir: Path | None,
-    quiet: bool,
-    wind: WindScenario | None,
-    feedback: bool,
-) -> dict[str, Any]:
+def run_fly_delta(r: FlyRequest) -> dict[str, Any]:
     """Fly (and, with feedback on, also the feedforward alone), write recordings, report and
     summary; return the summary."""
-    console = Console(stderr=quiet)
-    alloc = "flatness-svdpid" if feedback else "flatness-ff"
+    console = human_console(r.quiet)
+    mission, seed, wind = r.mission, r.seed, r.wind
+    alloc = "flatness-svdpid" if r.feedback else "flatness-ff"
     name = str(getattr(mission, "name", "mission"))
-    out = out_dir or default_out_dir(name, "delta", alloc, seed, wind)
+    out = r.out_dir or default_out_dir(name, "delta", alloc, seed, wind)
     out.mkdir(parents=True, exist_ok=True)
-    flights = [fly(mission, "delta", seed=seed, wind=wind, feedback=feedback)]
-    if feedback:
+    flights = [fly(mission, "delta", seed=seed, wind=wind, feedback=r.feedback)]
+    if r.feedback:
         flights.append(fly(mission, "delta", seed=seed, wind=wind, feedback=False))
     primary = flights[0]
     paths = []
@@ -96,7 +82,7 @@ def run_fly_delta(
         paths.append(write_delta_recording(f, out / fname))
     summary: dict[str, Any] = {
         "mission": name,
-        "mission_file": str(mission_path),
+        "mission_file": str(r.mission_path),
         "airframe": "delta",
         "allocation": alloc,
         "seed": seed,
@@ -104,7 +90,7 @@ def run_fly_delta(
         "body_frame": "FLU (x nose, y left, z top), W = ENU",
         **primary.metrics,
     }
-    if feedback:
+    if r.feedback:
         o = flights[1].metrics
         summary["comparison"] = {"feedforward_only": {k: o[k] for k in RMS_KEYS if k in o}}
     runs = [(_label(f), read_recording(p)) for f, p in zip(flights, paths, strict=True)]
@@ -132,22 +118,18 @@ def run_fly_delta(
         )
     secs = sections(primary, summary)
     if kind == "turbine_inspection":  # hover-mode-transit comparison, inspection figures
-        from server.turbine_fly import turbine_report
-
+        assert isinstance(primary.airframe, DeltaParams)
         t_figs, t_secs = turbine_report(
-            primary, out, summary, write_delta_recording, wind=wind, estimator="truth"
-        )
+            primary, out, summary, write_delta_recording, turbine_vehicle(primary.airframe),
+            wind=wind, estimator="truth",
+        )  # fmt: skip
         extra.extend(t_figs)
         secs = [*t_secs, *secs]
     report = write_flight_report(
         out, runs, summary, f"{name} — airframe delta ({alloc}), seed {seed}",
         sections=secs, extra_figures=extra,
     )  # fmt: skip
-    summary["recording"] = str(paths[0])
-    summary["report"] = str(report)
-    (out / "summary.json").write_text(json.dumps(summary, indent=2, default=str) + "\n")
-    _print_summary(console, summary)
-    return summary
+    return finish_fly(console, out, summary, paths[0], report)
 
 
 def sections(flight: Flight, summary: dict[str, Any]) -> list[TextSection]:

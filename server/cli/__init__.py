@@ -1,0 +1,64 @@
+"""The ``twin`` command line (``twin = "server.cli:main"``, also ``python -m server.cli``).
+
+Sub-commands, one module each in this package (each prints a human summary; with ``--json``
+the last line of stdout is one JSON object):
+
+- ``twin fly MISSION --airframe A`` fly a mission, write the recording and the report
+  (:mod:`server.cli.fly`, every airframe);
+- ``twin trim --airframe A [--speed V]`` steady flight of the plant and its power
+  (Table 1 check; :mod:`server.cli.trim`);
+- ``twin upsets --airframe A --n N`` random-upset robustness campaign
+  (:mod:`server.cli.upsets`);
+- ``twin serve [--host H] [--port P] [--data-dir D]`` the real-time twin server
+  (:mod:`server.cli.serve`);
+- ``twin wind-check SCENARIO`` turbulence statistics against the analytic spectra
+  (:mod:`server.cli.wind_check`);
+- ``twin campaign MISSION --wind SCENARIO --seeds N`` Monte Carlo flights (local or Dask;
+  :mod:`server.cli.campaign`);
+- ``twin diagnose RECORDING [--airframe A|FILE] [--heldout F ...] [--out D]`` model-mismatch
+  diagnosis (``--proof``: the concealed-effect proof suite; :mod:`server.cli.diagnose`);
+- ``twin airframe-from-log LOG [--out FILE]`` a starting multirotor airframe file from a log
+  (:mod:`server.cli.airframe_from_log`).
+
+Bad input (mission file, airframe, option values) is reported as one line naming the
+field, the value and the reason, with exit code 2 and no traceback
+(:mod:`server.cli.output`). Every command module has ``register(sub)``, which adds its
+sub-parser and returns it, and ``command(args) -> int``; their top-level imports stay light
+(the work is imported when a command runs), so ``twin --help`` and ``twin campaign``'s early
+forkserver start do not wait for numba or the server.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Sequence
+
+from server.cli import (
+    airframe_from_log,
+    campaign,
+    diagnose,
+    fly,
+    serve,
+    trim,
+    upsets,
+    wind_check,
+)
+from server.cli.output import TwinParser
+
+COMMANDS = (fly, trim, upsets, serve, wind_check, campaign, diagnose, airframe_from_log)
+"""The command modules, in the order ``twin --help`` lists them."""
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``twin`` parser with every sub-command."""
+    p = TwinParser(prog="twin", description="Tail-sitter VTOL digital twin")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=TwinParser)
+    for module in COMMANDS:
+        module.register(sub).set_defaults(func=module.command)
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``twin`` with ``argv`` (default: the process's arguments); the exit code."""
+    args = build_parser().parse_args(argv)
+    return int(args.func(args))

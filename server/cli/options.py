@@ -1,0 +1,37 @@
+"""Options and checks that several ``twin`` commands share."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+from server.cli.output import bad_input
+
+
+def add_mission_options(parser: argparse.ArgumentParser, airframes: str) -> None:
+    """The mission file, ``--airframe`` (help ``airframes``) and ``--allocation`` (twin fly,
+    twin campaign)."""
+    parser.add_argument("mission", help="mission file (.json or .yaml)")
+    parser.add_argument("--airframe", default="white", help=airframes)
+    parser.add_argument("--allocation", default="algorithm1", help="algorithm1 | hover (eq. 61)")
+
+
+def add_wind_observer_option(parser: argparse.ArgumentParser) -> None:
+    """``--wind-observer on|off`` (twin fly, twin campaign)."""
+    parser.add_argument(
+        "--wind-observer",
+        default="on",
+        choices=("on", "off"),
+        help="annular wing: estimate the wind for the allocation (sim.annular.wind_observer); "
+        "'off' flies the paper's still-air allocation (Sec. 3.3)",
+    )
+
+
+def checked_airframe(name: str) -> Any:
+    """The parameters of airframe ``name``; an unknown name is bad input (exit 2)."""
+    from sim.flight import AirframeError, get_airframe
+
+    try:
+        return get_airframe(name)
+    except AirframeError as e:
+        bad_input(str(e))
