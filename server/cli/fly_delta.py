@@ -116,11 +116,12 @@ def run_fly_delta(r: FlyRequest) -> dict[str, Any]:
                 transition_figure(runs[0][1]),
             )
         )
-    secs = sections(primary, summary)
+    params = primary.airframe
+    assert isinstance(params, DeltaParams)  # what sim.flight.fly flies for "delta"
+    secs = sections(params, summary)
     if kind == "turbine_inspection":  # hover-mode-transit comparison, inspection figures
-        assert isinstance(primary.airframe, DeltaParams)
         t_figs, t_secs = turbine_report(
-            primary, out, summary, write_delta_recording, turbine_vehicle(primary.airframe),
+            primary, out, summary, write_delta_recording, turbine_vehicle(params),
             wind=wind, estimator="truth",
         )  # fmt: skip
         extra.extend(t_figs)
@@ -132,7 +133,7 @@ def run_fly_delta(r: FlyRequest) -> dict[str, Any]:
     return finish_fly(console, out, summary, paths[0], report)
 
 
-def sections(flight: Flight, summary: dict[str, Any]) -> list[TextSection]:
+def sections(p: DeltaParams, summary: dict[str, Any]) -> list[TextSection]:
     """Model notes, the feedforward-vs-feedback table and the parameter table."""
     secs = [TextSection("Frames", BODY_FRAME_NOTE)]
     if "comparison" in summary:
@@ -151,8 +152,6 @@ def sections(flight: Flight, summary: dict[str, Any]) -> list[TextSection]:
                 rows,
             )
         )
-    p = flight.airframe
-    assert isinstance(p, DeltaParams)
     rows2 = tuple((name, value, unit, source) for name, value, unit, source in p.describe())
     secs.append(
         TextSection(
