@@ -9,6 +9,7 @@ JSON object):
 - ``twin upsets --airframe A --n N`` random-upset robustness campaign;
 - ``twin wind-check SCENARIO`` turbulence statistics against the analytic spectra;
 - ``twin campaign MISSION --wind SCENARIO --seeds N`` Monte Carlo flights (local or Dask);
+- ``twin envelope --airframe A [--json] [--out DIR]`` steady-wind and gust envelope;
 - ``twin serve [--host H] [--port P] [--data-dir D]`` the real-time twin server;
 - ``twin airframe-from-log LOG [--out FILE]`` a starting multirotor airframe file from a log;
 - ``twin diagnose RECORDING [--airframe A|FILE] [--heldout F ...] [--out D]`` model-mismatch
@@ -320,6 +321,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     add_wind_check_parser(sub)
     add_campaign_parser(sub)
+    from server.envelope_command import add_envelope_parser
+
+    add_envelope_parser(sub)
 
     dg = sub.add_parser("diagnose", help="locate, explain and model a recording's mismatch")
     dg.add_argument("recording", nargs="?", default=None, help=".csv | .ulg | .bin | .tlog")
