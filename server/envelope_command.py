@@ -83,6 +83,7 @@ def write_html(env: dict[str, Any], out: Path) -> Path:
     by = env["hover_max_steady_wind_mps_by_direction"]
     # polar of the horizontal directions in the hover body, mirrored by the airframe's
     # symmetry (annular: 4-fold, rotors on the diagonals; delta: the wing's two planes)
+    at: dict[str, tuple[int, ...]]
     if env["airframe"] == "delta":
         at = {"broadside": (0, 180), "edge_on": (90, 270)}
     else:
@@ -160,7 +161,8 @@ def cmd_envelope(args: argparse.Namespace) -> int:
     """Run ``twin envelope``; returns the exit code."""
     if args.airframe not in AIRFRAMES:
         return _bad(
-            f"field 'airframe': unknown value {args.airframe!r} (choose from {', '.join(AIRFRAMES)})"
+            f"field 'airframe': unknown value {args.airframe!r} "
+            f"(choose from {', '.join(AIRFRAMES)})"
         )
     out = Path(args.out) if args.out else None
     if out is not None and out.exists() and not out.is_dir():
