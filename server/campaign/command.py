@@ -153,6 +153,11 @@ def _print_summary(con: Console, s: dict[str, Any]) -> None:
             tab.add_row(m, *(f"{a[f'{m}_{c}']:.4g}" for c in ("mean", "median", "p95", "max")))
         con.print(tab)
         con.print(f"crashes {a['crashes']}/{a['runs']} (95 % CI {100 * lo:.1f}-{100 * hi:.1f} %)")
+        if a["crashes"]:
+            con.print(
+                f"  against the wind envelope: {a['crashes_inside_envelope']} inside "
+                f"(controller), {a['crashes_outside_envelope']} outside (the air)"
+            )
     for label, c in s["comparisons"].items():
         con.print(
             f"paired {label}: RMS diff mean {c['rms_diff_m_mean']:+.4f} m, "

@@ -59,6 +59,47 @@ def worst_runs_figure(
     return save_png(fig, path)
 
 
+def crash_verdict_html(summary: dict[str, Any]) -> list[str]:
+    """HTML of the crashes against the wind envelope: counts and one row per crash."""
+    parts: list[str] = []
+    for label, crashes in summary.get("crash_verdicts", {}).items():
+        agg = summary["variants"].get(label, {})
+        parts.append(
+            f"<h2>crashes against the wind envelope: {escape(label)}</h2><p>"
+            f"inside the envelope (controller): {agg.get('crashes_inside_envelope', 0)}, "
+            f"outside the envelope (the air exceeded what the airframe can hold): "
+            f"{agg.get('crashes_outside_envelope', 0)} of {agg.get('crashes', 0)} crashes "
+            "(twin envelope; docs/envelope.md)</p>"
+        )
+        if not crashes:
+            continue
+        parts.append(
+            "<table><tr><th>seed</th><th>verdict</th><th>exceeded at (s)</th><th>what</th>"
+            "<th>crash at (s)</th><th>crash</th><th>saturated</th><th>peak wind (m/s, s)</th>"
+            "<th>peak gust (m/s, s)</th></tr>"
+        )
+        for c in crashes:
+
+            def f(v: Any, fmt: str = ".2f") -> str:
+                return "-" if v is None else format(v, fmt)
+
+            sat = c.get("saturated_limit") or "-"
+            if c.get("saturated_fraction"):
+                sat += f" ({100 * c['saturated_fraction']:.0f} % of the last 2 s)"
+            parts.append(
+                f"<tr><td>{c['seed']}</td><td>{escape(str(c.get('envelope_verdict')))}</td>"
+                f"<td class='num'>{f(c.get('envelope_exceeded_at_s'))}</td>"
+                f"<td>{escape(str(c.get('envelope_exceeded_by') or '-'))}</td>"
+                f"<td class='num'>{f(c.get('crash_t_s'))}</td>"
+                f"<td>{escape(str(c.get('crash_reason') or '-'))}</td><td>{escape(sat)}</td>"
+                f"<td class='num'>{f(c.get('peak_wind_mps'))} at {f(c.get('peak_wind_t_s'))}</td>"
+                f"<td class='num'>{f(c.get('peak_gust_mps'))} at {f(c.get('peak_gust_t_s'))}</td>"
+                "</tr>"
+            )
+        parts.append("</table>")
+    return parts
+
+
 def write_report(
     out_dir: Path, title: str, summary: dict[str, Any], figures: list[tuple[Path, str]]
 ) -> Path:
@@ -83,6 +124,7 @@ def write_report(
             txt = f"{v:.4g}" if isinstance(v, float) else escape(str(v))
             parts.append(f"<tr><td>{escape(k)}</td><td class='num'>{txt}</td></tr>")
         parts.append("</table>")
+    parts.extend(crash_verdict_html(summary))
     for p, caption in figures:
         parts.append(f"<figure><img src='{png_data_uri(p)}' style='max-width:100%'>")
         parts.append(f"<figcaption>{escape(caption)}</figcaption></figure>")

@@ -17,7 +17,7 @@ from typing import Any
 
 from server.campaign.backends import LocalBackend, Replays, make_backend
 from server.campaign.spec import CampaignSpec
-from server.campaign.stats import aggregate, paired
+from server.campaign.stats import aggregate, crash_verdicts, paired
 from server.campaign.store import RunStore
 
 N_WORST = 3
@@ -186,6 +186,7 @@ def summarise(
         **variants[primary],
         "variants": variants,
         "comparisons": comparisons,
+        "crash_verdicts": {lab: crash_verdicts(rows) for lab, rows in by_variant.items()},
         "worst_seeds": [r["seed"] for r in worst],
         "worst_replay_identical": replay_ok,
         "fingerprint": spec.fingerprint(),

@@ -43,6 +43,14 @@ def aggregate(rows: list[dict[str, Any]]) -> dict[str, Any]:
         "crashes": k,
         "crash_rate": k / n if n else math.nan,
         "crash_rate_ci95": list(clopper_pearson(k, n)),
+        # verdicts against the wind envelope (sim.envelope.verdict); rows stored before
+        # verdicts existed count in neither
+        "crashes_inside_envelope": sum(
+            1 for r in rows if r["crashed"] and r.get("envelope_verdict") == "inside_envelope"
+        ),
+        "crashes_outside_envelope": sum(
+            1 for r in rows if r["crashed"] and r.get("envelope_verdict") == "outside_envelope"
+        ),
     }
     for m in METRICS:
         v = _finite(rows, m)
@@ -52,6 +60,30 @@ def aggregate(rows: list[dict[str, Any]]) -> dict[str, Any]:
         out[f"{m}_max"] = float(v.max()) if v.size else math.nan
     out["vehicle_seconds"] = float(sum(r.get("flight_time_s") or 0.0 for r in rows))
     return out
+
+
+CRASH_VERDICT_KEYS = (
+    "seed",
+    "crash_reason",
+    "envelope_verdict",
+    "envelope_exceeded_at_s",
+    "envelope_exceeded_by",
+    "envelope_first_exceeded_at_s",
+    "saturated_limit",
+    "saturated_fraction",
+    "peak_wind_mps",
+    "peak_wind_t_s",
+    "peak_gust_mps",
+    "peak_gust_t_s",
+    "crash_t_s",
+)
+"""Keys of a crashed row shown run by run in the summary and the report."""
+
+
+def crash_verdicts(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """One entry per crashed row: why it crashed (verdict, limit, air), see
+    :data:`CRASH_VERDICT_KEYS`."""
+    return [{k: r.get(k) for k in CRASH_VERDICT_KEYS} for r in rows if r["crashed"]]
 
 
 def paired(rows_a: list[dict[str, Any]], rows_b: list[dict[str, Any]]) -> dict[str, Any]:

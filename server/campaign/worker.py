@@ -90,10 +90,25 @@ def _row(task: dict[str, Any], metrics: dict[str, Any]) -> dict[str, Any]:
     return row
 
 
+def envelope_verdict(airframe: str, flight: Any) -> dict[str, Any]:
+    """Row keys of :func:`sim.envelope.verdict.classify` for a crashed flight (the
+    airframe's envelope is computed once per worker process); ``envelope_verdict`` None
+    for a flight that did not crash."""
+    if not flight.metrics["crashed"]:
+        return {"envelope_verdict": None}
+    from sim.envelope.compute import envelope_of
+    from sim.envelope.verdict import classify
+
+    return classify(flight.result.columns, envelope_of(airframe), True)
+
+
 def run_flight(task: dict[str, Any]) -> dict[str, Any]:
-    """Fly one (variant, seed) and return its row (units in the key names)."""
+    """Fly one (variant, seed) and return its row (units in the key names); a crashed
+    run carries its verdict against the wind envelope (:func:`envelope_verdict`)."""
     t0 = time.perf_counter()
-    row = _row(task, _fly(task).metrics)
+    f = _fly(task)
+    row = _row(task, f.metrics)
+    row.update(envelope_verdict(task["airframe"], f))
     row["wall_s"] = time.perf_counter() - t0
     return row
 

@@ -61,6 +61,7 @@ class AirframeModel:
     cruise: Callable[[Any, float], Any]
     cruise_speeds_mps: tuple[float, ...]
     rate_limits: dict[str, float]  # actuator key of HoverTrim.actuators -> rate limit (unit/s)
+    saturation_limits: dict[str, float]  # recording column group -> its magnitude limit
 
 
 def model_of(airframe: str, params: Any | None = None) -> AirframeModel:
@@ -85,6 +86,7 @@ def model_of(airframe: str, params: Any | None = None) -> AirframeModel:
         return AirframeModel(
             "delta", p, d.HOVER_DIRECTIONS_B, (1.0, 0.0, 0.0), d.hover_wind_W, d.hover_trim,
             d.tilt_authority_radps2, d.cruise_usage, speeds, {"elevon_rad": p.elevon_rate_radps},
+            {"elevon_rad": p.elevon_max_rad, "prop_cmd": p.prop_cmd_max},
         )  # fmt: skip
     from sim.annular.params import AIRFRAMES
 
@@ -100,6 +102,7 @@ def model_of(airframe: str, params: Any | None = None) -> AirframeModel:
     return AirframeModel(
         airframe, p, a.HOVER_DIRECTIONS_B, (0.0, 0.0, 1.0), a.hover_wind_W, a.hover_trim,
         a.tilt_authority_radps2, a.cruise_usage, speeds, {},
+        {"rotor_radps": p.rotor_max_radps, "motor_A": p.esc_current_limit_A},
     )  # fmt: skip
 
 
@@ -284,6 +287,7 @@ def compute_envelope(airframe: str, params: Any | None = None) -> dict[str, Any]
         "cruise_binding_limit": cruise_binding,
         "cruise_max_headwind_mps": {f"{v:g}": max(0.0, v_air - v) for v in m.cruise_speeds_mps},
         "gust_rejection": gusts,
+        "saturation_limits": dict(m.saturation_limits),
         "gust_convection": "T = L / A (carried past the hovering vehicle by its own air)",
         "method": "steady trims of the plant with actuator limits (continuation + bisection); "
         "gusts: quasi-static tilt-following bound (docs/envelope.md)",
