@@ -76,6 +76,7 @@ CRASH_VERDICT_KEYS = (
     "peak_gust_mps",
     "peak_gust_t_s",
     "crash_t_s",
+    "crash_phase",
 )
 """Keys of a crashed row shown run by run in the summary and the report."""
 

@@ -148,6 +148,19 @@ def saturated_limit(
     return {"saturated_limit": best, "saturated_fraction": frac}
 
 
+def _phase_at_end(columns: dict[str, np.ndarray]) -> str | None:
+    """Name of the flight phase of the last recorded sample (None if not recorded)."""
+    from sim.trajectory.phases import phase_name
+
+    ph = columns.get("phase")
+    if ph is None or len(ph) == 0 or not np.isfinite(ph[-1]):
+        return None
+    try:
+        return phase_name(int(ph[-1]))
+    except ValueError:
+        return None
+
+
 def classify(columns: dict[str, np.ndarray], env: dict[str, Any], crashed: bool) -> dict[str, Any]:
     """The envelope verdict of one run (row keys with units; see module doc)."""
     t = np.asarray(columns["t_s"], dtype=float)
@@ -172,5 +185,6 @@ def classify(columns: dict[str, np.ndarray], env: dict[str, Any], crashed: bool)
             out["envelope_exceeded_at_s"], out["envelope_exceeded_by"] = near
         out["envelope_verdict"] = "outside_envelope" if near is not None else "inside_envelope"
         out["crash_t_s"] = t_end
+        out["crash_phase"] = _phase_at_end(columns)
         out.update(saturated_limit(columns, env, t_end))
     return out
