@@ -250,13 +250,22 @@ def gust_limit(
     return lo, why
 
 
+def _binding_text(hl: HoverLimit) -> str:
+    """The binding limit; for 'no_trim' (the trim family ends) also the limit used most at
+    the edge, e.g. ``no_trim (elevon at 99 %)``."""
+    if hl.binding != "no_trim" or not hl.trims:
+        return hl.binding
+    name, frac = max(hl.trims, key=lambda t: t.wind_mps).usage.worst
+    return f"no_trim ({name} at {100 * frac:.0f} %)"
+
+
 def compute_envelope(airframe: str, params: Any | None = None) -> dict[str, Any]:
     """The envelope of ``airframe`` as a JSON-ready dict (keys in docs/envelope.md)."""
     m = model_of(airframe, params)
     limits = {d: hover_limit(m, d) for d in m.directions}
     by_dir = {d: hl.max_wind_mps for d, hl in limits.items()}
     by_dir["vertical"] = min(by_dir["head"], by_dir["tail"])
-    binding = {d: hl.binding for d, hl in limits.items()}
+    binding = {d: _binding_text(hl) for d, hl in limits.items()}
     binding["vertical"] = binding["head"] if by_dir["head"] <= by_dir["tail"] else binding["tail"]
     tilt = {
         d: math.degrees(hl.trims[-1].tilt_rad) if hl.trims else math.nan for d, hl in limits.items()
