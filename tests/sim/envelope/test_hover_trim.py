@@ -128,3 +128,20 @@ def test_envelope_shrinks_when_the_rotor_speed_limit_is_cut():
 def test_unknown_airframe_names_the_field():
     with pytest.raises(ValueError, match="field 'airframe'"):
         model_of("green")
+
+
+def test_delta_broadside_limit_shrinks_when_the_elevon_throw_is_cut():
+    # GIVEN the delta wing with its 30 deg elevons and with 20 deg
+    from sim.delta.params import DeltaParams
+
+    p = DeltaParams()
+    cut = replace(p, elevon_max_rad=math.radians(20.0))
+    full = hover_limit(model_of("delta"), "broadside")
+    small = hover_limit(model_of("delta", cut), "broadside")
+    # THEN with less throw it holds less broadside wind, and the elevons are what binds
+    assert small.max_wind_mps < full.max_wind_mps - 0.5
+    assert small.binding == "elevon"
+    edge = max(small.trims, key=lambda t: t.wind_mps)
+    assert max(abs(d) for d in edge.actuators["elevon_rad"]) == pytest.approx(
+        cut.elevon_max_rad, rel=0.01
+    )
