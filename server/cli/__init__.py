@@ -15,6 +15,8 @@ the last line of stdout is one JSON object):
   (:mod:`server.cli.wind_check`);
 - ``twin campaign MISSION --wind SCENARIO --seeds N`` Monte Carlo flights (local or Dask;
   :mod:`server.cli.campaign`);
+- ``twin envelope --airframe A [--json] [--out DIR]`` steady-wind and gust envelope
+  (:mod:`server.cli.envelope`);
 - ``twin diagnose RECORDING [--airframe A|FILE] [--heldout F ...] [--out D]`` model-mismatch
   diagnosis (``--proof``: the concealed-effect proof suite; :mod:`server.cli.diagnose`);
 - ``twin airframe-from-log LOG [--out FILE]`` a starting multirotor airframe file from a log
@@ -37,6 +39,7 @@ from server.cli import (
     airframe_from_log,
     campaign,
     diagnose,
+    envelope,
     fly,
     serve,
     trim,
@@ -45,7 +48,9 @@ from server.cli import (
 )
 from server.cli.output import TwinParser
 
-COMMANDS = (fly, trim, upsets, serve, wind_check, campaign, diagnose, airframe_from_log)
+COMMANDS = (
+    fly, trim, upsets, serve, wind_check, campaign, envelope, diagnose, airframe_from_log
+)  # fmt: skip
 """The command modules, in the order ``twin --help`` lists them."""
 
 

@@ -68,9 +68,14 @@ def _finite(v: Any) -> Any:
     return v
 
 
+def json_text(obj: dict[str, Any], indent: int | None = None) -> str:
+    """``obj`` as JSON text (NaN and infinities as ``null``, arrays as lists, paths as text)."""
+    return json.dumps(_finite(obj), default=_json_default, sort_keys=False, indent=indent)
+
+
 def print_json(obj: dict[str, Any]) -> None:
     """Print ``obj`` as one JSON line (NaN and infinities as ``null``)."""
-    print(json.dumps(_finite(obj), default=_json_default, sort_keys=False))
+    print(json_text(obj))
 
 
 def finish(result: dict[str, Any], as_json: bool) -> int:
