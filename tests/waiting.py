@@ -15,8 +15,15 @@ from typing import TypeVar
 T = TypeVar("T")
 
 
-def wait_until(cond: Callable[[], T], timeout_s: float, what: str, poll_s: float = 0.02) -> T:
-    """Poll ``cond`` until it returns a truthy value (returned) or ``timeout_s`` passes.
+def wait_until(
+    cond: Callable[[], T],
+    timeout_s: float,
+    what: str,
+    poll_s: float = 0.02,
+    pause: Callable[[float], None] = time.sleep,
+) -> T:
+    """Poll ``cond`` until it returns a truthy value (returned) or ``timeout_s`` passes;
+    ``pause(poll_s)`` between polls.
 
     Raises
     ------
@@ -30,4 +37,10 @@ def wait_until(cond: Callable[[], T], timeout_s: float, what: str, poll_s: float
             return v
         if time.monotonic() >= deadline:
             raise TimeoutError(f"waited {timeout_s:g} s for {what}")
-        time.sleep(poll_s)
+        pause(poll_s)
+
+
+def wait_pumped(cond: Callable[[], T], pump: Callable[[int], None], timeout_s: float) -> T:
+    """:func:`wait_until` for a browser page: between polls ``pump(200)`` lets the page run
+    200 ms (playwright's ``wait_for_timeout``) instead of sleeping the test's thread."""
+    return wait_until(cond, timeout_s, "the page", poll_s=0.2, pause=lambda s: pump(round(s * 1e3)))

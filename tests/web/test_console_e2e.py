@@ -13,7 +13,6 @@ from __future__ import annotations
 import io
 import json
 import time
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 from urllib.parse import urlparse
@@ -23,6 +22,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from tests.waiting import wait_pumped
 from tests.web.conftest import REPO, VIEWPORT, Twin
 
 pytestmark = pytest.mark.slow
@@ -88,16 +88,6 @@ def _diff(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.mean(np.abs(a - b)))
 
 
-def _until(cond: Callable[[], Any], pump: Callable[[int], None], timeout_s: float) -> Any:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        v = cond()
-        if v:
-            return v
-        pump(200)
-    raise AssertionError("condition not met in time")
-
-
 def _choose(console: Console, label: str, text: str, timeout_s: float = 15.0) -> None:
     """Pick the option containing ``text`` in viser's dropdown ``label`` (a Mantine Select;
     the console refreshes its lists every 2 s, so retry until the option is there)."""
@@ -114,7 +104,7 @@ def _choose(console: Console, label: str, text: str, timeout_s: float = 15.0) ->
         opt.first.click()
         return True
 
-    _until(pick, console.pump, timeout_s)
+    wait_pumped(pick, console.pump, timeout_s)
     console.pump(500)
 
 
@@ -154,7 +144,7 @@ def test_start_in_the_gui_starts_a_flight_that_rest_reports(console: Console, tw
         return [f for f in twin.get("/flights")
                 if f["id"] not in before and f["state"] in ("flying", "landing")]  # fmt: skip
 
-    flights = _until(new_flying, console.pump, 20.0)
+    flights = wait_pumped(new_flying, console.pump, 20.0)
     assert flights[0]["kind"] == "flight" and flights[0]["mission_name"]
     console.wait_text(flights[0]["id"])  # and the browser shows it as the displayed flight
     _abort_all(twin)
@@ -176,7 +166,7 @@ def test_rest_flight_appears_in_every_browser_and_the_vehicle_moves(
         v = twin.get(f"/flights/{f['id']}/telemetry")["v_W_mps"]
         return v is not None and float(np.hypot(v[0], v[1])) > 3.0
 
-    _until(cruising, console.pump, 40.0)
+    wait_pumped(cruising, console.pump, 40.0)
     p0 = twin.get(f"/flights/{f['id']}/telemetry")["p_W_m"]
     a = console.shot()
     console.pump(1000)
@@ -279,7 +269,7 @@ def test_turbine_inspection_screenshot_with_the_camera_footprint(
         t = twin.get(f"/flights/{f['id']}/telemetry")["t_s"] or 0.0
         return str(plan.kinds(np.array([t]))[0]) in IMAGING_KINDS and t > 80.0
 
-    _until(imaging, console.pump, 60.0)  # the tower scan starts at ~71 s (7 s at 10x)
+    wait_pumped(imaging, console.pump, 60.0)  # the tower scan starts at ~71 s (7 s at 10x)
     console.pump(1500)  # chase camera, zoomed out 8x while a farm is drawn
     during = console.shot(artifacts / "console-turbine.png")
     assert during.std() > 5.0
@@ -302,19 +292,19 @@ def test_recorded_flight_plays_back_and_exports_html_that_plays(
     short.update(name="short-export", length_m=8.0, hover_s=0.5)
     mid = twin.post("/missions", short)["id"]
     f = twin.post("/flights", {"mission_id": mid, "speed_factor": 10.0})
-    _until(lambda: twin.get(f"/flights/{f['id']}")["state"] == "landed", console.pump, 40.0)
+    wait_pumped(lambda: twin.get(f"/flights/{f['id']}")["state"] == "landed", console.pump, 40.0)
     rid = f["recording_id"]
     page = console.page
     page.get_by_role("tab", name="Records").click()
     _choose(console, "Recording", rid)
     page.get_by_role("button", name="Play recording").click()
-    replay = _until(
+    replay = wait_pumped(
         lambda: [x for x in twin.get("/flights") if x["replay_of"] == rid], console.pump, 15.0
     )[0]
     console.wait_text(replay["id"])
     page.get_by_role("button", name="Export HTML").click()
     html = twin.data_dir / "exports" / f"{rid}.html"
-    _until(html.is_file, console.pump, 60.0)
+    wait_pumped(html.is_file, console.pump, 60.0)
     console.wait_text("Exported", 30.0)
     # the exported file opens from disk, with no server and no network, and plays
     player = browser.new_page(viewport=VIEWPORT)
@@ -381,7 +371,7 @@ def test_ekf_flight_from_the_gui_shows_estimator_health(console: Console, twin: 
     before = {f["id"] for f in twin.get("/flights")}
     try:
         page.get_by_role("button", name="Start").click()
-        f = _until(lambda: [x for x in twin.get("/flights") if x["id"] not in before],
+        f = wait_pumped(lambda: [x for x in twin.get("/flights") if x["id"] not in before],
                    console.pump, 20.0)[0]  # fmt: skip
         assert f["estimator"] == "ekf"
         console.wait_text(f["id"])
@@ -404,13 +394,13 @@ def test_diagnosis_and_campaign_results_are_viewable(
     mid = twin.post("/missions", short)["id"]
     camp = twin.post("/campaigns", {"mission_id": mid, "n_runs": 3})
     f = twin.post("/flights", {"mission_id": mid, "speed_factor": 10.0})
-    _until(lambda: twin.get(f"/flights/{f['id']}")["state"] == "landed", console.pump, 40.0)
+    wait_pumped(lambda: twin.get(f"/flights/{f['id']}")["state"] == "landed", console.pump, 40.0)
     rid = f["recording_id"]
     page = console.page
     page.get_by_role("tab", name="Records").click()
     _choose(console, "Recording", rid)
     page.get_by_role("button", name="Diagnose recording").click()
-    done = _until(
+    done = wait_pumped(
         lambda: [d for d in twin.get("/diagnoses") if d["id"] == rid and d["state"] != "running"],
         console.pump,
         120.0,
@@ -426,7 +416,9 @@ def test_diagnosis_and_campaign_results_are_viewable(
     assert report.locator("img").count() >= 1
     report.close()
     # campaign results: its summary and the histogram of the runs' RMS error
-    _until(lambda: twin.get(f"/campaigns/{camp['id']}")["state"] == "done", console.pump, 150.0)
+    wait_pumped(
+        lambda: twin.get(f"/campaigns/{camp['id']}")["state"] == "done", console.pump, 150.0
+    )
     _choose(console, "Campaign", camp["id"])
     console.wait_text(f"Campaign {camp['id']}", 20.0)
     console.wait_text("RMS error median")

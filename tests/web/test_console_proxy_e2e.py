@@ -15,13 +15,14 @@ from __future__ import annotations
 import contextlib
 import re
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from typing import Any
 from urllib.parse import urlparse
 
 import httpx
 import pytest
 
+from tests.waiting import wait_pumped
 from tests.web.conftest import REPO, VIEWPORT, Twin
 
 pytestmark = pytest.mark.slow
@@ -71,16 +72,6 @@ class Page:
             "() => document.querySelectorAll('.mantine-Notification-closeButton')"
             ".forEach(b => b.click())"
         )
-
-
-def _until(cond: Callable[[], Any], pump: Callable[[int], None], timeout_s: float) -> Any:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        v = cond()
-        if v:
-            return v
-        pump(200)
-    raise AssertionError("condition not met in time")
 
 
 def _open(p: Page, label: str) -> bool:
@@ -137,7 +128,7 @@ def test_console_through_the_api_port_flies_an_example_and_keeps_a_refusal(
         assert "token" not in urlparse(p.page.url).query  # it left the address bar (cookie)
         start = p.page.get_by_role("button", name="Start")
         start.wait_for(timeout=45_000)  # the GUI arrived over the proxied WebSocket
-        _until(lambda: p.frames > 0, p.pump, 20.0)
+        wait_pumped(lambda: p.frames > 0, p.pump, 20.0)
         p.page.get_by_text("Tail-sitter twin", exact=False).first.wait_for(timeout=20_000)
         p.dismiss_notifications()
         # every request and the socket went to the API port on 127.0.0.2, never to viser's
@@ -147,21 +138,21 @@ def test_console_through_the_api_port_flies_an_example_and_keeps_a_refusal(
         assert hosts == {f"{HOST}:{twin.port}"}, hosts
 
         # (c) a fresh server lists the shipped examples, the thesis scenarios too
-        opts = _until(lambda: [o for o in _options(p, "Mission") if "example" in o], p.pump,
+        opts = wait_pumped(lambda: [o for o in _options(p, "Mission") if "example" in o], p.pump,
                       90.0)  # fmt: skip
         thesis = sorted(f.name for f in (REPO / "missions" / "thesis").glob("*.json"))
         for f in (*EXAMPLE_FILES, *(f"thesis/{n}" for n in thesis)):
             assert any(f"(example {f})" in o for o in opts), (f, opts)
 
         # an example flies from the Start button
-        _until(lambda: _choose(p, "Mission", "(example circle.json)"), p.pump, 90.0)
+        wait_pumped(lambda: _choose(p, "Mission", "(example circle.json)"), p.pump, 90.0)
         p.dismiss_notifications()
         start.click()
 
         def flying() -> list[dict[str, Any]]:
             return [f for f in twin.get("/flights") if f["state"] == "flying"]
 
-        (f,) = _until(flying, p.pump, 30.0)
+        (f,) = wait_pumped(flying, p.pump, 30.0)
         assert f["mission_name"] == "paper-circle-r10m-10mps"
         t0 = twin.get(f"/flights/{f['id']}/telemetry")["t_s"] or 0.0
 
@@ -186,9 +177,9 @@ def test_console_through_the_api_port_flies_an_example_and_keeps_a_refusal(
         assert (twin.get(f"/flights/{f['id']}/telemetry")["t_s"] or 0.0) > t0 + 0.5
         assert f["id"] in status.first.inner_text()
         p.page.get_by_role("button", name="Abort").click()  # the user acts again
-        _until(lambda: status.count() == 0, p.pump, 20.0)
+        wait_pumped(lambda: status.count() == 0, p.pump, 20.0)
         states: list[str] = []
-        _until(lambda: states.append(twin.get(f"/flights/{f['id']}")["state"])
+        wait_pumped(lambda: states.append(twin.get(f"/flights/{f['id']}")["state"])
                or states[-1] != "flying", p.pump, 20.0)  # fmt: skip
         if states[-1] != "aborted":  # the circle ended before the click on a slow machine
             assert states[-1] == "landed", states

@@ -12,18 +12,10 @@ from sim.diagnosis.proof import _mission
 from sim.effects.fly import fly_spec
 from sim.effects.override import parse_airframe
 from sim.recording import write_recording
+from tests.cli_calls import twin_bad_input
 from tests.tools import skip_absent_data
 
 LOGS = Path(__file__).resolve().parents[4] / "shared" / "data" / "real-logs"
-
-
-def _bad(argv: list[str], capsys: pytest.CaptureFixture[str]) -> str:
-    with pytest.raises(SystemExit) as e:
-        main(argv)
-    assert e.value.code == 2
-    err = capsys.readouterr().err.strip()
-    assert "\n" not in err and "Traceback" not in err
-    return err
 
 
 def test_diagnose_writes_report_correction_and_json(tmp_path: Path, capsys) -> None:
@@ -52,18 +44,18 @@ def test_a_real_px4_log_without_airframe_is_one_line_exit_2(capsys) -> None:
     ulg = LOGS / "sample_log_small.ulg"
     if not ulg.exists():  # the shared real logs are not part of a clone
         skip_absent_data(f"real PX4 log {ulg} (../shared/data/real-logs)")
-    assert "field 'airframe'" in _bad(["diagnose", str(ulg)], capsys)
+    assert "field 'airframe'" in twin_bad_input(["diagnose", str(ulg)], capsys)
 
 
 def test_bad_input_is_one_line_exit_2(tmp_path: Path, capsys) -> None:
-    assert "does not exist" in _bad(["diagnose", str(tmp_path / "nope.csv")], capsys)
-    assert "field 'recording'" in _bad(["diagnose"], capsys)
+    assert "does not exist" in twin_bad_input(["diagnose", str(tmp_path / "nope.csv")], capsys)
+    assert "field 'recording'" in twin_bad_input(["diagnose"], capsys)
     f = tmp_path / "a.json"
     f.write_text('{"format": "twin-airframe", "version": 1, "base": "pink"}')
     spec = parse_airframe({"format": "twin-airframe", "version": 1, "base": "white"})
     fl = fly_spec(_mission("line"), spec, seed=1)
     rec = write_recording(tmp_path / "r.csv", fl.recording.meta, fl.recording.columns)
-    assert "field 'base'" in _bad(["diagnose", str(rec), "--airframe", str(f)], capsys)
+    assert "field 'base'" in twin_bad_input(["diagnose", str(rec), "--airframe", str(f)], capsys)
 
 
 def test_heldout_file_results_in_physical_units_and_what_happened(tmp_path: Path, capsys) -> None:

@@ -12,6 +12,7 @@ import yaml
 
 from server.cli import main
 from sim.importers import load_any
+from tests.cli_calls import twin_bad_input
 
 LOGS = Path(__file__).resolve().parents[4] / "shared" / "data" / "real-logs"
 ULG = LOGS / "sample_log_small.ulg"
@@ -25,17 +26,8 @@ def _run(argv: list[str], capsys: pytest.CaptureFixture[str]) -> dict:
     return json.loads(capsys.readouterr().out.strip().splitlines()[-1])
 
 
-def _bad(argv: list[str], capsys: pytest.CaptureFixture[str]) -> str:
-    with pytest.raises(SystemExit) as e:
-        main(argv)
-    assert e.value.code == 2
-    err = capsys.readouterr().err.strip()
-    assert "\n" not in err and "Traceback" not in err
-    return err
-
-
 def test_dataflash_airframe_file_then_diagnosis_unchanged(tmp_path: Path, capsys) -> None:
-    err = _bad(["diagnose", str(BIN)], capsys)
+    err = twin_bad_input(["diagnose", str(BIN)], capsys)
     assert f"write one with: twin airframe-from-log {BIN} --out FILE" in err
     f = tmp_path / "quad.yaml"
     out = _run(["airframe-from-log", str(BIN), "--out", str(f)], capsys)
@@ -80,8 +72,8 @@ def test_window_split_fits_one_part_and_holds_out_another(tmp_path: Path, capsys
     dt = float(np.median(np.diff(rec.t_s)))
     in_win = (rec.t_s <= 22.0) & (rec.columns["contact"] < 0.5)
     assert r["samples_used"] <= int(in_win.sum())
-    assert "window" in _bad(["diagnose", str(BIN), "--airframe", str(f), "--window", "900:950"],
-                            capsys)  # fmt: skip
+    argv = ["diagnose", str(BIN), "--airframe", str(f), "--window", "900:950"]
+    assert "window" in twin_bad_input(argv, capsys)
     assert dt > 0
 
 
@@ -97,5 +89,5 @@ def test_ulog_airframe_file_parses_and_the_ground_only_log_is_refused(tmp_path: 
     # no thrust; 4..7 are the lift motors
     assert [float(k) > 0 for k in model.k_T] == [False] * 4 + [True] * 4
     assert "MPC_THR_HOVER" in f.read_text()  # no hover in the log: from the parameter
-    err = _bad(["diagnose", str(ULG), "--airframe", str(f)], capsys)
+    err = twin_bad_input(["diagnose", str(ULG), "--airframe", str(f)], capsys)
     assert err.startswith("error: field 'recording'") and "airborne" in err
