@@ -16,11 +16,17 @@ the single-core closed loop of :mod:`benchmarks.closed_loop` (the paper's line, 
 is measured in this process right before and right after the campaign, and the campaign's
 figures are also given as a fraction of ``workers x`` that single-core figure: on a loaded
 machine the absolute numbers drop, that fraction much less. The target of issue 3 is 1000.
-RotorPy is not run here, so no ratio to it is printed (a figure remembered from another
-run is not a measurement of this one).
 
-Usage: ``python -m benchmarks.campaign [--seeds N] [--workers K]``; the last line of output
-is a JSON object with the numbers and the machine.
+After the campaign, when RotorPy is installed (``pip install -e ".[bench]"``), RotorPy's
+batched simulator (``simulate_batch``, PyTorch on the CPU with one intra-op thread per
+worker) flies 100 quadrotors under its batched SE3 controller at 500 Hz on the equivalent
+task (:mod:`benchmarks.rotorpy_peer`) in this process, and the measured ratio of the
+campaign's overall rate to RotorPy's batched rate is printed
+(``rotorpy_batch_vehicle_seconds_per_wall_second``, ``ratio_to_rotorpy_same_run``).
+Without RotorPy it says so and prints no ratio.
+
+Usage: ``python -m benchmarks.campaign [--seeds N] [--workers K] [--json]``; the last line
+of output is a JSON object with the numbers and the machine (``--json``: only that line).
 """
 
 from __future__ import annotations
@@ -32,7 +38,9 @@ import statistics
 import sys
 import tempfile
 import time
+from importlib import metadata
 from pathlib import Path
+from typing import Any
 
 if __package__ in (None, ""):  # run as `python benchmarks/X.py`: make the repo root importable
     sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -40,6 +48,13 @@ if __package__ in (None, ""):  # run as `python benchmarks/X.py`: make the repo 
 import numpy as np
 
 from benchmarks.machine import machine_description
+from benchmarks.rotorpy_peer import (
+    BATCH_DRONES,
+    BATCH_SIM_S,
+    BATCH_TASK,
+    fly_batch,
+    rotorpy_missing,
+)
 from missions.compile import compile_mission
 from missions.scenarios import load_scenario
 from missions.schema import LineMission, load_mission
@@ -48,7 +63,6 @@ from server.campaign.runner import run_campaign
 from server.campaign.spec import CampaignSpec, Variant
 from sim.annular.params import white
 
-NO_ROTORPY = "RotorPy not measured in this run: no ratio"
 TARGET = 1000.0
 
 
@@ -75,10 +89,32 @@ def single_core_rtf(repeats: int = 3) -> float:
     return statistics.median(rtfs)
 
 
+def rotorpy_batch_figures(workers: int) -> dict[str, Any]:
+    """RotorPy's batched rate in this process (:data:`BATCH_DRONES` drones, ``workers``
+    torch threads), or why there is none."""
+    missing = rotorpy_missing(batched=True)
+    if missing is not None:
+        return {"rotorpy_batch_vehicle_seconds_per_wall_second": None, "rotorpy": missing}
+    r = fly_batch(BATCH_TASK, BATCH_DRONES, threads=workers, sim_s=BATCH_SIM_S)
+    return {
+        "rotorpy_batch_vehicle_seconds_per_wall_second": r.vehicle_seconds_per_wall_second,
+        "rotorpy": (
+            f"measured in this run: rotorpy.simulate_batch, {r.vehicles} hummingbirds, "
+            f"BatchedSE3Control, 500 Hz, rk4, {workers} torch threads, {r.sim_s:.1f} s "
+            f"simulated in {r.wall_s:.1f} s (max position error {r.max_position_error_m:.2f} m)"
+        ),
+        "rotorpy_batch_drones": r.vehicles,
+        "rotorpy_batch_sim_s": r.sim_s,
+        "rotorpy_batch_wall_s": r.wall_s,
+        "rotorpy_version": metadata.version("rotorpy"),
+    }
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--seeds", type=int, default=200)
     ap.add_argument("--workers", type=int, default=default_workers())
+    ap.add_argument("--json", action="store_true", help="print only the JSON line")
     args = ap.parse_args()
     load_before = os.getloadavg()
     rtf_before = single_core_rtf()
@@ -107,6 +143,8 @@ def main() -> None:
         rows = [json.loads(ln) for ln in (Path(tmp) / "runs.jsonl").read_text().splitlines()]
     rtf_after = single_core_rtf()
     load_after = os.getloadavg()
+    peer = rotorpy_batch_figures(args.workers)
+    rp = peer["rotorpy_batch_vehicle_seconds_per_wall_second"]
     rtf = 0.5 * (rtf_before + rtf_after)
     sim_s = sum(r["flight_time_s"] for r in rows)
     first = marks[1] - t0 if len(marks) > 1 else wall
@@ -116,27 +154,38 @@ def main() -> None:
     overall = sim_s / wall
     flights = sim_s / flights_wall
     ideal = args.workers * rtf
-    print(f"machine: {machine_description()}")
-    print(
+
+    def say(line: str) -> None:
+        if not args.json:
+            print(line)
+
+    say(f"machine: {machine_description()}")
+    say(
         f"load average {load_before[0]:.2f} before, {load_after[0]:.2f} after; single-core "
         f"closed loop {rtf_before:.0f}x before, {rtf_after:.0f}x after "
         f"(x {args.workers} workers = {ideal:.0f})"
     )
-    print(
+    say(
         f"{len(rows)} flights of {ref_s:.1f} s reference, {s['crashes']} crashed "
         f"(mean flown {sim_s / len(rows):.1f} s)"
     )
-    print(f"simulated {sim_s:.0f} vehicle-seconds in {wall:.1f} s wall ({args.workers} workers)")
-    print(
+    say(f"simulated {sim_s:.0f} vehicle-seconds in {wall:.1f} s wall ({args.workers} workers)")
+    say(
         f"overall {overall:.0f} vehicle-s per wall-s ({overall / ideal:.0%} of {ideal:.0f}): "
         f"start-up {first:.1f} s to the 1st row, report {wall - flights_wall:.1f} s"
     )
-    print(f"flights {flights:.0f} vehicle-s per wall-s ({flights / ideal:.0%})")
-    print(
+    say(f"flights {flights:.0f} vehicle-s per wall-s ({flights / ideal:.0%})")
+    say(
         f"steady state {steady:.0f} vehicle-s per wall-s ({steady / ideal:.0%}); "
         f"one flight {per_flight:.3f} s in a worker"
     )
-    print(f"overall / target {TARGET:.0f}: {overall / TARGET:.2f}; {NO_ROTORPY}")
+    say(f"overall / target {TARGET:.0f}: {overall / TARGET:.2f}")
+    say(f"RotorPy: {peer['rotorpy']}")
+    if rp:
+        say(
+            f"ratio to RotorPy's batched mode, same run: {overall / rp:.0f} "
+            f"(twin overall {overall:.0f} / RotorPy batch {rp:.1f} vehicle-s per wall-s)"
+        )
     print(
         json.dumps(
             {
@@ -159,8 +208,8 @@ def main() -> None:
                 "load_average_before": load_before[0],
                 "load_average_after": load_after[0],
                 "ratio_to_target": overall / TARGET,
-                "ratio_to_rotorpy_batch_peak": None,
-                "rotorpy": NO_ROTORPY,
+                **peer,
+                "ratio_to_rotorpy_same_run": overall / rp if rp else None,
                 "machine": machine_description(),
             }
         )

@@ -6,9 +6,15 @@ attitude law, Algorithm 1, motor PI) + the aeroelastic noise, flying the paper's
 Start-up (imports, JIT load from the numba cache, mission compilation) is timed separately
 and excluded from the factor.
 
-Usage: ``python -m benchmarks.closed_loop [--repeats N]`` (or ``python
-benchmarks/closed_loop.py``). The last line of output is a JSON object with
-``real_time_factor`` and the machine.
+In the same run, when RotorPy is installed (``pip install -e ".[bench]"``), RotorPy's
+quadrotor under its SE3 controller at 500 Hz flies the equivalent task (hover, the 60 m
+line at 10 m/s, hover: :mod:`benchmarks.rotorpy_peer`) on this core, and the measured
+ratio of the two real-time factors is printed (``rotorpy_rtf_same_run``,
+``ratio_to_rotorpy_same_run``). Without RotorPy it says so and prints no ratio.
+
+Usage: ``python -m benchmarks.closed_loop [--repeats N] [--rotorpy-repeats M] [--json]``
+(or ``python benchmarks/closed_loop.py``). The last line of output is a JSON object with
+``real_time_factor``, the RotorPy figures and the machine; ``--json`` prints only it.
 """
 
 from __future__ import annotations
@@ -19,6 +25,9 @@ import os
 import statistics
 import sys
 import time
+from collections.abc import Callable
+from importlib import metadata
+from typing import Any
 
 if __package__ in (None, ""):  # run as `python benchmarks/X.py`: make the repo root importable
     sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -28,20 +37,51 @@ t_start = time.perf_counter()
 import numpy as np  # noqa: E402
 
 from benchmarks.machine import machine_description  # noqa: E402
+from benchmarks.rotorpy_peer import LineTask, fly_single, rotorpy_missing  # noqa: E402
 from missions.compile import compile_mission  # noqa: E402
 from missions.schema import load_mission  # noqa: E402
 from sim.annular.params import white  # noqa: E402
 from sim.annular.simulate import FlightOptions, simulate  # noqa: E402
 
-NO_ROTORPY = "RotorPy not measured in this run: no ratio"
-"""A ratio to RotorPy needs RotorPy timed beside us on the same machine and load; a
-remembered figure from another day is not a measurement of this run."""
+
+def rotorpy_figures(repeats: int, say: Callable[[str], None]) -> dict[str, Any]:
+    """RotorPy's single-vehicle real-time factor in this process (best of ``repeats``
+    flights of :class:`~benchmarks.rotorpy_peer.LineTask`), or why there is none."""
+    missing = rotorpy_missing()
+    if missing is not None:
+        say(missing)
+        return {"rotorpy_rtf_same_run": None, "rotorpy": missing}
+    task = LineTask()
+    rtfs = []
+    for i in range(repeats):
+        r = fly_single(task, seed=i)
+        rtfs.append(r.sim_s / r.wall_s)
+        say(
+            f"RotorPy run {i}: {r.sim_s:.1f} s simulated in {r.wall_s:.2f} s -> {rtfs[-1]:.2f}x "
+            f"real time (max position error {r.max_position_error_m:.2f} m, {r.exit_status})"
+        )
+    return {
+        "rotorpy_rtf_same_run": max(rtfs),
+        "rotorpy_rtf_runs": rtfs,
+        "rotorpy": "measured in this run: rotorpy.simulate, hummingbird, SE3Control, 500 Hz",
+        "rotorpy_task_s": task.duration_s,
+        "rotorpy_version": metadata.version("rotorpy"),
+    }
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument(
+        "--rotorpy-repeats", type=int, default=1, help="RotorPy flights (15 s simulated each)"
+    )
+    ap.add_argument("--json", action="store_true", help="print only the JSON line")
     args = ap.parse_args()
+
+    def say(line: str) -> None:
+        if not args.json:
+            print(line)
+
     p = white()
     ref = compile_mission(load_mission("missions/line.json"), p.envelope)
     # warm-up flight: loads the compiled kernels
@@ -51,20 +91,32 @@ def main() -> None:
     for i in range(args.repeats):
         r = simulate(p, ref, FlightOptions(), np.random.default_rng(i + 1))
         rtfs.append(r.sim_time_s / r.wall_time_s)
-        print(
+        say(
             f"run {i}: {r.sim_time_s:.1f} s simulated in {r.wall_time_s * 1e3:.1f} ms "
             f"-> {rtfs[-1]:.0f}x real time"
         )
     rtf = statistics.median(rtfs)
-    print(f"median real-time factor {rtf:.0f}x; {NO_ROTORPY}")
-    print(f"start-up including JIT cache load: {startup_s:.2f} s")
+    say(f"median real-time factor {rtf:.0f}x (best {max(rtfs):.0f}x)")
+    say(f"start-up including JIT cache load: {startup_s:.2f} s")
+    peer = rotorpy_figures(args.rotorpy_repeats, say)
+    rp = peer["rotorpy_rtf_same_run"]
+    ratio = max(rtfs) / rp if rp else None
+    if ratio is not None:
+        say(
+            f"ratio to RotorPy, same run, one core: {ratio:.0f} "
+            f"(twin best {max(rtfs):.0f}x / RotorPy best {rp:.2f}x real time)"
+        )
+    load = os.getloadavg()[0]
+    say(f"machine: {machine_description()}; load average {load:.2f}")
     print(
         json.dumps(
             {
                 "real_time_factor": rtf,
+                "real_time_factor_best": max(rtfs),
                 "real_time_factor_runs": rtfs,
-                "ratio_to_rotorpy_500hz": None,
-                "rotorpy": NO_ROTORPY,
+                **peer,
+                "ratio_to_rotorpy_same_run": ratio,
+                "load_average": load,
                 "startup_s": startup_s,
                 "simulated_s_per_run": r.sim_time_s,
                 "physics_rate_hz": FlightOptions().physics_rate_hz,
