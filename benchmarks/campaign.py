@@ -138,6 +138,7 @@ def main() -> None:
             backend="local",
             workers=args.workers,
             on_row=lambda d, n: marks.append(time.perf_counter()),
+            started_at=t0,
         )
         wall = time.perf_counter() - t0
         rows = [json.loads(ln) for ln in (Path(tmp) / "runs.jsonl").read_text().splitlines()]
@@ -172,7 +173,8 @@ def main() -> None:
     say(f"simulated {sim_s:.0f} vehicle-seconds in {wall:.1f} s wall ({args.workers} workers)")
     say(
         f"overall {overall:.0f} vehicle-s per wall-s ({overall / ideal:.0%} of {ideal:.0f}): "
-        f"start-up {first:.1f} s to the 1st row, report {wall - flights_wall:.1f} s"
+        f"start-up {s['startup_s']:.2f} s to the 1st flight ({first:.1f} s to the 1st row), "
+        f"report {wall - flights_wall:.1f} s ({s['report_wall_s']:.2f} s after the result)"
     )
     say(f"flights {flights:.0f} vehicle-s per wall-s ({flights / ideal:.0%})")
     say(
@@ -199,6 +201,8 @@ def main() -> None:
                 "flights_vehicle_seconds_per_wall_second": flights,
                 "steady_vehicle_seconds_per_wall_second": steady,
                 "startup_to_first_row_s": first,
+                "startup_s": s["startup_s"],
+                "report_after_result_s": s["report_wall_s"],
                 "report_s": wall - flights_wall,
                 "mean_flight_wall_s_in_worker": per_flight,
                 "single_core_rtf_before": rtf_before,

@@ -40,17 +40,20 @@ def default_workers() -> int:
     return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else 1)
 
 
-PRELOAD = ("sim.flight", "server.campaign.worker")
-"""Modules the forkserver imports once; every worker forked from it inherits them."""
+PRELOAD = ("sim.flight", "server.campaign.worker", "server.campaign.preload")
+"""Modules the forkserver imports once; every worker forked from it inherits them and the
+kernels :mod:`server.campaign.preload` loaded."""
 
 
 def start_forkserver() -> None:
-    """Start the local backend's forkserver now, importing :data:`PRELOAD` in it (~1.3 s).
+    """Start the local backend's forkserver now, importing :data:`PRELOAD` in it (~1.3 s
+    of imports, ~0.5 s of kernel loading).
 
     Called first thing by ``twin campaign`` and the campaign benchmark, so that import
-    runs on another core while the command imports, parses and validates its own inputs;
-    then workers start forked and imported, each loading only the compiled kernels. A
-    forkserver already running (started elsewhere in this process) is kept as it is."""
+    and the kernel load run on another core while the command imports, parses and
+    validates its own inputs; then workers start forked, imported and with the kernels
+    loaded. A forkserver already running (started elsewhere in this process) is kept as
+    it is."""
     from multiprocessing import forkserver
 
     ctx = mp.get_context("forkserver")

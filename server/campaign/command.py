@@ -125,6 +125,7 @@ def cmd_campaign(args: argparse.Namespace) -> int:
                 workers=workers,
                 scheduler=args.scheduler,
                 on_row=lambda d, n: prog.update(task, completed=d, total=n),
+                on_summary=lambda s: _deliver(s, args.json, _print_json),
             )
     except CampaignMismatchError as e:
         _bad_input(str(e))
@@ -134,10 +135,15 @@ def cmd_campaign(args: argparse.Namespace) -> int:
             "run the same command again to resume"
         )
         return EXIT_INTERRUPTED
-    _print_summary(Console(stderr=args.json), summary)
-    if args.json:
-        _print_json(summary)
+    Console(stderr=args.json).print(f"report: {summary['report']}")
     return 0
+
+
+def _deliver(summary: dict[str, Any], as_json: bool, print_json: Any) -> None:
+    """The result, printed as soon as it is complete (before the report is drawn)."""
+    _print_summary(Console(stderr=as_json), summary)
+    if as_json:
+        print_json(summary)
 
 
 def _print_summary(con: Console, s: dict[str, Any]) -> None:
@@ -162,5 +168,7 @@ def _print_summary(con: Console, s: dict[str, Any]) -> None:
         )
     rate = s.get("vehicle_seconds_per_wall_second")
     if rate:
-        con.print(f"{rate:.0f} simulated vehicle-seconds per wall second ({s['backend']})")
-    con.print(f"report: {s['report']}")
+        con.print(
+            f"{rate:.0f} simulated vehicle-seconds per wall second ({s['backend']}, from the "
+            f"{s['startup_from']} to the result; start-up {s['startup_s']:.2f} s to the 1st flight)"
+        )

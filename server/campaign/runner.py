@@ -16,11 +16,13 @@ from pathlib import Path
 from typing import Any
 
 from server.campaign.backends import LocalBackend, Replays, make_backend
+from server.campaign.process_clock import process_start_perf_counter
 from server.campaign.spec import CampaignSpec
 from server.campaign.stats import aggregate, paired
 from server.campaign.store import RunStore
 
 N_WORST = 3
+REPORT_NAME = "report.html"
 
 
 class CampaignMismatchError(ValueError):
@@ -56,14 +58,27 @@ def run_campaign(
     workers: int = 2,
     scheduler: str | None = None,
     on_row: Callable[[int, int], None] | None = None,
+    on_summary: Callable[[dict[str, Any]], None] | None = None,
+    started_at: float | None = None,
 ) -> dict[str, Any]:
     """Fly every (variant, seed) of ``spec`` not yet in ``out_dir``; returns the summary.
 
-    ``on_row(done, total)`` is called after each finished run (progress bars). The
-    summary's ``vehicle_seconds_per_wall_second`` covers the flights (from the start of
-    the workers to the last row); ``report_wall_s`` is the time taken by the aggregate,
-    the worst runs' replay and the plots after it.
+    ``on_row(done, total)`` is called after each finished run (progress bars).
+    ``on_summary(summary)`` is called with the result as soon as it is complete (the
+    aggregates, the paired comparisons, the worst runs' replay check; ``aggregate.json``
+    written), before the figures and ``report.html`` are drawn: the report does not hold
+    the result. The returned summary (and ``aggregate.json``, rewritten) adds
+    ``report_wall_s``, the time taken by the figures and the report after it.
+
+    Timing, from ``started_at`` (a :func:`time.perf_counter` value; default: this
+    process's start, so the interpreter and the command's imports count):
+    ``startup_s`` until the first flight began in a worker; ``vehicle_seconds_per_wall_second``
+    the new runs' simulated seconds over the wall time until the result;
+    ``flights_vehicle_seconds_per_wall_second`` the same from the start of the workers to
+    the last row (what this field meant before issue 22).
     """
+    if started_at is None:
+        started_at = process_start_perf_counter()
     store = prepare(spec, out_dir)
     tasks = [t for t in spec.tasks() if not store.done(t["variant"], t["seed"])]
     total = len(spec.tasks())
@@ -74,12 +89,15 @@ def run_campaign(
     be = make_backend(backend, workers, scheduler)
     # the report's modules (matplotlib, scipy.stats: ~0.8 s) load while the workers start
     threading.Thread(target=_import_report_modules, daemon=True).start()
+    first_flight_at: float | None = None
     try:
         t0 = time.perf_counter()
         new_sim_s = 0.0
         rows: Iterator[dict[str, Any]] = be.rows(tasks)
         try:
             for row in rows:
+                if first_flight_at is None:
+                    first_flight_at = time.perf_counter() - float(row.get("wall_s") or 0.0)
                 store.append(row)
                 new_sim_s += float(row.get("flight_time_s") or 0.0)
                 done += 1
@@ -91,22 +109,40 @@ def run_campaign(
                 close()
             store.close()
         wall = time.perf_counter() - t0
-        summary = summarise(spec, store, out_dir, replay=be.replay)
+        summary, draw = summarise(spec, store, out_dir, replay=be.replay)
+        t_result = time.perf_counter()
+        t_from = started_at if started_at is not None else t0
+        summary.update(
+            {
+                "resumed_runs": skipped,
+                "new_runs": len(tasks),
+                "wall_s": wall,
+                "startup_s": (first_flight_at - t_from if first_flight_at is not None else None),
+                "startup_from": "process start" if started_at is not None else "runner call",
+                "result_wall_s": t_result - t_from,
+                "vehicle_seconds_per_wall_second": (
+                    new_sim_s / (t_result - t_from) if tasks else None
+                ),
+                "flights_vehicle_seconds_per_wall_second": (
+                    new_sim_s / wall if tasks and wall > 0 else None
+                ),
+                "backend": backend,
+                "workers": workers if backend == "local" else None,
+            }
+        )
+        _write_aggregate(out_dir, summary)
+        if on_summary:
+            on_summary(summary)
+        draw()
     finally:
         be.close()
-    summary.update(
-        {
-            "resumed_runs": skipped,
-            "new_runs": len(tasks),
-            "wall_s": wall,
-            "vehicle_seconds_per_wall_second": new_sim_s / wall if tasks and wall > 0 else None,
-            "report_wall_s": time.perf_counter() - t0 - wall,
-            "backend": backend,
-            "workers": workers if backend == "local" else None,
-        }
-    )
-    (out_dir / "aggregate.json").write_text(json.dumps(summary, indent=2, default=str) + "\n")
+    summary["report_wall_s"] = time.perf_counter() - t_result
+    _write_aggregate(out_dir, summary)
     return summary
+
+
+def _write_aggregate(out_dir: Path, summary: dict[str, Any]) -> None:
+    (out_dir / "aggregate.json").write_text(json.dumps(summary, indent=2, default=str) + "\n")
 
 
 def _task(spec: CampaignSpec, row: dict[str, Any]) -> dict[str, Any]:
@@ -126,15 +162,13 @@ def summarise(
     store: RunStore,
     out_dir: Path,
     replay: Callable[[list[dict[str, Any]]], Replays] | None = None,
-) -> dict[str, Any]:
-    """Aggregates per variant, paired comparisons with the primary variant, plots.
+) -> tuple[dict[str, Any], Callable[[], None]]:
+    """Aggregates per variant, paired comparisons with the primary variant, and the check
+    that the worst runs replay bit-identically; and the function that then draws the
+    figures and writes ``report.html`` (the summary's ``report``) from that summary.
 
     ``replay`` re-flies the worst runs (:meth:`LocalBackend.replay`: on the campaign's
-    warm workers, while this process draws the distribution figure); None: here."""
-    # matplotlib is imported here, not with the module: the local backend's forkserver
-    # preloads the calling script, and the workers never draw
-    from server.campaign.report import distribution_figure, worst_runs_figure, write_report
-
+    warm workers, while this process aggregates); None: here."""
     seeds = set(spec.seeds)
     by_variant = {
         v.label: sorted(
@@ -154,30 +188,16 @@ def summarise(
         for lab, rows in by_variant.items()
         if lab != primary
     }
-    figs: list[tuple[Path, str]] = []
-    if any(by_variant.values()):
-        figs.append(
-            (
-                distribution_figure(by_variant, out_dir / "rms_distribution.png"),
-                "RMS position error over the airborne part of each flight: histogram and CDF.",
-            )
-        )
-    replay_ok = None
-    if worst:
-        flights = list(zip(worst, replays(), strict=True))
-        tracks = [(r, f["columns"]) for r, f in flights]
-        replay_ok = all(
+    flights = list(zip(worst, replays(), strict=True)) if worst else []
+    replay_ok = (
+        all(
             f["rms_position_error_m"] == r["rms_position_error_m"]
             or (r["rms_position_error_m"] is None)
             for r, f in flights
         )
-        figs.append(
-            (
-                worst_runs_figure(tracks, out_dir / "worst_runs.png"),
-                f"The {len(flights)} runs of {primary} with the largest RMS error, re-flown "
-                "from their seeds (bit-identical replay), against the reference.",
-            )
-        )
+        if flights
+        else None
+    )
     summary: dict[str, Any] = {
         "mission": spec.mission.get("name"),
         "mission_file": spec.mission_file,
@@ -190,7 +210,32 @@ def summarise(
         "worst_replay_identical": replay_ok,
         "fingerprint": spec.fingerprint(),
         "out": str(out_dir),
+        "report": str(out_dir / REPORT_NAME),
     }
-    title = f"Campaign: {summary['mission']} in {summary['wind']}, {len(spec.seeds)} seeds"
-    summary["report"] = str(write_report(out_dir, title, summary, figs))
-    return summary
+
+    def draw() -> None:
+        # matplotlib is imported here, not with the module: the local backend's forkserver
+        # preloads the calling script, and the workers never draw
+        from server.campaign.report import distribution_figure, worst_runs_figure, write_report
+
+        figs: list[tuple[Path, str]] = []
+        if any(by_variant.values()):
+            figs.append(
+                (
+                    distribution_figure(by_variant, out_dir / "rms_distribution.png"),
+                    "RMS position error over the airborne part of each flight: histogram and CDF.",
+                )
+            )
+        if flights:
+            tracks = [(r, f["columns"]) for r, f in flights]
+            figs.append(
+                (
+                    worst_runs_figure(tracks, out_dir / "worst_runs.png"),
+                    f"The {len(flights)} runs of {primary} with the largest RMS error, "
+                    "re-flown from their seeds (bit-identical replay), against the reference.",
+                )
+            )
+        title = f"Campaign: {summary['mission']} in {summary['wind']}, {len(spec.seeds)} seeds"
+        write_report(out_dir, title, summary, figs)
+
+    return summary, draw

@@ -52,6 +52,21 @@ def warm_up() -> None:
     limit_blas_threads(1)
 
 
+def load_kernels() -> None:
+    """Load the compiled numba kernels of a campaign flight into this process: fly a 4 m
+    line in turbulence once (the closed loop, the Dryden wind and the wind observer, the
+    annular airframe; ~0.1 s of flying after the on-disk cache load). Run in the local
+    backend's forkserver (:mod:`server.campaign.preload`), so that every worker forked from
+    it flies its first task at once. Changes no later flight (each is a pure function of
+    its task); the delta wing's kernels still load on its first flight."""
+    from missions.scenarios import load_scenario
+    from missions.schema import LineMission
+    from sim.flight import fly
+
+    line = LineMission(kind="line", name="kernel-load", length_m=4.0, altitude_m=2.0, hover_s=0.1)
+    fly(line, "white", seed=0, wind=load_scenario("moderate"))
+
+
 ROW_METRICS = (
     "rms_position_error_m",
     "max_position_error_m",

@@ -145,3 +145,60 @@ def test_still_air_variant_flies_the_papers_allocation_on_the_same_seed():
         assert row["rms_position_error_m"] == m["rms_position_error_m"]
     # and the paper's allocation tracks worse on this seed (0.79 m vs 0.12 m RMS)
     assert rows[1]["rms_position_error_m"] > 3.0 * rows[0]["rms_position_error_m"]
+
+
+@pytest.mark.slow
+def test_warm_pool_rows_equal_a_cold_flight_and_the_result_precedes_the_report(tmp_path):
+    # GIVEN a campaign on two workers forked from the forkserver that preloaded the
+    # kernels (server.campaign.preload: it flew a 4 m line in moderate turbulence first)
+    from server.campaign.backends import PRELOAD
+    from server.campaign.runner import run_campaign
+    from sim.flight import fly
+
+    assert "server.campaign.preload" in PRELOAD
+    spec = _spec(range(3), wind="paper-outdoor")
+    seen: list[dict] = []
+
+    def on_summary(s: dict) -> None:
+        # the result is complete when delivered, and the report is not yet drawn
+        seen.append(dict(s))
+        assert not (tmp_path / "report.html").exists()
+        assert json.loads((tmp_path / "aggregate.json").read_text())["runs"] == 3
+
+    # WHEN it runs
+    s = run_campaign(spec, tmp_path, backend="local", workers=2, on_summary=on_summary)
+    # THEN every row equals the same seed flown cold in this process, bit for bit
+    mission = load_mission("missions/line.json")
+    wind = load_scenario("paper-outdoor")
+    rows = [json.loads(ln) for ln in (tmp_path / "runs.jsonl").read_text().splitlines()]
+    assert sorted(r["seed"] for r in rows) == [0, 1, 2]
+    for r in rows:
+        m = fly(mission, "white", seed=r["seed"], wind=wind).metrics
+        assert r["rms_position_error_m"] == m["rms_position_error_m"]
+        assert r["flight_time_s"] == m["flight_time_s"]
+    # AND the result came once, before the report, with its timing fields; the start-up
+    # is at most the whole time to the result, and the report was then written
+    assert len(seen) == 1 and seen[0]["worst_replay_identical"] is True
+    assert 0.0 < s["startup_s"] < s["result_wall_s"]
+    assert s["startup_from"] in ("process start", "runner call")
+    assert s["vehicle_seconds_per_wall_second"] == pytest.approx(
+        sum(r["flight_time_s"] for r in rows) / s["result_wall_s"]
+    )
+    assert s["report_wall_s"] >= 0.0 and (tmp_path / "report.html").exists()
+    assert (
+        json.loads((tmp_path / "aggregate.json").read_text())["report_wall_s"]
+        == (s["report_wall_s"])
+    )
+
+
+def test_process_start_is_before_now_and_after_the_boot():
+    import time
+
+    from server.campaign.process_clock import process_start_perf_counter
+
+    t = process_start_perf_counter()
+    if t is None:
+        pytest.skip("no /proc/self/stat or CLOCK_BOOTTIME here")
+    # this test process has run at least its imports, and less than since boot
+    age = time.perf_counter() - t
+    assert 0.0 < age < time.clock_gettime(time.CLOCK_BOOTTIME)
