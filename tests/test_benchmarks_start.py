@@ -13,7 +13,9 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 
 
-@pytest.mark.parametrize("name", ["closed_loop", "campaign", "realtime_server"])
+@pytest.mark.parametrize(
+    "name", ["closed_loop", "closed_loop_profile", "campaign", "realtime_server"]
+)
 def test_benchmark_starts_as_a_script_and_as_a_module(name: str, tmp_path: Path) -> None:
     script = subprocess.run(
         [sys.executable, str(ROOT / "benchmarks" / f"{name}.py"), "--help"],

@@ -125,7 +125,7 @@ def cmd_campaign(args: argparse.Namespace) -> int:
                 workers=workers,
                 scheduler=args.scheduler,
                 on_row=lambda d, n: prog.update(task, completed=d, total=n),
-                on_summary=lambda s: _deliver(s, args.json, _print_json),
+                on_summary=lambda s: _deliver(s, args.json, _print_json, prog.stop),
             )
     except CampaignMismatchError as e:
         _bad_input(str(e))
@@ -139,8 +139,10 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     return 0
 
 
-def _deliver(summary: dict[str, Any], as_json: bool, print_json: Any) -> None:
-    """The result, printed as soon as it is complete (before the report is drawn)."""
+def _deliver(summary: dict[str, Any], as_json: bool, print_json: Any, stop: Any) -> None:
+    """The result, printed as soon as it is complete (before the report is drawn), after
+    ``stop`` (the progress bar's)."""
+    stop()
     _print_summary(Console(stderr=as_json), summary)
     if as_json:
         print_json(summary)
