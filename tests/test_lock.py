@@ -1,6 +1,7 @@
 """The venv is the locked one: every distribution in ``requirements.lock`` is installed at
 exactly the lock's version, and every dependency that ``pyproject.toml`` names (runtime and
-every extra) is in the lock at a version its specifier allows.
+every extra but ``bench``, see :data:`UNLOCKED_EXTRAS`) is in the lock at a version its
+specifier allows.
 
 ``requirements.lock`` is written by ``scripts/lock.sh`` and installed by ``scripts/setup.sh``
 (``pip install -c requirements.lock``); README "Locked dependencies".
@@ -35,11 +36,17 @@ def _lock() -> dict[str, str]:
     return pins
 
 
+UNLOCKED_EXTRAS = ("bench",)
+"""Extras outside the lock: ``bench`` (RotorPy and torch, the benchmarks' peer, issue 22) is
+not part of the test environment, and every locked distribution must be installed."""
+
+
 def _declared() -> list[Requirement]:
     project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
     reqs = list(project["dependencies"])
-    for extra in project.get("optional-dependencies", {}).values():
-        reqs += extra
+    for name, extra in project.get("optional-dependencies", {}).items():
+        if name not in UNLOCKED_EXTRAS:
+            reqs += extra
     return [Requirement(r) for r in reqs]
 
 
