@@ -89,13 +89,15 @@ def single_core_rtf(repeats: int = 3) -> float:
     return statistics.median(rtfs)
 
 
-def rotorpy_batch_figures(workers: int) -> dict[str, Any]:
-    """RotorPy's batched rate in this process (:data:`BATCH_DRONES` drones, ``workers``
-    torch threads), or why there is none."""
+def rotorpy_batch_figures(
+    workers: int, drones: int = BATCH_DRONES, sim_s: float = BATCH_SIM_S
+) -> dict[str, Any]:
+    """RotorPy's batched rate in this process (``drones`` drones for ``sim_s`` simulated
+    seconds, ``workers`` torch threads), or why there is none."""
     missing = rotorpy_missing(batched=True)
     if missing is not None:
         return {"rotorpy_batch_vehicle_seconds_per_wall_second": None, "rotorpy": missing}
-    r = fly_batch(BATCH_TASK, BATCH_DRONES, threads=workers, sim_s=BATCH_SIM_S)
+    r = fly_batch(BATCH_TASK, drones, threads=workers, sim_s=sim_s)
     return {
         "rotorpy_batch_vehicle_seconds_per_wall_second": r.vehicle_seconds_per_wall_second,
         "rotorpy": (
@@ -115,6 +117,10 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=200)
     ap.add_argument("--workers", type=int, default=default_workers())
     ap.add_argument("--json", action="store_true", help="print only the JSON line")
+    ap.add_argument("--rotorpy-drones", type=int, default=BATCH_DRONES, help="RotorPy batch size")
+    ap.add_argument(
+        "--rotorpy-seconds", type=float, default=BATCH_SIM_S, help="RotorPy batch, simulated s"
+    )
     args = ap.parse_args()
     load_before = os.getloadavg()
     rtf_before = single_core_rtf()
@@ -144,7 +150,7 @@ def main() -> None:
         rows = [json.loads(ln) for ln in (Path(tmp) / "runs.jsonl").read_text().splitlines()]
     rtf_after = single_core_rtf()
     load_after = os.getloadavg()
-    peer = rotorpy_batch_figures(args.workers)
+    peer = rotorpy_batch_figures(args.workers, args.rotorpy_drones, args.rotorpy_seconds)
     rp = peer["rotorpy_batch_vehicle_seconds_per_wall_second"]
     rtf = 0.5 * (rtf_before + rtf_after)
     sim_s = sum(r["flight_time_s"] for r in rows)
