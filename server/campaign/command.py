@@ -172,5 +172,6 @@ def _print_summary(con: Console, s: dict[str, Any]) -> None:
     if rate:
         con.print(
             f"{rate:.0f} simulated vehicle-seconds per wall second ({s['backend']}, from the "
-            f"{s['startup_from']} to the result; start-up {s['startup_s']:.2f} s to the 1st flight)"
+            f"{s['startup_from']} to the result; start-up {s['startup_s']:.2f} s to the 1st "
+            f"flight, {s['pool_wait_s']:.2f} s of it waiting for the workers)"
         )

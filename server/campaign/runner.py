@@ -72,7 +72,8 @@ def run_campaign(
 
     Timing, from ``started_at`` (a :func:`time.perf_counter` value; default: this
     process's start, so the interpreter and the command's imports count):
-    ``startup_s`` until the first flight began in a worker; ``vehicle_seconds_per_wall_second``
+    ``startup_s`` until the first flight began in a worker (``pool_wait_s``: the part of it
+    after this call, the workers' start); ``vehicle_seconds_per_wall_second``
     the new runs' simulated seconds over the wall time until the result;
     ``flights_vehicle_seconds_per_wall_second`` the same from the start of the workers to
     the last row (what this field meant before issue 22).
@@ -119,6 +120,7 @@ def run_campaign(
                 "wall_s": wall,
                 "startup_s": (first_flight_at - t_from if first_flight_at is not None else None),
                 "startup_from": "process start" if started_at is not None else "runner call",
+                "pool_wait_s": first_flight_at - t0 if first_flight_at is not None else None,
                 "result_wall_s": t_result - t_from,
                 "vehicle_seconds_per_wall_second": (
                     new_sim_s / (t_result - t_from) if tasks else None

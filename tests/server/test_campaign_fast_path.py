@@ -179,7 +179,7 @@ def test_warm_pool_rows_equal_a_cold_flight_and_the_result_precedes_the_report(t
     # AND the result came once, before the report, with its timing fields; the start-up
     # is at most the whole time to the result, and the report was then written
     assert len(seen) == 1 and seen[0]["worst_replay_identical"] is True
-    assert 0.0 < s["startup_s"] < s["result_wall_s"]
+    assert 0.0 < s["pool_wait_s"] <= s["startup_s"] < s["result_wall_s"]
     assert s["startup_from"] in ("process start", "runner call")
     assert s["vehicle_seconds_per_wall_second"] == pytest.approx(
         sum(r["flight_time_s"] for r in rows) / s["result_wall_s"]
