@@ -118,6 +118,8 @@ def command(args: argparse.Namespace) -> int:
                 workers=workers,
                 scheduler=args.scheduler,
                 on_row=update,
+                # the result is printed as soon as it is complete, before the report
+                on_summary=lambda s: _deliver(s, args.json),
             )
     except CampaignMismatchError as e:
         bad_input(str(e))
@@ -127,8 +129,14 @@ def command(args: argparse.Namespace) -> int:
             "run the same command again to resume"
         )
         return EXIT_INTERRUPTED
-    _print_summary(human_console(args.json), summary)
-    return finish(summary, args.json)
+    human_console(args.json).print(f"report: {summary['report']}")
+    return 0
+
+
+def _deliver(summary: dict[str, Any], as_json: bool) -> None:
+    """The result, printed as soon as it is complete (before the report is drawn)."""
+    _print_summary(human_console(as_json), summary)
+    finish(summary, as_json)
 
 
 def _print_summary(con: Console, s: dict[str, Any]) -> None:
@@ -158,5 +166,8 @@ def _print_summary(con: Console, s: dict[str, Any]) -> None:
         )
     rate = s.get("vehicle_seconds_per_wall_second")
     if rate:
-        con.print(f"{rate:.0f} simulated vehicle-seconds per wall second ({s['backend']})")
-    con.print(f"report: {s['report']}")
+        con.print(
+            f"{rate:.0f} simulated vehicle-seconds per wall second ({s['backend']}, from the "
+            f"{s['startup_from']} to the result; start-up {s['startup_s']:.2f} s to the 1st "
+            f"flight, {s['pool_wait_s']:.2f} s of it waiting for the workers)"
+        )
