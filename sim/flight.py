@@ -128,6 +128,7 @@ def fly(
     feedback: bool = True,
     prepared: PreparedMission | None = None,
     wind_observer: bool = True,
+    controller: str = "twin",
 ) -> Flight:
     """Compile ``mission`` for ``airframe`` and fly it; see module docstring.
 
@@ -166,6 +167,7 @@ def fly(
         estimator=estimator,
         sensors=sensors,
         wind_observer=wind_observer,
+        controller=controller,
     )
     rng = np.random.default_rng(seed)
     result = simulate(params, ref, opts, rng)

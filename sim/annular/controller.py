@@ -20,6 +20,8 @@ import numba as nb
 from sim.annular.allocation_inner import inner_allocation
 from sim.annular.allocation_outer import outer_allocation
 from sim.annular.attitude import attitude_law
+from sim.annular.gust import hover_accel_limits
+from sim.annular.model import CONTROLLER_TWIN
 from sim.annular.motor import motor_control
 from sim.annular.wind_observer import wind_observer_step
 from sim.rotations import (
@@ -127,9 +129,11 @@ def control_step(
     # turn the vehicle upside down to descend faster than free fall
     if az < G.az_min:
         az = G.az_min
+    sp = math.sqrt(ref_v[0] ** 2 + ref_v[1] ** 2 + ref_v[2] ** 2)
+    if G.ctrl == CONTROLLER_TWIN:  # vertical before horizontal in hover (sim.annular.gust)
+        ax, ay, az = hover_accel_limits(G, ax, ay, az, sp, M.g)
     # air velocity of the reference: v_ref in still air (Sec. 3.3), v_ref - w_hat otherwise,
     # blended in with the reference speed (in hover the paper's no-wing solution is kept)
-    sp = math.sqrt(ref_v[0] ** 2 + ref_v[1] ** 2 + ref_v[2] ** 2)
     sw = min(max((sp - G.wo_v0) / (G.wo_v1 - G.wo_v0), 0.0), 1.0)
     v_ref = (
         ref_v[0] - sw * cs[CS_WIND],

@@ -104,6 +104,10 @@ class Gains(NamedTuple):
     wo_min_h: float
     wo_v0: float
     wo_v1: float
+    ctrl: int  # CONTROLLER_PAPER (seed 000 as published) or CONTROLLER_TWIN (sim.annular.gust)
+    hov_tan_tilt: float
+    hov_v: float
+    hov_az_min: float
 
 
 def allocation_geometry(p: AnnularParams) -> np.ndarray:
@@ -154,8 +158,20 @@ def pack(p: AnnularParams, effects: np.ndarray | None = None) -> Model:
     )  # fmt: skip
 
 
-def pack_gains(g: AnnularGains, wind_observer: bool = True) -> Gains:
-    """Pack ``g``; ``wind_observer`` False flies the paper's still-air allocation (Sec. 3.3)."""
+CONTROLLER_PAPER = 0
+CONTROLLER_TWIN = 1
+CONTROLLERS = {"paper": CONTROLLER_PAPER, "twin": CONTROLLER_TWIN}
+"""``--controller`` names of the annular wing: the seed's cascade, or the twin's default."""
+
+
+def pack_gains(g: AnnularGains, wind_observer: bool = True, controller: str = "twin") -> Gains:
+    """Pack ``g``; ``wind_observer`` False flies the paper's still-air allocation (Sec. 3.3).
+
+    ``controller``: "paper" flies seed 000's cascade as published (with the robustness
+    additions of docs/annular-model.md); "twin" adds the disturbance rejection of
+    :mod:`sim.annular.gust`."""
+    if controller not in CONTROLLERS:
+        raise ValueError(f"controller: unknown value {controller!r}; use one of {sorted(CONTROLLERS)}")
     return Gains(
         dt=1.0 / g.control_rate_hz, k_pp=g.k_pp, k_pi=g.k_pi, k_pd=g.k_pd,
         int_lim=g.pos_int_limit_m_s,
@@ -170,4 +186,7 @@ def pack_gains(g: AnnularGains, wind_observer: bool = True) -> Gains:
         wo_lambda=g.wind_obs_lambda_Nspm, wo_max_mps=g.wind_obs_max_mps,
         wo_min_h=g.wind_obs_min_height_m, wo_v0=g.wind_obs_blend_mps[0],
         wo_v1=g.wind_obs_blend_mps[1],
+        ctrl=CONTROLLERS[controller],
+        hov_tan_tilt=math.tan(math.radians(g.hover_tilt_max_deg)), hov_v=g.hover_speed_mps,
+        hov_az_min=(g.hover_min_vertical_fraction_g - 1.0) * 9.81,
     )  # fmt: skip

@@ -346,6 +346,15 @@ class AnnularGains:
     wind_obs_min_height_m: float = _f(
         "m", "wind observer frozen below this height (ground contact is not in its model)"
     )
+    # ---- the twin's default controller (sim.annular.gust; not in the paper) ----
+    hover_tilt_max_deg: float = _f(
+        "deg", "tilt of the commanded thrust direction at most this while the reference "
+        "speed is below hover_speed_mps (vertical before horizontal, PX4's MPC_TILTMAX_AIR)"
+    )
+    hover_speed_mps: float = _f("m/s", "reference speed below which the hover limits apply")
+    hover_min_vertical_fraction_g: float = _f(
+        "g", "in hover the commanded a_z + g is at least this fraction of g"
+    )
 
 
 DEFAULT_GAINS = AnnularGains(
@@ -372,6 +381,9 @@ DEFAULT_GAINS = AnnularGains(
     wind_obs_max_mps=25.0,
     wind_obs_blend_mps=(2.0, 5.0),
     wind_obs_min_height_m=0.5,
+    hover_tilt_max_deg=35.0,
+    hover_speed_mps=2.0,
+    hover_min_vertical_fraction_g=0.5,
 )
 
 

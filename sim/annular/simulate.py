@@ -96,6 +96,8 @@ class FlightOptions:
     # estimate the wind for the allocation (sim.annular.wind_observer); False: the paper's
     # cascade, which assumes still air (Sec. 3.3)
     wind_observer: bool = True
+    # "twin": the default controller (sim.annular.gust); "paper": seed 000's cascade
+    controller: str = "twin"
 
 
 @dataclass
@@ -146,7 +148,7 @@ class AnnularSession:
         self.params = params
         self.opts = opts
         self.M = pack(params, opts.effects)
-        self.G = pack_gains(gains, opts.wind_observer)
+        self.G = pack_gains(gains, opts.wind_observer, opts.controller)
         n = params.n_rotors
         self.n_ctrl = len(ref)
         n_eta = self.n_ctrl * noise_ticks_per_control_step(self.M, self.G)
