@@ -171,7 +171,8 @@ def pack_gains(g: AnnularGains, wind_observer: bool = True, controller: str = "t
     additions of docs/annular-model.md); "twin" adds the disturbance rejection of
     :mod:`sim.annular.gust`."""
     if controller not in CONTROLLERS:
-        raise ValueError(f"controller: unknown value {controller!r}; use one of {sorted(CONTROLLERS)}")
+        known = sorted(CONTROLLERS)
+        raise ValueError(f"controller: unknown value {controller!r}; use one of {known}")
     return Gains(
         dt=1.0 / g.control_rate_hz, k_pp=g.k_pp, k_pi=g.k_pi, k_pd=g.k_pd,
         int_lim=g.pos_int_limit_m_s,
