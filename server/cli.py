@@ -69,11 +69,12 @@ def _cmd_fly(args: argparse.Namespace) -> int:
     from missions.errors import MissionError
     from missions.schema import load_mission
     from server.fly_command import run_fly
-    from sim.flight import AirframeError, check_allocation, get_airframe
+    from sim.flight import AirframeError, check_allocation, check_controller, get_airframe
 
     try:
         get_airframe(args.airframe)
         check_allocation(args.allocation)
+        check_controller(args.controller, args.airframe)
         if args.airframe == "delta":  # also flies the seed-001 Chapter 5 scenario kinds
             from missions.schema import load_any_mission
 
@@ -121,12 +122,24 @@ def _cmd_fly(args: argparse.Namespace) -> int:
             estimator=args.estimator,
             feedback=args.feedback == "on",
             wind_observer=args.wind_observer == "on",
+            controller=args.controller,
         )
     except MissionError as e:  # e.g. no feasible delta-wing feedforward for the mission
         _bad_input(str(e.with_source(args.mission)) if e.source is None else str(e))
     if args.json:
         _print_json(summary)
     return 0
+
+
+def add_controller_option(parser: argparse.ArgumentParser) -> None:
+    """``--controller twin|paper|thesis`` (twin fly, twin campaign)."""
+    parser.add_argument(
+        "--controller",
+        default="twin",
+        choices=("twin", "paper", "thesis"),
+        help="'twin': the default controller (docs/controller.md); the seeds' own: 'paper' "
+        "(annular wing, Gill & D'Andrea), 'thesis' (delta wing, Pasquali)",
+    )
 
 
 def add_wind_observer_option(parser: argparse.ArgumentParser) -> None:
@@ -138,6 +151,19 @@ def add_wind_observer_option(parser: argparse.ArgumentParser) -> None:
         help="annular wing: estimate the wind for the allocation (sim.annular.wind_observer); "
         "'off' flies the paper's still-air allocation (Sec. 3.3)",
     )
+
+
+def _cmd_margins(args: argparse.Namespace) -> int:
+    from server.margins_command import run_margins
+    from sim.flight import AirframeError
+
+    try:
+        out = run_margins(args.airframe, quiet=args.json)
+    except (AirframeError, ValueError) as e:
+        _bad_input(str(e))
+    if args.json:
+        _print_json(out)
+    return 0
 
 
 def _cmd_trim(args: argparse.Namespace) -> int:
@@ -274,6 +300,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="delta wing: 'off' flies the flatness feedforward alone (seed 001 Ch. 4-5)",
     )
     add_wind_observer_option(f)
+    add_controller_option(f)
     f.add_argument(
         "--estimator",
         default="truth",
@@ -294,6 +321,11 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--speed", type=float, default=10.0, help="level-flight speed, m/s")
     t.add_argument("--json", action="store_true")
     t.set_defaults(func=_cmd_trim)
+
+    mg = sub.add_parser("margins", help="gain and phase margins of each control loop")
+    mg.add_argument("--airframe", default="white", help="white | blue")
+    mg.add_argument("--json", action="store_true", help="print JSON")
+    mg.set_defaults(func=_cmd_margins)
 
     u = sub.add_parser("upsets", help="random-upset recovery campaign at 30 m")
     u.add_argument("--airframe", default="white")

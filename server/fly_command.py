@@ -91,6 +91,7 @@ def run_fly(
     estimator: str = "truth",
     feedback: bool = True,
     wind_observer: bool = True,
+    controller: str = "twin",
 ) -> dict[str, Any]:
     """Fly, write ``recording.csv``, ``report.html`` and ``summary.json``; return the summary."""
     if airframe == "delta":
@@ -98,7 +99,7 @@ def run_fly(
 
         return run_fly_delta(
             mission_path=mission_path, mission=mission, seed=seed, out_dir=out_dir,
-            quiet=quiet, wind=wind, feedback=feedback,
+            quiet=quiet, wind=wind, feedback=feedback, controller=controller,
         )  # fmt: skip
     console = Console(stderr=quiet)
     out = out_dir or default_out_dir(mission.name, airframe, allocation, seed, wind)
@@ -113,6 +114,7 @@ def run_fly(
             wind=wind,
             estimator=estimator,
             wind_observer=wind_observer,
+            controller=controller,
         )
     ]
     if compare_allocation:
@@ -127,6 +129,7 @@ def run_fly(
                 wind=wind,
                 estimator=estimator,
                 wind_observer=wind_observer,
+                controller=controller,
             )
         )
     primary = flights[0]
@@ -144,6 +147,7 @@ def run_fly(
         "aeroelastic_noise": aeroelastic_noise,
         "estimator": estimator,
         "wind_observer": wind_observer,
+        "controller": controller,
         **primary.metrics,
     }
     assert isinstance(primary.airframe, AnnularParams)  # delta: server.fly_delta

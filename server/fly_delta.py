@@ -78,6 +78,7 @@ def run_fly_delta(
     quiet: bool,
     wind: WindScenario | None,
     feedback: bool,
+    controller: str = "twin",
 ) -> dict[str, Any]:
     """Fly (and, with feedback on, also the feedforward alone), write recordings, report and
     summary; return the summary."""
@@ -86,9 +87,12 @@ def run_fly_delta(
     name = str(getattr(mission, "name", "mission"))
     out = out_dir or default_out_dir(name, "delta", alloc, seed, wind)
     out.mkdir(parents=True, exist_ok=True)
-    flights = [fly(mission, "delta", seed=seed, wind=wind, feedback=feedback)]
+    c = controller
+    flights = [fly(mission, "delta", seed=seed, wind=wind, feedback=feedback, controller=c)]
     if feedback:
-        flights.append(fly(mission, "delta", seed=seed, wind=wind, feedback=False))
+        flights.append(
+            fly(mission, "delta", seed=seed, wind=wind, feedback=False, controller=c)
+        )
     primary = flights[0]
     paths = []
     for f in flights:

@@ -79,6 +79,25 @@ def check_allocation(name: str) -> str:
     return name
 
 
+CONTROLLERS = {
+    "twin": "the twin's default (annular: sim.annular.gust; delta: air-relative line plan)",
+    "paper": "annular wing: seed 000's cascade (Gill & D'Andrea) as published",
+    "thesis": "delta wing: seed 001's plan and controller (Pasquali) as published",
+}
+"""``--controller`` names; "paper" is the annular wing's seed, "thesis" the delta wing's."""
+
+
+def check_controller(name: str, airframe: str) -> str:
+    """``name`` if it is a controller of ``airframe``, else ValueError naming the field."""
+    own = ("twin", "thesis") if airframe == "delta" else ("twin", "paper")
+    if name not in own:
+        raise ValueError(
+            f"field 'controller': value {name!r} is not a controller of airframe "
+            f"{airframe!r} (known: {', '.join(own)})"
+        )
+    return name
+
+
 @dataclass
 class Flight:
     """One flown mission: inputs, reference, raw result and summary."""
@@ -139,8 +158,11 @@ def fly(
     :func:`prepare` of this ``mission`` and ``airframe`` (None: done here)."""
     params = get_airframe(airframe) if prepared is None else prepared.params
     check_allocation(allocation)
+    check_controller(controller, airframe)
     if isinstance(params, DeltaParams):
-        return _fly_delta(params, mission, seed, record_rate_hz, wind, allocation, feedback)
+        return _fly_delta(
+            params, mission, seed, record_rate_hz, wind, allocation, feedback, controller
+        )
     if not isinstance(
         mission, LineMission | CircleMission | TurbineInspectionMission | WaypointsMission
     ):
@@ -195,6 +217,7 @@ def _fly_delta(
     wind: WindScenario | None,
     allocation: str,
     feedback: bool,
+    controller: str = "twin",
 ) -> Flight:
     """The delta wing (seed 001): flatness feedforward + SVD-PID (:mod:`sim.delta.fly`)."""
     from sim.delta.fly import build_plan, reference_of, scenario_metrics

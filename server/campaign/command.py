@@ -19,7 +19,7 @@ EXIT_INTERRUPTED = 130
 
 def add_campaign_parser(sub: Any) -> None:
     """Register ``campaign`` on the ``twin`` sub-parsers."""
-    from server.cli import add_wind_observer_option
+    from server.cli import add_controller_option, add_wind_observer_option
 
     c = sub.add_parser("campaign", help="Monte Carlo flights over seeds (local or Dask)")
     c.add_argument("mission", help="mission file (.json or .yaml)")
@@ -35,6 +35,12 @@ def add_campaign_parser(sub: Any) -> None:
         "--compare-allocation", default=None, help="also fly this allocation on the same seeds"
     )
     add_wind_observer_option(c)
+    add_controller_option(c)
+    c.add_argument(
+        "--compare-controller",
+        default=None,
+        help="also fly this controller (paper | thesis | twin) on the same seeds",
+    )
     c.add_argument(
         "--compare-still-air",
         action="store_true",
@@ -62,19 +68,24 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     from server.campaign.runner import CampaignMismatchError, run_campaign
     from server.campaign.spec import CampaignSpec, Variant
     from server.cli import _bad_input, _print_json
-    from sim.flight import AirframeError, check_allocation, get_airframe
+    from sim.flight import AirframeError, check_allocation, check_controller, get_airframe
 
     try:
         mission = load_mission(args.mission)
         wind = load_scenario(args.wind)
         wo = args.wind_observer == "on"
-        variants = [Variant(args.airframe, check_allocation(args.allocation), wo)]
+        ctrl = check_controller(args.controller, args.airframe)
+        variants = [Variant(args.airframe, check_allocation(args.allocation), wo, ctrl)]
         if args.compare_airframe:
-            variants.append(Variant(args.compare_airframe, args.allocation, wo))
+            variants.append(Variant(args.compare_airframe, args.allocation, wo, ctrl))
         if args.compare_allocation:
-            variants.append(Variant(args.airframe, check_allocation(args.compare_allocation), wo))
+            alloc = check_allocation(args.compare_allocation)
+            variants.append(Variant(args.airframe, alloc, wo, ctrl))
         if args.compare_still_air:
-            variants.append(Variant(args.airframe, args.allocation, False))
+            variants.append(Variant(args.airframe, args.allocation, False, ctrl))
+        if args.compare_controller:
+            other = check_controller(args.compare_controller, args.airframe)
+            variants.append(Variant(args.airframe, args.allocation, wo, other))
         for v in variants:
             check_envelope(mission, get_airframe(v.airframe).envelope)
     except MissionError as e:

@@ -22,11 +22,14 @@ class Variant:
     # annular wing: the allocation's wind estimate (sim.annular.wind_observer); False flies
     # the paper's still-air allocation (Sec. 3.3)
     wind_observer: bool = True
+    # "twin" (the default controller) or the seed's own: "paper" (annular), "thesis" (delta)
+    controller: str = "twin"
 
     @property
     def label(self) -> str:
         still = "" if self.wind_observer else "/still-air"
-        return f"{self.airframe}/{self.allocation}{still}"
+        ctrl = "" if self.controller == "twin" else f"/{self.controller}"
+        return f"{self.airframe}/{self.allocation}{still}{ctrl}"
 
 
 @dataclass(frozen=True)
@@ -77,6 +80,7 @@ class CampaignSpec:
                 "airframe": v.airframe,
                 "allocation": v.allocation,
                 "wind_observer": v.wind_observer,
+                "controller": v.controller,
                 "variant": v.label,
                 "seed": s,
             }

@@ -74,6 +74,7 @@ def _fly(task: dict[str, Any]) -> Any:
         wind=wind,
         prepared=_prepared(mission, task["airframe"]),
         wind_observer=task.get("wind_observer", True),
+        controller=task.get("controller", "twin"),
     )
 
 

@@ -3,12 +3,18 @@
 ``tau = -k_tilt q_tilt - k_psi q_err - K_D w_err + w_ref x J w_ref + J R w_ref'`` (48),
 with ``q_err = q_{B^/Bcmd}`` (44), its tilt part ``q_tilt`` from (A12) (the minimal
 rotation that aligns the k axes) and ``w_err = w_{B^/Bref}`` in B^.
+
+The twin's default controller bounds the vector part of ``q_tilt``
+(:func:`sim.annular.gust.bounded_tilt_error`); the paper's (48) is flown unchanged with
+``--controller paper``.
 """
 
 from __future__ import annotations
 
 import numba as nb
 
+from sim.annular.gust import bounded_tilt_error
+from sim.annular.model import CONTROLLER_TWIN
 from sim.rotations import (
     Quat,
     Vec3,
@@ -37,6 +43,8 @@ def attitude_law(
     """Eq. (48). ``w_ref_R``, ``dw_ref_R``: reference body rate and its derivative in B^ref."""
     e = attitude_error(q_cmd, q_hat)
     p = tilt_of_error_t(e)  # (A12)
+    if G.ctrl == CONTROLLER_TWIN:  # bounded tilt error: a rate-limited approach (gust.py)
+        p = bounded_tilt_error(p, G.tilt_p_max)
     # R_{Bref}^{B^}: B^ref coordinates -> B^ coordinates
     w_ref = quat_rotate_inv_t(q_hat, quat_rotate_t(q_ref, w_ref_R))
     dw_ref = quat_rotate_inv_t(q_hat, quat_rotate_t(q_ref, dw_ref_R))

@@ -131,7 +131,8 @@ def control_step(
         az = G.az_min
     sp = math.sqrt(ref_v[0] ** 2 + ref_v[1] ** 2 + ref_v[2] ** 2)
     if G.ctrl == CONTROLLER_TWIN:  # vertical before horizontal in hover (sim.annular.gust)
-        ax, ay, az = hover_accel_limits(G, ax, ay, az, sp, M.g)
+        wh = math.hypot(cs[CS_WIND], cs[CS_WIND + 1])
+        ax, ay, az = hover_accel_limits(M, G, ax, ay, az, sp, wh)
     # air velocity of the reference: v_ref in still air (Sec. 3.3), v_ref - w_hat otherwise,
     # blended in with the reference speed (in hover the paper's no-wing solution is kept)
     sw = min(max((sp - G.wo_v0) / (G.wo_v1 - G.wo_v0), 0.0), 1.0)

@@ -12,12 +12,24 @@ went to 40-80 deg within 0.3 s and the saturated attitude loop tumbled the vehic
 multicopter's position controller does (PX4 ``MPC_TILTMAX_AIR``): ``a_z + g`` is at least
 ``hover_min_vertical_fraction_g`` g, and the horizontal acceleration is scaled so that the
 commanded thrust direction (the no-wing solution (61) of Sec. 3.3 points the thrust along
-``a + g e_z``) tilts at most ``hover_tilt_max_deg``:
+``a + g e_z``) tilts at most ``theta_max``:
 
-    |a_h| <= (a_z + g) tan(theta_max).
+    |a_h| <= (a_z + g) tan(theta_max),
+    theta_max = max(hover_tilt_max_deg, theta_trim(|w_hat_h|) + hover_tilt_margin_deg),
+
+with ``theta_trim`` the steady-hover tilt in the estimated wind (outer allocation (42) of
+the model, tabulated by ``hover_trim_tilt_table``): a fixed 35 deg held the take-offs of
+`light` but blew the vehicle 17 m off its landing point in 9 m/s of `moderate` wind, where
+holding station needs 74 deg (the ring flies in the wind as a wing).
 
 Above ``hover_speed_mps`` of reference speed the wing carries the vehicle and the outer
 allocation (42) sets the attitude; nothing is limited there.
+
+``bounded_tilt_error``: the same take-off flips showed the tilt law (48) commanding 3-15 N m
+(the rotors give about 2 N m): a bang-bang torque with the motor lag overshoots. The tilt
+error's vector part is bounded to ``sin(attitude_error_max_deg / 2)``, so a large command
+is approached at ``k_tilt sin(.)/K_D`` rad/s, the P-limited cascade of PX4's attitude
+controller.
 """
 
 from __future__ import annotations
@@ -25,20 +37,77 @@ from __future__ import annotations
 import math
 
 import numba as nb
+import numpy as np
+
+from sim.annular.allocation_outer import outer_allocation
+
+HOVER_TILT_STEP_MPS = 0.5
+"""Wind step of the steady-hover tilt table (m/s)."""
+HOVER_TILT_MAX_WIND_MPS = 30.0
+"""Last wind of the table (m/s); stronger winds read its last entry."""
+
+
+def hover_trim_tilt_table(M) -> np.ndarray:
+    """Tilt (rad) of the steady hover in a horizontal wind ``w`` = 0, 0.5, ... 30 m/s.
+
+    The outer allocation (42) of the model ``M`` with ``a = 0`` and the air velocity
+    ``v_A = -w``: the thrust and wing force that hold the vehicle still. The ring flies in
+    the wind as a wing: white, 4 m/s: 17 deg; 6 m/s: 44 deg; 8 m/s: 64 deg; 10 m/s: 83 deg.
+    """
+    n = round(HOVER_TILT_MAX_WIND_MPS / HOVER_TILT_STEP_MPS) + 1
+    out = np.zeros(n)
+    T0, a0 = -1.0, 0.0
+    for i in range(n):
+        w = i * HOVER_TILT_STEP_MPS
+        T, k, a0, _res = outer_allocation(M, (0.0, 0.0, 0.0), (-w, 0.0, 0.0), T0, a0, 50, 1e-9)
+        T0 = T
+        out[i] = math.acos(max(-1.0, min(1.0, k[2])))
+    return out
+
+
+@nb.njit(cache=True)
+def hover_trim_tilt_rad(M, wind_h_mps: float) -> float:
+    """Steady-hover tilt (rad) in a horizontal wind (m/s), from ``M.hov_tilt_tab``."""
+    tab = M.hov_tilt_tab
+    x = wind_h_mps / HOVER_TILT_STEP_MPS
+    i = int(x)
+    if i >= tab.shape[0] - 1:
+        return tab[tab.shape[0] - 1]
+    f = x - i
+    return (1.0 - f) * tab[i] + f * tab[i + 1]
+
+
+@nb.njit(cache=True)
+def bounded_tilt_error(p, p_max: float):
+    """The tilt error quaternion ``p`` of (A12) with its vector part at most ``p_max`` long.
+
+    ``k_tilt |p|`` is the tilt torque of (48); bounded, a large tilt command is approached
+    at the rate ``k_tilt p_max / K_D`` (rad/s) instead of a bang-bang torque far beyond the
+    rotors' authority (the saturated loop overshoots and tumbles). Small errors are
+    unchanged. Returns the (w, x, y, z) quaternion with the scaled vector part (not unit).
+    """
+    n = math.sqrt(p[1] * p[1] + p[2] * p[2] + p[3] * p[3])
+    if n <= p_max:
+        return p
+    s = p_max / n
+    return (p[0], p[1] * s, p[2] * s, p[3] * s)
 
 
 @nb.njit(cache=True)
 def hover_accel_limits(
-    G, ax: float, ay: float, az: float, speed_ref_mps: float, g_mps2: float
+    M, G, ax: float, ay: float, az: float, speed_ref_mps: float, wind_h_mps: float
 ) -> tuple[float, float, float]:
     """Limit the commanded acceleration (m/s^2, W) in hover: vertical first, tilt bounded.
 
     Parameters
     ----------
-    G : packed gains (``hov_v`` m/s, ``hov_az_min`` m/s^2, ``hov_tan_tilt``).
+    M : packed model (gravity, the steady-hover tilt table).
+    G : packed gains (``hov_v`` m/s, ``hov_az_min`` m/s^2, ``hov_tilt_max`` rad).
     ax, ay, az : commanded acceleration of (36) plus the reference's (m/s^2).
     speed_ref_mps : reference speed (m/s); at or above ``G.hov_v`` nothing is changed.
-    g_mps2 : gravity (m/s^2).
+    wind_h_mps : estimated horizontal wind (m/s, the wind observer's): the tilt bound is
+        the larger of ``hov_tilt_max`` and the steady-hover tilt in that wind plus
+        ``hov_tilt_margin`` (never above 85 deg).
 
     Returns
     -------
@@ -48,8 +117,10 @@ def hover_accel_limits(
         return ax, ay, az
     if az < G.hov_az_min:
         az = G.hov_az_min
+    tilt_max = max(G.hov_tilt_max, hover_trim_tilt_rad(M, wind_h_mps) + G.hov_tilt_margin)
+    tilt_max = min(tilt_max, 1.48)
     ah = math.sqrt(ax * ax + ay * ay)
-    ah_max = (az + g_mps2) * G.hov_tan_tilt
+    ah_max = (az + M.g) * math.tan(tilt_max)
     if ah > ah_max:
         s = ah_max / ah
         ax *= s

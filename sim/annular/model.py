@@ -74,6 +74,9 @@ class Model(NamedTuple):
     G_inv: np.ndarray  # (n, n): inverse of the allocation geometry of (53)
     fx_on: bool  # plant effects enabled (sim.effects); False: the nominal model exactly
     fx: np.ndarray  # (NFX,) plant-effect magnitudes, layout sim.effects.layout
+    # steady-hover tilt (rad) in a horizontal wind of i * HOVER_TILT_STEP_MPS, from the
+    # outer allocation (42) of this model (sim.annular.gust.hover_trim_tilt_table)
+    hov_tilt_tab: np.ndarray = np.zeros(1)
 
 
 class Gains(NamedTuple):
@@ -105,9 +108,11 @@ class Gains(NamedTuple):
     wo_v0: float
     wo_v1: float
     ctrl: int  # CONTROLLER_PAPER (seed 000 as published) or CONTROLLER_TWIN (sim.annular.gust)
-    hov_tan_tilt: float
+    hov_tilt_max: float
+    hov_tilt_margin: float
     hov_v: float
     hov_az_min: float
+    tilt_p_max: float
 
 
 def allocation_geometry(p: AnnularParams) -> np.ndarray:
@@ -132,7 +137,7 @@ def pack(p: AnnularParams, effects: np.ndarray | None = None) -> Model:
         raise ValueError(f"effects: shape {fx.shape}, expected ({NFX},)")
     w, r = p.wing, p.rotor
     G = allocation_geometry(p)
-    return Model(
+    model = Model(
         rho=p.rho_kgpm3, g=p.g_mps2, m=p.mass_kg,
         Jxx=p.J_B_kgm2[0], Jyy=p.J_B_kgm2[1], Jzz=p.J_B_kgm2[2],
         S=p.wing_area_m2, chord=p.wing_chord_m,
@@ -156,6 +161,9 @@ def pack(p: AnnularParams, effects: np.ndarray | None = None) -> Model:
         G_inv=np.ascontiguousarray(np.linalg.inv(G)),
         fx_on=bool(np.any(fx != 0.0)), fx=fx,
     )  # fmt: skip
+    from sim.annular.gust import hover_trim_tilt_table  # local: gust's kernels take a Model
+
+    return model._replace(hov_tilt_tab=hover_trim_tilt_table(model))
 
 
 CONTROLLER_PAPER = 0
@@ -188,6 +196,8 @@ def pack_gains(g: AnnularGains, wind_observer: bool = True, controller: str = "t
         wo_min_h=g.wind_obs_min_height_m, wo_v0=g.wind_obs_blend_mps[0],
         wo_v1=g.wind_obs_blend_mps[1],
         ctrl=CONTROLLERS[controller],
-        hov_tan_tilt=math.tan(math.radians(g.hover_tilt_max_deg)), hov_v=g.hover_speed_mps,
+        hov_tilt_max=math.radians(g.hover_tilt_max_deg),
+        hov_tilt_margin=math.radians(g.hover_tilt_margin_deg), hov_v=g.hover_speed_mps,
         hov_az_min=(g.hover_min_vertical_fraction_g - 1.0) * 9.81,
+        tilt_p_max=math.sin(0.5 * math.radians(g.attitude_error_max_deg)),
     )  # fmt: skip

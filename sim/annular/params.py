@@ -351,9 +351,16 @@ class AnnularGains:
         "deg", "tilt of the commanded thrust direction at most this while the reference "
         "speed is below hover_speed_mps (vertical before horizontal, PX4's MPC_TILTMAX_AIR)"
     )
+    hover_tilt_margin_deg: float = _f(
+        "deg", "the hover tilt bound is at least the steady-hover tilt in the estimated wind "
+        "plus this"
+    )
     hover_speed_mps: float = _f("m/s", "reference speed below which the hover limits apply")
     hover_min_vertical_fraction_g: float = _f(
         "g", "in hover the commanded a_z + g is at least this fraction of g"
+    )
+    attitude_error_max_deg: float = _f(
+        "deg", "tilt error seen by (48) at most this (a rate-limited approach of big commands)"
     )
 
 
@@ -382,8 +389,10 @@ DEFAULT_GAINS = AnnularGains(
     wind_obs_blend_mps=(2.0, 5.0),
     wind_obs_min_height_m=0.5,
     hover_tilt_max_deg=35.0,
+    hover_tilt_margin_deg=20.0,
     hover_speed_mps=2.0,
     hover_min_vertical_fraction_g=0.5,
+    attitude_error_max_deg=20.0,
 )
 
 
