@@ -22,10 +22,13 @@ def flights():
         out[(af, "line")] = fly(LINE, af, seed=1)
         out[(af, "circle")] = fly(CIRCLE, af, seed=1)
     out[("white", "line-hover")] = fly(LINE, "white", allocation="hover", seed=1)
+    # the seed's own cascade (--controller paper) keeps the same calm-air bounds
+    out[("white-paper", "line")] = fly(LINE, "white", seed=1, controller="paper")
+    out[("white-paper", "circle")] = fly(CIRCLE, "white", seed=1, controller="paper")
     return out
 
 
-@pytest.mark.parametrize("af", ["white", "blue"])
+@pytest.mark.parametrize("af", ["white", "blue", "white-paper"])
 def test_line_reaches_10mps_tilts_like_the_paper_and_tracks(flights, af):
     m = flights[(af, "line")].metrics
     assert not m["crashed"]
@@ -39,12 +42,12 @@ def test_line_reaches_10mps_tilts_like_the_paper_and_tracks(flights, af):
     # algebraic solve): 3 % for the manoeuvring and noise around the hovers. (That the
     # trim gives Table 1's 116 W/kg is the calibration, tested as its residual.)
     assert m["max_impact_speed_mps"] < 0.5
-    p = AIRFRAMES[af]()
+    p = AIRFRAMES[af.split("-")[0]]()
     trim = solve_trim(p, 0.0).specific_power_W_per_kg(p.mass_kg)
     assert m["specific_power_hover_W_per_kg"] == pytest.approx(trim, rel=0.03)
 
 
-@pytest.mark.parametrize("af", ["white", "blue"])
+@pytest.mark.parametrize("af", ["white", "blue", "white-paper"])
 def test_circle_10m_at_10mps(flights, af):
     m = flights[(af, "circle")].metrics
     assert not m["crashed"]
