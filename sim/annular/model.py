@@ -180,7 +180,7 @@ def pack_gains(g: AnnularGains, wind_observer: bool = True, controller: str = "t
     :mod:`sim.annular.gust`."""
     if controller not in CONTROLLERS:
         known = sorted(CONTROLLERS)
-        raise ValueError(f"controller: unknown value {controller!r}; use one of {known}")
+        raise ValueError(f"field 'controller': value {controller!r} is not known (known: {known})")
     return Gains(
         dt=1.0 / g.control_rate_hz, k_pp=g.k_pp, k_pi=g.k_pi, k_pd=g.k_pd,
         int_lim=g.pos_int_limit_m_s,

@@ -1,0 +1,117 @@
+"""The twin's default controller (sim.annular.gust): the hover limits by hand, the steady-hover
+tilt table against an independent force balance, and closed-loop bounds in turbulence
+derived from the issue's targets (issue 20: `light` 0 crashes and p95 RMS <= 1.0 m), paired
+with the seed's cascade (--controller paper) on the same seed."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.optimize import brentq
+
+from missions.scenarios import load_scenario
+from missions.schema import load_mission
+from sim.annular.gust import bounded_tilt_error, hover_accel_limits, hover_trim_tilt_rad
+from sim.annular.model import pack, pack_gains
+from sim.annular.params import DEFAULT_GAINS, white
+from sim.annular.wing import wing_loads_B
+from sim.flight import check_controller, fly
+
+M = pack(white())
+G = pack_gains(DEFAULT_GAINS)
+G_PAPER = pack_gains(DEFAULT_GAINS, controller="paper")
+g = M.g
+
+
+def test_hover_limits_by_hand() -> None:
+    # still air: the bound is hover_tilt_max_deg = 35 deg; a_z = -0.9 g is raised to -0.5 g
+    ax, ay, az = hover_accel_limits(M, G, 3.0, 4.0, -0.9 * g, 0.0, 0.0)
+    assert az == pytest.approx(-0.5 * g)
+    assert math.degrees(math.atan2(math.hypot(ax, ay), az + g)) == pytest.approx(35.0)
+    assert ay / ax == pytest.approx(4.0 / 3.0)  # direction kept
+    # small commands pass unchanged; at the hover speed bound and above nothing is limited
+    assert hover_accel_limits(M, G, 0.5, -0.2, 0.3, 0.0, 0.0) == (0.5, -0.2, 0.3)
+    assert hover_accel_limits(M, G, 30.0, 0.0, -9.0, 2.0, 0.0) == (30.0, 0.0, -9.0)
+    # in an estimated 8 m/s wind the bound is the steady tilt there plus 20 deg
+    ax, _ay, az = hover_accel_limits(M, G, 100.0, 0.0, 0.0, 0.0, 8.0)
+    bound = hover_trim_tilt_rad(M, 8.0) + math.radians(20.0)
+    assert math.atan2(ax, az + g) == pytest.approx(bound)
+
+
+def _tilt_by_force_balance(wind_mps: float) -> float:
+    """Tilt (rad) at which thrust along k and the mean wing force (11) hold the weight in a
+    horizontal wind along +x: the force left after the wing, m g e_z - F_W, lies along k."""
+
+    def residual(theta: float) -> float:
+        k = np.array([math.sin(theta), 0.0, math.cos(theta)])
+        i = np.array([math.cos(theta), 0.0, -math.sin(theta)])
+        # body frame: tilt theta about y; the air moves at +wind along x relative to the body
+        v_B = (wind_mps * math.cos(theta), 0.0, wind_mps * math.sin(theta))
+        F_B, _m, _a, _v = wing_loads_B(M, v_B, 0.0, 0.0, 0.0)
+        F_W = F_B[0] * i + F_B[2] * k + np.array([0.0, F_B[1], 0.0])
+        need = np.array([0.0, 0.0, M.m * g]) - F_W
+        return float(need @ i)
+
+    thetas = np.radians(np.linspace(0.0, -89.0, 891))
+    r = [residual(t) for t in thetas]
+    for j in range(len(r) - 1):
+        if r[j] == 0.0 or r[j] * r[j + 1] < 0.0:
+            return abs(brentq(residual, thetas[j], thetas[j + 1]))
+    raise AssertionError("no balance")
+
+
+@pytest.mark.parametrize("wind", [0.0, 4.0, 6.0, 8.0])
+def test_steady_hover_tilt_table_is_the_force_balance(wind: float) -> None:
+    assert math.degrees(hover_trim_tilt_rad(M, wind)) == pytest.approx(
+        math.degrees(_tilt_by_force_balance(wind)), abs=0.5
+    )
+
+
+@settings(max_examples=50, deadline=None)
+@given(
+    st.floats(-1, 1), st.floats(-1, 1), st.floats(-1, 1), st.floats(0.01, 0.5)
+)  # fmt: skip
+def test_bounded_tilt_error(x: float, y: float, z: float, p_max: float) -> None:
+    p = (1.0, x, y, z)
+    b = bounded_tilt_error(p, p_max)
+    n, nb_ = math.sqrt(x * x + y * y + z * z), math.sqrt(b[1] ** 2 + b[2] ** 2 + b[3] ** 2)
+    assert nb_ <= p_max + 1e-12 or nb_ == pytest.approx(n)
+    assert nb_ == pytest.approx(min(n, p_max), abs=1e-12)
+    if n > 0:  # direction kept
+        assert np.allclose(np.array(b[1:]) * n, np.array(p[1:]) * nb_, atol=1e-12)
+
+
+def test_controller_names_per_airframe() -> None:
+    assert check_controller("paper", "white") == "paper"
+    assert check_controller("thesis", "delta") == "thesis"
+    with pytest.raises(ValueError, match="field 'controller'"):
+        check_controller("thesis", "white")
+    with pytest.raises(ValueError, match="field 'controller'"):
+        pack_gains(DEFAULT_GAINS, controller="pid")
+
+
+LINE = load_mission("missions/line.json")
+
+
+@pytest.fixture(scope="module")
+def light_seed2() -> dict[str, dict]:
+    # `light` seed 2: a crosswind at take-off (issue 20's failure mode; docs/controller.md)
+    wind = load_scenario("light")
+    return {c: fly(LINE, "white", seed=2, wind=wind, controller=c).metrics
+            for c in ("twin", "paper")}  # fmt: skip
+
+
+def test_default_controller_flies_light_turbulence_within_the_target(light_seed2) -> None:
+    m = light_seed2["twin"]
+    assert not m["crashed"]
+    assert m["rms_position_error_m"] <= 1.0  # issue 20: p95 RMS <= 1.0 m in `light`
+
+
+def test_default_beats_the_papers_cascade_on_the_same_gusty_seed(light_seed2) -> None:
+    twin, paper = light_seed2["twin"], light_seed2["paper"]
+    assert paper["crashed"] or paper["rms_position_error_m"] > twin["rms_position_error_m"]
+    assert twin["max_tilt_deg"] < paper["max_tilt_deg"]
