@@ -20,6 +20,7 @@ import numpy as np
 from sim.annular.contact import contact_loads
 from sim.annular.controller import CS_WIND, control_step
 from sim.annular.dynamics import N_BASE, outputs, rk4_step
+from sim.annular.model import CONTROLLER_TWIN
 from sim.annular.wing import eta_step
 from sim.effects.kernel import advance_states
 from sim.estimation.loop import estimator_step, record_estimate
@@ -126,6 +127,8 @@ def run_segment(
         # which also covers a tilted touchdown in crosswind)
         if flags[FL_TOUCHDOWN] != 0.0 and (phase == PHASE_LANDING or phase == PHASE_LANDED):
             phase = PHASE_LANDED
+        elif phase == PHASE_LANDED and G.ctrl == CONTROLLER_TWIN:
+            phase = PHASE_LANDING  # still waiting out a gust in the air: keep landing
         if est.on:
             estimator_step(est, x, k, k * G.dt, G.dt)
             xhat = est.xhat
@@ -217,7 +220,10 @@ def run_segment(
                 flags[FL_CRASH_CODE] = CRASH_IMPACT
                 return k + 1
         flags[FL_PREV_TOUCH] = 1.0 if n_touch > 0 else 0.0
-        if n_touch > 0 and ref_phase[k] == PHASE_LANDING:
+        landing = ref_phase[k] == PHASE_LANDING or (
+            ref_phase[k] == PHASE_LANDED and G.ctrl == CONTROLLER_TWIN
+        )
+        if n_touch > 0 and landing:
             flags[FL_TOUCHDOWN] = 1.0
         if n_touch > 0:
             r22 = q[0] * q[0] - q[1] * q[1] - q[2] * q[2] + q[3] * q[3]

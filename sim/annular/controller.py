@@ -20,7 +20,7 @@ import numba as nb
 from sim.annular.allocation_inner import inner_allocation
 from sim.annular.allocation_outer import outer_allocation
 from sim.annular.attitude import attitude_law
-from sim.annular.gust import hover_accel_limits
+from sim.annular.gust import hover_accel_limits, landing_vertical_reference
 from sim.annular.model import CONTROLLER_TWIN
 from sim.annular.motor import motor_control
 from sim.annular.wind_observer import wind_observer_step
@@ -55,6 +55,7 @@ CL_OMCMD = 12  # 12:12+n
 N_CL_BASE = 12
 
 PHASE_GROUND = 0
+PHASE_LANDING = 5
 PHASE_LANDED = 6
 
 
@@ -110,10 +111,14 @@ def control_step(
     w_hat = (xhat[10], xhat[11], xhat[12])
     if G.wo_on:
         wind_observer_step(M, G, xhat, cs[CS_WIND : CS_WIND + 11], xhat[2] < G.wo_min_h, dt)
+    rz, rvz = ref_p[2], ref_v[2]
+    if G.ctrl == CONTROLLER_TWIN and phase == PHASE_LANDING:  # wait out gusts (gust.py)
+        wh = math.hypot(cs[CS_WIND], cs[CS_WIND + 1])
+        rz, rvz = landing_vertical_reference(M, G, xhat[2], rz, rvz, wh)
     # (36) position PID
     ax = _pid_axis(G, cs, 0, ref_p[0] - xhat[0], ref_v[0] - xhat[3], dt)
     ay = _pid_axis(G, cs, 1, ref_p[1] - xhat[1], ref_v[1] - xhat[4], dt)
-    az = _pid_axis(G, cs, 2, ref_p[2] - xhat[2], ref_v[2] - xhat[5], dt)
+    az = _pid_axis(G, cs, 2, rz - xhat[2], rvz - xhat[5], dt)
     # limit the feedback part of (36) (not in the paper): far from the reference the PID
     # would otherwise ask for hundreds of m/s^2 and saturate every rotor
     a_fb = math.sqrt(ax**2 + ay**2 + az**2)

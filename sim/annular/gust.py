@@ -94,6 +94,28 @@ def bounded_tilt_error(p, p_max: float):
 
 
 @nb.njit(cache=True)
+def landing_vertical_reference(
+    M, G, z_m: float, ref_z_m: float, ref_vz_mps: float, wind_h_mps: float
+) -> tuple[float, float]:
+    """Gust-aware landing: the vertical reference (m, m/s) the position PID (36) tracks.
+
+    Below ``G.land_hold_h`` the descent waits while the estimated wind needs a steady-hover
+    tilt above ``G.land_tilt`` (a touch-down tilted beyond 45 deg is a crash): the reference
+    is held at that height. Then, and whenever the vehicle is above a reference that went
+    on without it, the height error is bounded below by ``-G.land_ez_min`` so the vehicle
+    catches up at about ``|v_ref| + k_p / k_d * land_ez_min`` (m/s), never in free fall.
+    """
+    rz, rvz = ref_z_m, ref_vz_mps
+    if z_m < G.land_hold_h + 0.3 and hover_trim_tilt_rad(M, wind_h_mps) > G.land_tilt:
+        if rz < G.land_hold_h:
+            rz = G.land_hold_h
+            rvz = 0.0
+    if rz - z_m < -G.land_ez_min:
+        rz = z_m - G.land_ez_min
+    return rz, rvz
+
+
+@nb.njit(cache=True)
 def hover_accel_limits(
     M, G, ax: float, ay: float, az: float, speed_ref_mps: float, wind_h_mps: float
 ) -> tuple[float, float, float]:

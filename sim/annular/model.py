@@ -113,6 +113,9 @@ class Gains(NamedTuple):
     hov_v: float
     hov_az_min: float
     tilt_p_max: float
+    land_hold_h: float
+    land_tilt: float
+    land_ez_min: float
 
 
 def allocation_geometry(p: AnnularParams) -> np.ndarray:
@@ -200,4 +203,6 @@ def pack_gains(g: AnnularGains, wind_observer: bool = True, controller: str = "t
         hov_tilt_margin=math.radians(g.hover_tilt_margin_deg), hov_v=g.hover_speed_mps,
         hov_az_min=(g.hover_min_vertical_fraction_g - 1.0) * 9.81,
         tilt_p_max=math.sin(0.5 * math.radians(g.attitude_error_max_deg)),
+        land_hold_h=g.landing_hold_height_m, land_tilt=math.radians(g.landing_max_wind_tilt_deg),
+        land_ez_min=g.landing_max_height_error_m,
     )  # fmt: skip

@@ -359,6 +359,14 @@ class AnnularGains:
     hover_min_vertical_fraction_g: float = _f(
         "g", "in hover the commanded a_z + g is at least this fraction of g"
     )
+    landing_hold_height_m: float = _f(
+        "m", "gust-aware landing: wait at this height while the estimated wind needs a "
+        "steady-hover tilt above landing_max_wind_tilt_deg"
+    )
+    landing_max_wind_tilt_deg: float = _f("deg", "gust-aware landing: see landing_hold_height_m")
+    landing_max_height_error_m: float = _f(
+        "m", "landing: the height error is at most this far below (the catch-up descent rate)"
+    )
     attitude_error_max_deg: float = _f(
         "deg", "tilt error seen by (48) at most this (a rate-limited approach of big commands)"
     )
@@ -393,6 +401,9 @@ DEFAULT_GAINS = AnnularGains(
     hover_speed_mps=2.0,
     hover_min_vertical_fraction_g=0.5,
     attitude_error_max_deg=20.0,
+    landing_hold_height_m=1.5,
+    landing_max_wind_tilt_deg=15.0,
+    landing_max_height_error_m=0.3,
 )
 
 
