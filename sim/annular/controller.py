@@ -20,7 +20,11 @@ import numba as nb
 from sim.annular.allocation_inner import inner_allocation
 from sim.annular.allocation_outer import outer_allocation
 from sim.annular.attitude import attitude_law
-from sim.annular.gust import hover_accel_limits, landing_vertical_reference
+from sim.annular.gust import (
+    hover_accel_limits,
+    landing_descent_floor,
+    landing_vertical_reference,
+)
 from sim.annular.model import CONTROLLER_TWIN
 from sim.annular.motor import motor_control
 from sim.annular.wind_observer import wind_observer_step
@@ -119,6 +123,8 @@ def control_step(
     ax = _pid_axis(G, cs, 0, ref_p[0] - xhat[0], ref_v[0] - xhat[3], dt)
     ay = _pid_axis(G, cs, 1, ref_p[1] - xhat[1], ref_v[1] - xhat[4], dt)
     az = _pid_axis(G, cs, 2, rz - xhat[2], rvz - xhat[5], dt)
+    if G.ctrl == CONTROLLER_TWIN and phase == PHASE_LANDING:
+        az = landing_descent_floor(G, az, xhat[5])
     # limit the feedback part of (36) (not in the paper): far from the reference the PID
     # would otherwise ask for hundreds of m/s^2 and saturate every rotor
     a_fb = math.sqrt(ax**2 + ay**2 + az**2)

@@ -116,6 +116,15 @@ def landing_vertical_reference(
 
 
 @nb.njit(cache=True)
+def landing_descent_floor(G, az: float, vz_mps: float) -> float:
+    """Landing: the commanded vertical acceleration (m/s^2) raised so the descent stays
+    below ``G.land_v_max`` (m/s); the position integral of a vehicle that lagged above its
+    reference otherwise drives it down at 2.5 m/s (`moderate` seed 16: a hard impact)."""
+    floor = G.k_pd * (-G.land_v_max - vz_mps)
+    return max(az, floor) if vz_mps < -G.land_v_max else az
+
+
+@nb.njit(cache=True)
 def hover_accel_limits(
     M, G, ax: float, ay: float, az: float, speed_ref_mps: float, wind_h_mps: float
 ) -> tuple[float, float, float]:

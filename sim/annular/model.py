@@ -116,6 +116,7 @@ class Gains(NamedTuple):
     land_hold_h: float
     land_tilt: float
     land_ez_min: float
+    land_v_max: float
 
 
 def allocation_geometry(p: AnnularParams) -> np.ndarray:
@@ -204,5 +205,5 @@ def pack_gains(g: AnnularGains, wind_observer: bool = True, controller: str = "t
         hov_az_min=(g.hover_min_vertical_fraction_g - 1.0) * 9.81,
         tilt_p_max=math.sin(0.5 * math.radians(g.attitude_error_max_deg)),
         land_hold_h=g.landing_hold_height_m, land_tilt=math.radians(g.landing_max_wind_tilt_deg),
-        land_ez_min=g.landing_max_height_error_m,
+        land_ez_min=g.landing_max_height_error_m, land_v_max=g.landing_max_descent_mps,
     )  # fmt: skip

@@ -367,6 +367,7 @@ class AnnularGains:
     landing_max_height_error_m: float = _f(
         "m", "landing: the height error is at most this far below (the catch-up descent rate)"
     )
+    landing_max_descent_mps: float = _f("m/s", "landing: descent speed at most this")
     attitude_error_max_deg: float = _f(
         "deg", "tilt error seen by (48) at most this (a rate-limited approach of big commands)"
     )
@@ -404,6 +405,7 @@ DEFAULT_GAINS = AnnularGains(
     landing_hold_height_m=1.5,
     landing_max_wind_tilt_deg=15.0,
     landing_max_height_error_m=0.3,
+    landing_max_descent_mps=1.2,
 )
 
 
