@@ -115,3 +115,42 @@ def test_default_beats_the_papers_cascade_on_the_same_gusty_seed(light_seed2) ->
     twin, paper = light_seed2["twin"], light_seed2["paper"]
     assert paper["crashed"] or paper["rms_position_error_m"] > twin["rms_position_error_m"]
     assert twin["max_tilt_deg"] < paper["max_tilt_deg"]
+
+
+def test_gust_aware_landing_by_hand() -> None:
+    from sim.annular.gust import landing_descent_floor, landing_vertical_reference
+
+    # 8 m/s of estimated wind needs 64 deg of steady tilt (> 15 deg): wait at 1.5 m
+    assert landing_vertical_reference(M, G, 1.6, 0.5, -1.0, 8.0) == (1.5, 0.0)
+    # 1 m/s needs 0.7 deg: the reference goes on, but the height error is at most 0.3 m
+    # below, so the vehicle catches up at about 1 + (k_p / k_d) 0.3 = 1.6 m/s
+    rz, rvz = landing_vertical_reference(M, G, 1.6, 0.5, -1.0, 1.0)
+    assert (rz, rvz) == (pytest.approx(1.3), -1.0)
+    # high above the hold height the wind does not stop the descent
+    assert landing_vertical_reference(M, G, 5.0, 4.9, -1.0, 8.0) == (4.9, -1.0)
+    # descending at 2 m/s with 1.2 m/s allowed: a_z is raised to k_d (2 - 1.2) = 6.4 m/s^2
+    assert landing_descent_floor(G, -3.0, -2.0) == pytest.approx(DEFAULT_GAINS.k_pd * 0.8)
+    assert landing_descent_floor(G, -3.0, -1.0) == -3.0
+
+
+def test_moderate_seed_lands_without_crash() -> None:
+    # `moderate` seed 16 hit the ground at 2.5 m/s with the first gust-aware landing (a
+    # catch-up descent); issue 20: <= 5 % crashes in `moderate`. It must land, not hover on.
+    f = fly(LINE, "white", seed=16, wind=load_scenario("moderate"))
+    assert not f.metrics["crashed"]
+    c = f.result.columns
+    assert c["p_W_m_z"][-1] < 0.2  # on the ground at the end (rest height 0.10 m)
+    assert f.result.max_impact_speed_mps < 2.5
+
+
+def test_fly_refuses_a_controller_of_another_airframe() -> None:
+    import subprocess
+    import sys
+
+    r = subprocess.run(
+        [sys.executable, "-m", "server.cli", "fly", "missions/line.json", "--airframe", "white",
+         "--controller", "thesis"],
+        capture_output=True, text=True,
+    )  # fmt: skip
+    assert r.returncode == 2
+    assert "field 'controller'" in r.stderr and "Traceback" not in r.stderr
