@@ -224,7 +224,9 @@ def _fly_delta(
     from sim.delta.simulate import simulate_plan
     from sim.wind.build import mean_parameters
 
-    plan = build_plan(params, mission, feedback, None if wind is None else mean_parameters(wind))
+    plan = build_plan(
+        params, mission, feedback, None if wind is None else mean_parameters(wind), controller
+    )
     ref = reference_of(plan)
     alt = float(getattr(mission, "altitude_m", getattr(mission, "altitude_start_m", 10.0)))
     wind_input, wind_info = flight_wind(wind, ref, alt, params, 1000.0, seed)

@@ -25,7 +25,12 @@ from missions.schema import (
 )
 from sim.annular.simulate import FlightResult
 from sim.delta.attitude import vertical_euler
-from sim.delta.mission import mission_plan, mission_reference, wingborne_plan
+from sim.delta.mission import (
+    HOVER_PITCH_GAIN_SCALE,
+    mission_plan,
+    mission_reference,
+    wingborne_plan,
+)
 from sim.delta.model import mrp_dcm
 from sim.delta.mrp import mrp_from_q_WB
 from sim.delta.params import DeltaParams
@@ -46,24 +51,35 @@ def build_plan(
     mission: AnyMission,
     feedback: bool = True,
     wind_mean: np.ndarray | None = None,
+    controller: str = "twin",
 ) -> DeltaPlan:
     """The plan of a mission or Chapter 5 scenario (raises MissionError if not flyable).
 
     ``wind_mean``: the scenario's mean wind (layout ``MEAN_*`` of :mod:`sim.wind.kernel`),
     known before the flight like a forecast. The turbine inspection plans air-relative
     (:mod:`sim.delta.turbine`); the other plans ignore it (hover plans are weathervaned by
-    :func:`sim.delta.simulate.simulate_plan`)."""
+    :func:`sim.delta.simulate.simulate_plan`).
+
+    ``controller``: "thesis" flies the Chapter 5 scenarios with the thesis's hover design;
+    "twin" (the default) flies them as the missions' hovers are flown: the pitch PID scaled
+    by :data:`sim.delta.mission.HOVER_PITCH_GAIN_SCALE` (the thesis's design has about 1 dB
+    of pitch gain margin, docs/delta-model.md "Wind, part 2") and the hover flatness in the
+    forecast mean wind."""
+    twin = controller != "thesis"
+    hover_kw: dict[str, Any] = (
+        {"pitch_gain_scale": HOVER_PITCH_GAIN_SCALE, "wind_mean": wind_mean} if twin else {}
+    )
     if isinstance(mission, HoverClimbMission):
         wp = np.array([[0.0, 0.0, -mission.altitude_start_m, 0.0],
                        [0.0, 0.0, -mission.altitude_end_m, 0.0]])  # fmt: skip
         return hover_plan(p, wp, np.array([mission.t_start_s, mission.t_end_s]),
-                          mission.duration_s, feedback, "hover_climb")  # fmt: skip
+                          mission.duration_s, feedback, "hover_climb", **hover_kw)  # fmt: skip
     if isinstance(mission, HoverRollMission):
         phi = math.radians(mission.roll_end_deg)
         wp = np.array([[0.0, 0.0, -mission.altitude_m, 0.0],
                        [0.0, 0.0, -mission.altitude_m, phi]])  # fmt: skip
         return hover_plan(p, wp, np.array([mission.t_start_s, mission.t_end_s]),
-                          mission.duration_s, feedback, "hover_roll")  # fmt: skip
+                          mission.duration_s, feedback, "hover_roll", **hover_kw)  # fmt: skip
     if isinstance(mission, LevelSpeedChangeMission):
         m = mission
         return level_plan(p, m.speed_start_mps, m.speed_end_mps, m.t_start_s, m.t_end_s,

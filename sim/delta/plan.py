@@ -79,13 +79,23 @@ def hover_plan(
     duration_s: float,
     feedback: bool = True,
     kind: str = "hover",
+    pitch_gain_scale: float = 1.0,
+    wind_mean: A | None = None,
 ) -> DeltaPlan:
-    """Hover/vertical scenario: min-snap through (N, E, D, phi) waypoints at ``times_s``."""
+    """Hover/vertical scenario: min-snap through (N, E, D, phi) waypoints at ``times_s``.
+
+    ``pitch_gain_scale`` and ``wind_mean`` (the forecast mean wind, layout ``MEAN_*`` of
+    :mod:`sim.wind.kernel`) go to :func:`hover_rows` (defaults: the thesis's plan)."""
     n = round(duration_s * CONTROL_RATE_HZ) + 1
     t = np.arange(n) / CONTROL_RATE_HZ
     pp = min_snap(np.asarray(waypoints_NEDphi, dtype=float), np.asarray(times_s, dtype=float))
     d = pp.derivatives(t, 4)  # (5, n, 4)
-    ref, ff = hover_rows(p, d[:, :, 0:3], d[0:3, :, 3], feedback)
+    wind = None
+    if wind_mean is not None:
+        from sim.delta.turbine import wind_NED
+
+        wind = wind_NED(wind_mean, d[0, :, 0:3])
+    ref, ff = hover_rows(p, d[:, :, 0:3], d[0:3, :, 3], feedback, wind, pitch_gain_scale)
     return DeltaPlan(
         t, ref, ff.x[0].copy(), d[2, :, 0:3].copy(), np.full(n, 2, dtype=np.int64), kind,
         targets={"altitude_ref_m": -d[0, :, 2], "roll_ref_rad": ff.angles[:, 0]},
