@@ -51,7 +51,7 @@ def build_plan(
     mission: AnyMission,
     feedback: bool = True,
     wind_mean: np.ndarray | None = None,
-    controller: str = "twin",
+    controller: str = "thesis",
 ) -> DeltaPlan:
     """The plan of a mission or Chapter 5 scenario (raises MissionError if not flyable).
 
@@ -60,10 +60,12 @@ def build_plan(
     (:mod:`sim.delta.turbine`); the other plans ignore it (hover plans are weathervaned by
     :func:`sim.delta.simulate.simulate_plan`).
 
-    ``controller``: "thesis" flies the Chapter 5 scenarios with the thesis's hover design;
-    "twin" (the default) flies them as the missions' hovers are flown: the pitch PID scaled
-    by :data:`sim.delta.mission.HOVER_PITCH_GAIN_SCALE` (the thesis's design has about 1 dB
-    of pitch gain margin, docs/delta-model.md "Wind, part 2") and the hover flatness in the
+    ``controller``: "thesis" (the default here, so the plant-effect proofs of
+    :mod:`sim.effects.delta` keep their plans) flies the Chapter 5 scenarios with the
+    thesis's hover design; "twin" (the default of :func:`sim.flight.fly`) flies them as
+    the missions' hovers are flown: the pitch PID scaled by
+    :data:`sim.delta.mission.HOVER_PITCH_GAIN_SCALE` (the thesis's design has about 1 dB of
+    pitch gain margin, docs/delta-model.md "Wind, part 2") and the hover flatness in the
     forecast mean wind."""
     twin = controller != "thesis"
     hover_kw: dict[str, Any] = (
