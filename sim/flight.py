@@ -79,6 +79,25 @@ def check_allocation(name: str) -> str:
     return name
 
 
+CONTROLLERS = {
+    "twin": "the twin's default (annular: sim.annular.gust; delta: air-relative line plan)",
+    "paper": "annular wing: seed 000's cascade (Gill & D'Andrea) as published",
+    "thesis": "delta wing: seed 001's plan and controller (Pasquali) as published",
+}
+"""``--controller`` names; "paper" is the annular wing's seed, "thesis" the delta wing's."""
+
+
+def check_controller(name: str, airframe: str) -> str:
+    """``name`` if it is a controller of ``airframe``, else ValueError naming the field."""
+    own = ("twin", "thesis") if airframe == "delta" else ("twin", "paper")
+    if name not in own:
+        raise ValueError(
+            f"field 'controller': value {name!r} is not a controller of airframe "
+            f"{airframe!r} (known: {', '.join(own)})"
+        )
+    return name
+
+
 @dataclass
 class Flight:
     """One flown mission: inputs, reference, raw result and summary."""
@@ -128,6 +147,7 @@ def fly(
     feedback: bool = True,
     prepared: PreparedMission | None = None,
     wind_observer: bool = True,
+    controller: str = "twin",
 ) -> Flight:
     """Compile ``mission`` for ``airframe`` and fly it; see module docstring.
 
@@ -138,8 +158,11 @@ def fly(
     :func:`prepare` of this ``mission`` and ``airframe`` (None: done here)."""
     params = get_airframe(airframe) if prepared is None else prepared.params
     check_allocation(allocation)
+    check_controller(controller, airframe)
     if isinstance(params, DeltaParams):
-        return _fly_delta(params, mission, seed, record_rate_hz, wind, allocation, feedback)
+        return _fly_delta(
+            params, mission, seed, record_rate_hz, wind, allocation, feedback, controller
+        )
     if not isinstance(
         mission, LineMission | CircleMission | TurbineInspectionMission | WaypointsMission
     ):
@@ -166,6 +189,7 @@ def fly(
         estimator=estimator,
         sensors=sensors,
         wind_observer=wind_observer,
+        controller=controller,
     )
     rng = np.random.default_rng(seed)
     result = simulate(params, ref, opts, rng)
@@ -193,13 +217,16 @@ def _fly_delta(
     wind: WindScenario | None,
     allocation: str,
     feedback: bool,
+    controller: str = "twin",
 ) -> Flight:
     """The delta wing (seed 001): flatness feedforward + SVD-PID (:mod:`sim.delta.fly`)."""
     from sim.delta.fly import build_plan, reference_of, scenario_metrics
     from sim.delta.simulate import simulate_plan
     from sim.wind.build import mean_parameters
 
-    plan = build_plan(params, mission, feedback, None if wind is None else mean_parameters(wind))
+    plan = build_plan(
+        params, mission, feedback, None if wind is None else mean_parameters(wind), controller
+    )
     ref = reference_of(plan)
     alt = float(getattr(mission, "altitude_m", getattr(mission, "altitude_start_m", 10.0)))
     wind_input, wind_info = flight_wind(wind, ref, alt, params, 1000.0, seed)

@@ -7,6 +7,8 @@ the last line of stdout is one JSON object):
   (:mod:`server.cli.fly`, every airframe);
 - ``twin trim --airframe A [--speed V]`` steady flight of the plant and its power
   (Table 1 check; :mod:`server.cli.trim`);
+- ``twin margins --airframe A`` gain and phase margins of each control loop
+  (:mod:`server.cli.margins`);
 - ``twin upsets --airframe A --n N`` random-upset robustness campaign
   (:mod:`server.cli.upsets`);
 - ``twin serve [--host H] [--port P] [--data-dir D]`` the real-time twin server
@@ -41,6 +43,7 @@ from server.cli import (
     diagnose,
     envelope,
     fly,
+    margins,
     serve,
     trim,
     upsets,
@@ -49,7 +52,8 @@ from server.cli import (
 from server.cli.output import TwinParser
 
 COMMANDS = (
-    fly, trim, upsets, serve, wind_check, campaign, envelope, diagnose, airframe_from_log
+    fly, trim, margins, upsets, serve, wind_check, campaign, envelope, diagnose,
+    airframe_from_log,
 )  # fmt: skip
 """The command modules, in the order ``twin --help`` lists them."""
 

@@ -11,7 +11,11 @@ import argparse
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from server.cli.options import add_mission_options, add_wind_observer_option
+from server.cli.options import (
+    add_controller_option,
+    add_mission_options,
+    add_wind_observer_option,
+)
 from server.cli.output import bad_input, bad_mission, finish, human_console, progress_bar
 
 if TYPE_CHECKING:
@@ -34,6 +38,12 @@ def register(sub: Any) -> argparse.ArgumentParser:
         "--compare-allocation", default=None, help="also fly this allocation on the same seeds"
     )
     add_wind_observer_option(c)
+    add_controller_option(c)
+    c.add_argument(
+        "--compare-controller",
+        default=None,
+        help="also fly this controller (paper | thesis | twin) on the same seeds",
+    )
     c.add_argument(
         "--compare-still-air",
         action="store_true",
@@ -62,19 +72,24 @@ def command(args: argparse.Namespace) -> int:
     from server.campaign.backends import BACKENDS, default_workers
     from server.campaign.runner import CampaignMismatchError, run_campaign
     from server.campaign.spec import CampaignSpec, Variant
-    from sim.flight import AirframeError, check_allocation, get_airframe
+    from sim.flight import AirframeError, check_allocation, check_controller, get_airframe
 
     try:
         mission = load_mission(args.mission)
         wind = load_scenario(args.wind)
         wo = args.wind_observer == "on"
-        variants = [Variant(args.airframe, check_allocation(args.allocation), wo)]
+        ctrl = check_controller(args.controller, args.airframe)
+        variants = [Variant(args.airframe, check_allocation(args.allocation), wo, ctrl)]
         if args.compare_airframe:
-            variants.append(Variant(args.compare_airframe, args.allocation, wo))
+            variants.append(Variant(args.compare_airframe, args.allocation, wo, ctrl))
         if args.compare_allocation:
-            variants.append(Variant(args.airframe, check_allocation(args.compare_allocation), wo))
+            alloc = check_allocation(args.compare_allocation)
+            variants.append(Variant(args.airframe, alloc, wo, ctrl))
         if args.compare_still_air:
-            variants.append(Variant(args.airframe, args.allocation, False))
+            variants.append(Variant(args.airframe, args.allocation, False, ctrl))
+        if args.compare_controller:
+            other = check_controller(args.compare_controller, args.airframe)
+            variants.append(Variant(args.airframe, args.allocation, wo, other))
         for v in variants:
             check_envelope(mission, get_airframe(v.airframe).envelope)
     except MissionError as e:

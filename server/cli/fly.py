@@ -14,7 +14,11 @@ from pathlib import Path
 from typing import Any
 
 from server.cli.fly_common import FlyRequest
-from server.cli.options import add_mission_options, add_wind_observer_option
+from server.cli.options import (
+    add_controller_option,
+    add_mission_options,
+    add_wind_observer_option,
+)
 from server.cli.output import bad_input, bad_mission, finish
 
 
@@ -62,6 +66,7 @@ def register(sub: Any) -> argparse.ArgumentParser:
         help="delta wing: 'off' flies the flatness feedforward alone (seed 001 Ch. 4-5)",
     )
     add_wind_observer_option(f)
+    add_controller_option(f)
     f.add_argument(
         "--compare-allocation",
         action="store_true",
@@ -86,11 +91,12 @@ def command(args: argparse.Namespace) -> int:
         TurbineInspectionMission,
         WaypointsMission,
     )
-    from sim.flight import AirframeError, check_allocation, get_airframe
+    from sim.flight import AirframeError, check_allocation, check_controller, get_airframe
 
     try:
         envelope = get_airframe(args.airframe).envelope
         check_allocation(args.allocation)
+        check_controller(args.controller, args.airframe)
         mission = fly_path(args.airframe).load_mission(args.mission)
         # a turbine inspection is planned here, so an unsafe plan is refused before flight
         kinds = LineMission | CircleMission | TurbineInspectionMission | WaypointsMission
@@ -124,6 +130,7 @@ def command(args: argparse.Namespace) -> int:
         estimator=args.estimator,
         feedback=args.feedback == "on",
         wind_observer=args.wind_observer == "on",
+        controller=args.controller,
     )
     try:
         summary = run_fly(request)

@@ -65,6 +65,7 @@ def _fly_one(r: FlyRequest, allocation: str) -> Flight:
         wind=r.wind,
         estimator=r.estimator,
         wind_observer=r.wind_observer,
+        controller=r.controller,
     )
 
 
@@ -92,6 +93,7 @@ def run_fly_annular(r: FlyRequest) -> dict[str, Any]:
         "aeroelastic_noise": r.aeroelastic_noise,
         "estimator": r.estimator,
         "wind_observer": r.wind_observer,
+        "controller": r.controller,
         **primary.metrics,
     }
     assert isinstance(primary.airframe, AnnularParams)  # the delta wing: fly_delta

@@ -37,6 +37,7 @@ class FlyRequest:
     estimator: str = "truth"
     feedback: bool = True
     wind_observer: bool = True
+    controller: str = "twin"
 
 
 def default_out_dir(

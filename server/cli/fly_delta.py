@@ -72,9 +72,10 @@ def run_fly_delta(r: FlyRequest) -> dict[str, Any]:
     name = str(getattr(mission, "name", "mission"))
     out = r.out_dir or default_out_dir(name, "delta", alloc, seed, wind)
     out.mkdir(parents=True, exist_ok=True)
-    flights = [fly(mission, "delta", seed=seed, wind=wind, feedback=r.feedback)]
+    c = r.controller
+    flights = [fly(mission, "delta", seed=seed, wind=wind, feedback=r.feedback, controller=c)]
     if r.feedback:
-        flights.append(fly(mission, "delta", seed=seed, wind=wind, feedback=False))
+        flights.append(fly(mission, "delta", seed=seed, wind=wind, feedback=False, controller=c))
     primary = flights[0]
     paths = []
     for f in flights:

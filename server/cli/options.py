@@ -27,6 +27,17 @@ def add_wind_observer_option(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def add_controller_option(parser: argparse.ArgumentParser) -> None:
+    """``--controller twin|paper|thesis`` (twin fly, twin campaign)."""
+    parser.add_argument(
+        "--controller",
+        default="twin",
+        choices=("twin", "paper", "thesis"),
+        help="'twin': the default controller (docs/controller.md); the seeds' own: 'paper' "
+        "(annular wing, Gill & D'Andrea), 'thesis' (delta wing, Pasquali)",
+    )
+
+
 def checked_airframe(name: str) -> Any:
     """The parameters of airframe ``name``; an unknown name is bad input (exit 2)."""
     from sim.flight import AirframeError, get_airframe

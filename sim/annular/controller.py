@@ -20,6 +20,12 @@ import numba as nb
 from sim.annular.allocation_inner import inner_allocation
 from sim.annular.allocation_outer import outer_allocation
 from sim.annular.attitude import attitude_law
+from sim.annular.gust import (
+    hover_accel_limits,
+    landing_descent_floor,
+    landing_vertical_reference,
+)
+from sim.annular.model import CONTROLLER_TWIN
 from sim.annular.motor import motor_control
 from sim.annular.wind_observer import wind_observer_step
 from sim.rotations import (
@@ -53,6 +59,7 @@ CL_OMCMD = 12  # 12:12+n
 N_CL_BASE = 12
 
 PHASE_GROUND = 0
+PHASE_LANDING = 5
 PHASE_LANDED = 6
 
 
@@ -108,10 +115,16 @@ def control_step(
     w_hat = (xhat[10], xhat[11], xhat[12])
     if G.wo_on:
         wind_observer_step(M, G, xhat, cs[CS_WIND : CS_WIND + 11], xhat[2] < G.wo_min_h, dt)
+    rz, rvz = ref_p[2], ref_v[2]
+    if G.ctrl == CONTROLLER_TWIN and phase == PHASE_LANDING:  # wait out gusts (gust.py)
+        wh = math.hypot(cs[CS_WIND], cs[CS_WIND + 1])
+        rz, rvz = landing_vertical_reference(M, G, xhat[2], rz, rvz, wh)
     # (36) position PID
     ax = _pid_axis(G, cs, 0, ref_p[0] - xhat[0], ref_v[0] - xhat[3], dt)
     ay = _pid_axis(G, cs, 1, ref_p[1] - xhat[1], ref_v[1] - xhat[4], dt)
-    az = _pid_axis(G, cs, 2, ref_p[2] - xhat[2], ref_v[2] - xhat[5], dt)
+    az = _pid_axis(G, cs, 2, rz - xhat[2], rvz - xhat[5], dt)
+    if G.ctrl == CONTROLLER_TWIN and phase == PHASE_LANDING:
+        az = landing_descent_floor(G, az, xhat[5])
     # limit the feedback part of (36) (not in the paper): far from the reference the PID
     # would otherwise ask for hundreds of m/s^2 and saturate every rotor
     a_fb = math.sqrt(ax**2 + ay**2 + az**2)
@@ -127,9 +140,12 @@ def control_step(
     # turn the vehicle upside down to descend faster than free fall
     if az < G.az_min:
         az = G.az_min
+    sp = math.sqrt(ref_v[0] ** 2 + ref_v[1] ** 2 + ref_v[2] ** 2)
+    if G.ctrl == CONTROLLER_TWIN:  # vertical before horizontal in hover (sim.annular.gust)
+        wh = math.hypot(cs[CS_WIND], cs[CS_WIND + 1])
+        ax, ay, az = hover_accel_limits(M, G, ax, ay, az, sp, wh)
     # air velocity of the reference: v_ref in still air (Sec. 3.3), v_ref - w_hat otherwise,
     # blended in with the reference speed (in hover the paper's no-wing solution is kept)
-    sp = math.sqrt(ref_v[0] ** 2 + ref_v[1] ** 2 + ref_v[2] ** 2)
     sw = min(max((sp - G.wo_v0) / (G.wo_v1 - G.wo_v0), 0.0), 1.0)
     v_ref = (
         ref_v[0] - sw * cs[CS_WIND],

@@ -346,6 +346,31 @@ class AnnularGains:
     wind_obs_min_height_m: float = _f(
         "m", "wind observer frozen below this height (ground contact is not in its model)"
     )
+    # ---- the twin's default controller (sim.annular.gust; not in the paper) ----
+    hover_tilt_max_deg: float = _f(
+        "deg", "tilt of the commanded thrust direction at most this while the reference "
+        "speed is below hover_speed_mps (vertical before horizontal, PX4's MPC_TILTMAX_AIR)"
+    )
+    hover_tilt_margin_deg: float = _f(
+        "deg", "the hover tilt bound is at least the steady-hover tilt in the estimated wind "
+        "plus this"
+    )
+    hover_speed_mps: float = _f("m/s", "reference speed below which the hover limits apply")
+    hover_min_vertical_fraction_g: float = _f(
+        "g", "in hover the commanded a_z + g is at least this fraction of g"
+    )
+    landing_hold_height_m: float = _f(
+        "m", "gust-aware landing: wait at this height while the estimated wind needs a "
+        "steady-hover tilt above landing_max_wind_tilt_deg"
+    )
+    landing_max_wind_tilt_deg: float = _f("deg", "gust-aware landing: see landing_hold_height_m")
+    landing_max_height_error_m: float = _f(
+        "m", "landing: the height error is at most this far below (the catch-up descent rate)"
+    )
+    landing_max_descent_mps: float = _f("m/s", "landing: descent speed at most this")
+    attitude_error_max_deg: float = _f(
+        "deg", "tilt error seen by (48) at most this (a rate-limited approach of big commands)"
+    )
 
 
 DEFAULT_GAINS = AnnularGains(
@@ -372,6 +397,15 @@ DEFAULT_GAINS = AnnularGains(
     wind_obs_max_mps=25.0,
     wind_obs_blend_mps=(2.0, 5.0),
     wind_obs_min_height_m=0.5,
+    hover_tilt_max_deg=35.0,
+    hover_tilt_margin_deg=20.0,
+    hover_speed_mps=2.0,
+    hover_min_vertical_fraction_g=0.5,
+    attitude_error_max_deg=20.0,
+    landing_hold_height_m=1.5,
+    landing_max_wind_tilt_deg=15.0,
+    landing_max_height_error_m=0.3,
+    landing_max_descent_mps=1.2,
 )
 
 

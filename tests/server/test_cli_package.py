@@ -63,9 +63,8 @@ def test_tracked_yields_every_item_in_order() -> None:
 def test_every_command_registered_once_in_help_order() -> None:
     sub = next(a for a in build_parser()._actions if a.dest == "command")
     names = list(sub.choices)  # type: ignore[union-attr]
-    assert names == ["fly", "trim", "upsets", "serve", "wind-check", "campaign", "envelope",
-                     "diagnose",
-                     "airframe-from-log"]  # fmt: skip
+    assert names == ["fly", "trim", "margins", "upsets", "serve", "wind-check", "campaign",
+                     "envelope", "diagnose", "airframe-from-log"]  # fmt: skip
     assert len(COMMANDS) == len(names)
     for name in names:  # each sub-parser runs its own module's command
         args = build_parser().parse_args([name, *(["x"] if name in ("fly", "campaign",

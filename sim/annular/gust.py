@@ -1,0 +1,159 @@
+"""The twin's default controller additions to seed 000's cascade (not in the paper).
+
+Diagnosis (docs/annular-model.md, "Flying in turbulence"): in `light` turbulence the white
+vehicle flipped at take-off. A crosswind on the ground tips the ring on its trailing edge;
+the torque-priority desaturation of Algorithm 1 then raises the collective thrust, the
+vehicle climbs away from its reference, the position PID (36) asks for the largest descent
+it may (``a_z = -0.8 g``), and the direction of ``a + g e_z`` - whose vertical part is now
+only 0.2 g - is dominated by centimetre-level horizontal corrections: the commanded tilt
+went to 40-80 deg within 0.3 s and the saturated attitude loop tumbled the vehicle.
+
+``hover_accel_limits`` gives the vertical channel priority at low reference speed, as a
+multicopter's position controller does (PX4 ``MPC_TILTMAX_AIR``): ``a_z + g`` is at least
+``hover_min_vertical_fraction_g`` g, and the horizontal acceleration is scaled so that the
+commanded thrust direction (the no-wing solution (61) of Sec. 3.3 points the thrust along
+``a + g e_z``) tilts at most ``theta_max``:
+
+    |a_h| <= (a_z + g) tan(theta_max),
+    theta_max = max(hover_tilt_max_deg, theta_trim(|w_hat_h|) + hover_tilt_margin_deg),
+
+with ``theta_trim`` the steady-hover tilt in the estimated wind (outer allocation (42) of
+the model, tabulated by ``hover_trim_tilt_table``): a fixed 35 deg held the take-offs of
+`light` but blew the vehicle 17 m off its landing point in 9 m/s of `moderate` wind, where
+holding station needs 74 deg (the ring flies in the wind as a wing).
+
+Above ``hover_speed_mps`` of reference speed the wing carries the vehicle and the outer
+allocation (42) sets the attitude; nothing is limited there.
+
+``bounded_tilt_error``: the same take-off flips showed the tilt law (48) commanding 3-15 N m
+(the rotors give about 2 N m): a bang-bang torque with the motor lag overshoots. The tilt
+error's vector part is bounded to ``sin(attitude_error_max_deg / 2)``, so a large command
+is approached at ``k_tilt sin(.)/K_D`` rad/s, the P-limited cascade of PX4's attitude
+controller.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from sim.annular.allocation_outer import outer_allocation
+
+HOVER_TILT_STEP_MPS = 0.5
+"""Wind step of the steady-hover tilt table (m/s)."""
+HOVER_TILT_MAX_WIND_MPS = 30.0
+"""Last wind of the table (m/s); stronger winds read its last entry."""
+
+
+def hover_trim_tilt_table(M) -> np.ndarray:
+    """Tilt (rad) of the steady hover in a horizontal wind ``w`` = 0, 0.5, ... 30 m/s.
+
+    The outer allocation (42) of the model ``M`` with ``a = 0`` and the air velocity
+    ``v_A = -w``: the thrust and wing force that hold the vehicle still. The ring flies in
+    the wind as a wing: white, 4 m/s: 17 deg; 6 m/s: 44 deg; 8 m/s: 64 deg; 10 m/s: 83 deg.
+    """
+    n = round(HOVER_TILT_MAX_WIND_MPS / HOVER_TILT_STEP_MPS) + 1
+    out = np.zeros(n)
+    T0, a0 = -1.0, 0.0
+    for i in range(n):
+        w = i * HOVER_TILT_STEP_MPS
+        T, k, a0, _res = outer_allocation(M, (0.0, 0.0, 0.0), (-w, 0.0, 0.0), T0, a0, 50, 1e-9)
+        T0 = T
+        out[i] = math.acos(max(-1.0, min(1.0, k[2])))
+    return out
+
+
+@nb.njit(cache=True)
+def hover_trim_tilt_rad(M, wind_h_mps: float) -> float:
+    """Steady-hover tilt (rad) in a horizontal wind (m/s), from ``M.hov_tilt_tab``."""
+    tab = M.hov_tilt_tab
+    x = wind_h_mps / HOVER_TILT_STEP_MPS
+    i = int(x)
+    if i >= tab.shape[0] - 1:
+        return tab[tab.shape[0] - 1]
+    f = x - i
+    return (1.0 - f) * tab[i] + f * tab[i + 1]
+
+
+@nb.njit(cache=True)
+def bounded_tilt_error(p, p_max: float):
+    """The tilt error quaternion ``p`` of (A12) with its vector part at most ``p_max`` long.
+
+    ``k_tilt |p|`` is the tilt torque of (48); bounded, a large tilt command is approached
+    at the rate ``k_tilt p_max / K_D`` (rad/s) instead of a bang-bang torque far beyond the
+    rotors' authority (the saturated loop overshoots and tumbles). Small errors are
+    unchanged. Returns the (w, x, y, z) quaternion with the scaled vector part (not unit).
+    """
+    n = math.sqrt(p[1] * p[1] + p[2] * p[2] + p[3] * p[3])
+    if n <= p_max:
+        return p
+    s = p_max / n
+    return (p[0], p[1] * s, p[2] * s, p[3] * s)
+
+
+@nb.njit(cache=True)
+def landing_vertical_reference(
+    M, G, z_m: float, ref_z_m: float, ref_vz_mps: float, wind_h_mps: float
+) -> tuple[float, float]:
+    """Gust-aware landing: the vertical reference (m, m/s) the position PID (36) tracks.
+
+    Below ``G.land_hold_h`` the descent waits while the estimated wind needs a steady-hover
+    tilt above ``G.land_tilt`` (a touch-down tilted beyond 45 deg is a crash): the reference
+    is held at that height. Then, and whenever the vehicle is above a reference that went
+    on without it, the height error is bounded below by ``-G.land_ez_min`` so the vehicle
+    catches up at about ``|v_ref| + k_p / k_d * land_ez_min`` (m/s), never in free fall.
+    """
+    rz, rvz = ref_z_m, ref_vz_mps
+    if z_m < G.land_hold_h + 0.3 and hover_trim_tilt_rad(M, wind_h_mps) > G.land_tilt:
+        if rz < G.land_hold_h:
+            rz = G.land_hold_h
+            rvz = 0.0
+    if rz - z_m < -G.land_ez_min:
+        rz = z_m - G.land_ez_min
+    return rz, rvz
+
+
+@nb.njit(cache=True)
+def landing_descent_floor(G, az: float, vz_mps: float) -> float:
+    """Landing: the commanded vertical acceleration (m/s^2) raised so the descent stays
+    below ``G.land_v_max`` (m/s); the position integral of a vehicle that lagged above its
+    reference otherwise drives it down at 2.5 m/s (`moderate` seed 16: a hard impact)."""
+    floor = G.k_pd * (-G.land_v_max - vz_mps)
+    return max(az, floor) if vz_mps < -G.land_v_max else az
+
+
+@nb.njit(cache=True)
+def hover_accel_limits(
+    M, G, ax: float, ay: float, az: float, speed_ref_mps: float, wind_h_mps: float
+) -> tuple[float, float, float]:
+    """Limit the commanded acceleration (m/s^2, W) in hover: vertical first, tilt bounded.
+
+    Parameters
+    ----------
+    M : packed model (gravity, the steady-hover tilt table).
+    G : packed gains (``hov_v`` m/s, ``hov_az_min`` m/s^2, ``hov_tilt_max`` rad).
+    ax, ay, az : commanded acceleration of (36) plus the reference's (m/s^2).
+    speed_ref_mps : reference speed (m/s); at or above ``G.hov_v`` nothing is changed.
+    wind_h_mps : estimated horizontal wind (m/s, the wind observer's): the tilt bound is
+        the larger of ``hov_tilt_max`` and the steady-hover tilt in that wind plus
+        ``hov_tilt_margin`` (never above 85 deg).
+
+    Returns
+    -------
+    The limited (ax, ay, az) (m/s^2).
+    """
+    if speed_ref_mps >= G.hov_v:
+        return ax, ay, az
+    if az < G.hov_az_min:
+        az = G.hov_az_min
+    tilt_max = max(G.hov_tilt_max, hover_trim_tilt_rad(M, wind_h_mps) + G.hov_tilt_margin)
+    tilt_max = min(tilt_max, 1.48)
+    ah = math.sqrt(ax * ax + ay * ay)
+    ah_max = (az + M.g) * math.tan(tilt_max)
+    if ah > ah_max:
+        s = ah_max / ah
+        ax *= s
+        ay *= s
+    return ax, ay, az
