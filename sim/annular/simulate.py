@@ -11,6 +11,7 @@ except to report the wall time a call took.
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 
@@ -34,8 +35,9 @@ from sim.annular.model import pack, pack_gains
 from sim.annular.params import DEFAULT_GAINS, AnnularGains, AnnularParams
 from sim.effects.kernel import initial_eta
 from sim.estimation.loop import disabled_estimator, est_record_layout, make_estimator
+from sim.rotations import tilt_angle_rad
 from sim.sensors.params import SensorSuite
-from sim.trajectory.reference import ReferenceTrajectory
+from sim.trajectory.reference import PHASE_LANDED, ReferenceTrajectory
 from sim.wind.input import WindInput
 
 ALLOCATIONS = {"algorithm1": ALLOC_ALGORITHM1, "hover": ALLOC_HOVER}
@@ -51,6 +53,12 @@ _SUFFIXES = {3: ("x", "y", "z"), 4: ("w", "x", "y", "z")}
 _GROUP_SUFFIXES = {"eta_wing": ("L", "D", "P")}
 _PER_ROTOR = {"rotor_radps", "motor_V", "rotor_cmd_radps", "motor_A", "esc_radps"}
 ESTIMATORS = ("truth", "ekf")
+HOVER_TILT_DEG = 30.0
+"""Tilt of k from the vertical below which the flight regime is hover, deg."""
+WINGBORNE_TILT_DEG = 60.0
+"""Tilt above which the regime is wing-borne, deg."""
+TRANSITION_SPEED_MPS = 5.0
+"""Horizontal speed above which a transition is towards wing-borne flight, m/s."""
 
 
 def _names(layout: list[tuple[str, int]]) -> list[str]:
@@ -205,8 +213,21 @@ class AnnularSession:
         return bool(self.flags[FL_CRASHED])
 
     @property
+    def crash_reason(self) -> str:
+        return CRASH_REASONS[int(self.flags[FL_CRASH_CODE])] if self.crashed else ""
+
+    @property
     def done(self) -> bool:
         return self.crashed or self.k >= self.n_ctrl
+
+    @property
+    def landed(self) -> bool:
+        """Flown to its end with the reference's last phase ``landed``, not crashed."""
+        return self.done and not self.crashed and int(self.ref_phase[-1]) == PHASE_LANDED
+
+    @property
+    def record_rate_hz(self) -> float:
+        return float(self.opts.record_rate_hz)
 
     @property
     def rows_recorded(self) -> int:
@@ -231,6 +252,29 @@ class AnnularSession:
 
     def run_to_end(self) -> None:
         self.step(self.n_ctrl - self.k)
+
+    def reference_sample(self, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, int]:
+        """(p_W_m, v_W_mps, a_W_mps2, psi_rad, phase) of the reference at step ``k``."""
+        k = max(0, min(k, self.n_ctrl - 1))
+        return (self.ref_p[k].copy(), self.ref_v[k].copy(), self.ref_a[k].copy(),
+                float(self.ref_psi[k]), int(self.ref_phase[k]))  # fmt: skip
+
+    def regime(self) -> str:
+        """Flight regime from the tilt of k from the vertical in the last recorded row:
+        hover below :data:`HOVER_TILT_DEG`, wing-borne above :data:`WINGBORNE_TILT_DEG`,
+        in between a transition, towards wing-borne while the horizontal speed exceeds
+        :data:`TRANSITION_SPEED_MPS` (before the first row: hover)."""
+        row = self.latest()
+        if not row:
+            return "hover"
+        q = np.array([row["q_WB_w"], row["q_WB_x"], row["q_WB_y"], row["q_WB_z"]])
+        tilt = math.degrees(float(tilt_angle_rad(q[None, :])[0]))
+        if not math.isfinite(tilt) or tilt < HOVER_TILT_DEG:
+            return "hover"
+        if tilt > WINGBORNE_TILT_DEG:
+            return "wing-borne"
+        speed = math.hypot(row["v_W_mps_x"], row["v_W_mps_y"])
+        return "transition to wing-borne" if speed > TRANSITION_SPEED_MPS else "transition to hover"
 
     def replace_reference_from_now(self, ref: ReferenceTrajectory) -> None:
         """Fly ``ref`` from the current step on (its sample 0 is the current step).

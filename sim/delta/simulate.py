@@ -12,8 +12,6 @@ drive efficiency); ``motor_V`` = battery voltage times the command fraction.
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 
 from sim.annular.simulate import FlightResult
@@ -21,7 +19,7 @@ from sim.delta import closed_loop as cl
 from sim.delta.model import loads, mrp_dcm, pack
 from sim.delta.mrp import mrp_from_dcm, q_WB_from_mrp
 from sim.delta.params import DeltaParams
-from sim.delta.plan import CONTROL_RATE_HZ, DeltaPlan
+from sim.delta.plan import DeltaPlan
 from sim.delta.weathervane import weathervane_hover
 from sim.recording.format import standard_column_names
 from sim.recording.schema import ColumnGroup, indexed, scalar
@@ -61,40 +59,27 @@ def simulate_plan(
     record_rate_hz: float = 100.0,
     physics_rate_hz: float = 1000.0,
 ) -> FlightResult:
-    """Run ``plan`` to its end (or a crash); see module docstring."""
+    """Run ``plan`` to its end (or a crash) in one :class:`~sim.delta.session.DeltaSession`
+    segment; see module docstring."""
+    from sim.delta.session import DeltaSession
+    from sim.wind.input import WindInput
+
     wm = calm_mean() if wind_mean is None else np.asarray(wind_mean, dtype=np.float64)
     weathervane_hover(plan, wm)  # hover plans only: wing edge-on to the mean wind, in place
-    M = pack(p)
-    dt = 1.0 / CONTROL_RATE_HZ
-    substeps = round(physics_rate_hz / CONTROL_RATE_HZ)
-    rec_every = max(1, round(CONTROL_RATE_HZ / record_rate_hz))
-    n = plan.ref.shape[0]
-    x = plan.x0.astype(np.float64).copy()
-    cs = np.zeros(cl.N_MEM)
-    u = plan.ref[0, cl.R_UFF : cl.R_UFF + 4].copy()
-    rec = np.full(((n + rec_every - 1) // rec_every, cl.N_REC), np.nan)
-    flags = np.zeros(cl.N_FLAGS)
-    feet = np.ascontiguousarray(np.array(p.feet_B_m, dtype=np.float64))
-    ws = np.zeros((1, 6)) if wind_seq is None else np.ascontiguousarray(wind_seq, np.float64)
-    t0 = time.perf_counter()
-    k = cl.run_segment(M, x, cs, np.ascontiguousarray(plan.ref), feet, 0, n, substeps, dt,
-                       wm, ws, u, rec, rec_every, flags)  # fmt: skip
-    wall = time.perf_counter() - t0
-    rows = (k + rec_every - 1) // rec_every
-    cols = record_columns(p, plan, rec[:rows], rec_every)
-    return FlightResult(
-        cols, bool(flags[cl.FL_CRASHED]), CRASH_REASONS[int(flags[cl.FL_CRASH_CODE])],
-        float(flags[cl.FL_CRASH_T]), float(flags[cl.FL_MAX_IMPACT]), k * dt, wall,
-    )  # fmt: skip
+    ws = np.zeros((1, 6)) if wind_seq is None else wind_seq
+    s = DeltaSession(p, plan, WindInput(wm, ws), record_rate_hz, physics_rate_hz)
+    s.run_to_end()
+    return s.result()
 
 
 def record_columns(
-    p: DeltaParams, plan: DeltaPlan, rec: np.ndarray, rec_every: int
+    p: DeltaParams, plan: DeltaPlan, rec: np.ndarray, rec_every: int, row0: int = 0
 ) -> dict[str, np.ndarray]:
-    """Kernel record rows -> standard named columns (ENU / FLU)."""
+    """Kernel record rows -> standard named columns (ENU / FLU); ``rec`` holds the
+    recorded rows ``row0, row0 + 1, ...`` of the flight."""
     M = pack(p)
     m = rec.shape[0]
-    idx = np.arange(m) * rec_every
+    idx = (row0 + np.arange(m)) * rec_every
     X = rec[:, cl.C_X : cl.C_X + 12]
     U = rec[:, cl.C_U : cl.C_U + 4]
     Uff = rec[:, cl.C_UFF : cl.C_UFF + 4]

@@ -1,0 +1,172 @@
+"""The annular wing (seed 000: ``white``, ``blue``) behind the :class:`~sim.airframes.base.Airframe`
+interface.
+
+Planning is :func:`missions.compile.compile_mission` against the airframe's envelope; the
+session is :class:`sim.annular.simulate.AnnularSession` (Algorithm 1 cascade, eqs. (53)-(71)
+of seed 000). The flight regime comes from the tilt of k (eq. (71)), see
+:meth:`~sim.annular.simulate.AnnularSession.regime`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from missions.compile import compile_mission
+from missions.errors import MissionError
+from missions.scenarios.schema import WindScenario
+from missions.schema import TurbineInspectionMission
+from sim.airframe import FlightEnvelope
+from sim.airframes.base import FlightPlan, MavlinkIdentity, MovingPart, VisualModel
+from sim.annular import params as annular_params
+from sim.annular.params import AnnularParams
+from sim.annular.simulate import AnnularSession, FlightOptions, FlightResult, est_column_names
+from sim.estimation.fault_metrics import sensor_fault_metrics
+from sim.recording.schema import ColumnGroup
+from sim.trajectory.reference import ReferenceTrajectory
+
+MISSION_KINDS: tuple[str, ...] = ("line", "circle", "turbine_inspection", "waypoints")
+RING_COLOR: dict[str, tuple[int, int, int]] = {"white": (235, 235, 240), "blue": (60, 110, 220)}
+MAV_TYPE_VTOL_TAILSITTER_QUADROTOR = 20
+
+
+def padded(ref: ReferenceTrajectory, extra_s: float) -> ReferenceTrajectory:
+    """``ref`` followed by ``extra_s`` of standing at its last sample (derivatives zero)."""
+    n_extra = max(0, round(extra_s * ref.rate_hz))
+    if n_extra == 0:
+        return ref
+    idx = np.concatenate([np.arange(len(ref)), np.full(n_extra, len(ref) - 1)])
+    zero = np.zeros((n_extra, 3))
+
+    def rest(a: np.ndarray) -> np.ndarray:
+        return np.concatenate([a, zero])
+
+    return ReferenceTrajectory(
+        np.arange(len(idx)) / ref.rate_hz, ref.p_W_m[idx], rest(ref.v_W_mps),
+        rest(ref.a_W_mps2), rest(ref.j_W_mps3), rest(ref.snap_W_mps4), ref.psi_rad[idx],
+        ref.phase[idx], ref.rate_hz,
+    )  # fmt: skip
+
+
+class AnnularAirframe:
+    """One annular-wing parameter set behind the airframe interface."""
+
+    def __init__(self, params: AnnularParams) -> None:
+        self._params = params
+
+    @property
+    def name(self) -> str:
+        return self._params.airframe_id
+
+    @property
+    def params(self) -> AnnularParams:
+        return self._params
+
+    @property
+    def envelope(self) -> FlightEnvelope:
+        return self._params.envelope
+
+    @property
+    def n_rotors(self) -> int:
+        return self._params.n_rotors
+
+    @property
+    def battery_V(self) -> float:
+        return float(self._params.battery_V)
+
+    @property
+    def physics_rate_hz(self) -> float:
+        return FlightOptions().physics_rate_hz
+
+    @property
+    def half_span_m(self) -> float:
+        return 0.5 * self._params.wing_diameter_m
+
+    @property
+    def mission_kinds(self) -> tuple[str, ...]:
+        return MISSION_KINDS
+
+    @property
+    def replans_in_flight(self) -> bool:
+        return True
+
+    @property
+    def reuses_plan(self) -> bool:
+        return True
+
+    def plan(
+        self,
+        mission: Any,
+        wind_forecast: WindScenario | None = None,
+        *,
+        feedback: bool = True,
+        padding_s: float = 0.0,
+    ) -> FlightPlan:
+        """Compile the mission (the cascade needs no forecast; ``feedback`` is always on)."""
+        if mission.kind not in MISSION_KINDS:
+            raise MissionError(
+                f"kind '{mission.kind}' is a seed-001 Chapter 5 scenario; fly it with airframe "
+                "'delta'",
+                field="kind",
+                value=mission.kind,
+            )
+        ref = compile_mission(mission, self.envelope)
+        inspection = None
+        if isinstance(mission, TurbineInspectionMission):
+            from missions.turbine_plan import plan_mission
+
+            inspection = plan_mission(mission, self.envelope)
+        return FlightPlan(ref, padded(ref, padding_s), float(mission.altitude_m), inspection)
+
+    def session(
+        self, plan: FlightPlan, options: FlightOptions, rng: np.random.Generator
+    ) -> AnnularSession:
+        return AnnularSession(self._params, plan.native, options, rng)
+
+    def column_groups(self, options: FlightOptions) -> tuple[ColumnGroup, ...]:
+        """None beyond the standard groups (the EKF's columns when ``estimator="ekf"``,
+        :func:`~sim.annular.simulate.est_column_names`, are listed by the session)."""
+        return ()
+
+    def estimator_columns(self) -> list[str]:
+        return est_column_names(self.n_rotors)
+
+    def visual(self) -> VisualModel:
+        return VisualModel(
+            "annular",
+            RING_COLOR.get(self.name, (200, 200, 200)),
+            (MovingPart("rotor", self.n_rotors, "rotor_radps"),),
+        )
+
+    def mavlink(self) -> MavlinkIdentity:
+        return MavlinkIdentity(MAV_TYPE_VTOL_TAILSITTER_QUADROTOR)
+
+    def flight_options(self, requested: FlightOptions) -> FlightOptions:
+        return requested
+
+    def flight_metrics(
+        self, plan: FlightPlan, mission: Any, result: FlightResult, options: FlightOptions
+    ) -> dict[str, Any]:
+        """Sensor-fault metrics; turbine inspection: clearance, coverage, transit energy."""
+        m = sensor_fault_metrics(result.columns, options.sensors)
+        if isinstance(mission, TurbineInspectionMission):
+            from missions.turbine_plan import inspection_flight_metrics
+
+            m.update(
+                inspection_flight_metrics(
+                    mission, self.envelope, self.half_span_m, result.columns, result.crashed
+                )
+            )
+        return m
+
+
+def _factory(make_params: Callable[[], Any]) -> Callable[[], AnnularAirframe]:
+    return lambda: AnnularAirframe(make_params())
+
+
+AIRFRAMES: dict[str, Callable[[], AnnularAirframe]] = {
+    name: _factory(f) for name, f in annular_params.AIRFRAMES.items()
+}
+"""Registry entries of this package (name -> factory)."""

@@ -1,0 +1,165 @@
+"""The delta wing (seed 001) behind the :class:`~sim.airframes.base.Airframe` interface.
+
+Planning is :func:`sim.delta.fly.build_plan` (flatness feedforward, Sec. 3.3/3.4; the
+unified transition map and the wing-borne manoeuvres; the turbine inspection planned
+air-relative to the forecast mean wind); the session is
+:class:`sim.delta.session.DeltaSession` (SVD-PID of Sec. 5.1 on (2.63)-(2.66)).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from missions.scenarios.schema import WindScenario
+from missions.schema import TurbineInspectionMission
+from sim.airframe import FlightEnvelope
+from sim.airframes.base import FlightPlan, MavlinkIdentity, MovingPart, VisualModel
+from sim.annular.simulate import FlightOptions, FlightResult
+from sim.delta import params as delta_params
+from sim.delta.params import DeltaParams
+from sim.delta.session import DeltaSession
+from sim.delta.simulate import EXTRA_GROUPS
+from sim.recording.schema import ColumnGroup
+
+MISSION_KINDS: tuple[str, ...] = (
+    "line", "turbine_inspection", "hover_climb", "hover_roll", "level_speed_change",
+)  # fmt: skip
+PHYSICS_RATE_HZ = 1000.0
+MAV_TYPE_VTOL_TAILSITTER_DUOROTOR = 19
+
+
+class DeltaAirframe:
+    """The delta wing behind the airframe interface."""
+
+    def __init__(self, params: DeltaParams) -> None:
+        self._params = params
+
+    @property
+    def name(self) -> str:
+        return self._params.airframe_id
+
+    @property
+    def params(self) -> DeltaParams:
+        return self._params
+
+    @property
+    def envelope(self) -> FlightEnvelope:
+        return self._params.envelope
+
+    @property
+    def n_rotors(self) -> int:
+        return self._params.n_rotors
+
+    @property
+    def battery_V(self) -> float:
+        return float(self._params.battery_V)
+
+    @property
+    def physics_rate_hz(self) -> float:
+        return PHYSICS_RATE_HZ
+
+    @property
+    def half_span_m(self) -> float:
+        return 0.5 * self._params.span_m
+
+    @property
+    def mission_kinds(self) -> tuple[str, ...]:
+        return MISSION_KINDS
+
+    @property
+    def replans_in_flight(self) -> bool:
+        return False
+
+    @property
+    def reuses_plan(self) -> bool:
+        return False  # the plan depends on the wind forecast
+
+    def plan(
+        self,
+        mission: Any,
+        wind_forecast: WindScenario | None = None,
+        *,
+        feedback: bool = True,
+        padding_s: float = 0.0,
+    ) -> FlightPlan:
+        """Plan with :func:`sim.delta.fly.build_plan`, hover plans turned edge-on to the
+        forecast mean wind (:func:`sim.delta.weathervane.weathervane_hover`); the plan is not
+        changed afterwards. ``padding_s`` is unused: the session cannot re-plan, so it needs
+        no spare steps."""
+        from sim.delta.fly import build_plan, reference_of
+        from sim.delta.weathervane import weathervane_hover
+        from sim.wind.build import mean_parameters
+        from sim.wind.kernel import calm_mean
+
+        mean = None if wind_forecast is None else mean_parameters(wind_forecast)
+        plan = build_plan(self._params, mission, feedback, mean)
+        weathervane_hover(plan, calm_mean() if mean is None else mean)
+        alt = float(getattr(mission, "altitude_m", getattr(mission, "altitude_start_m", 10.0)))
+        return FlightPlan(reference_of(plan), plan, alt, plan.info.get("inspection"), feedback)
+
+    def session(
+        self, plan: FlightPlan, options: FlightOptions, rng: np.random.Generator
+    ) -> DeltaSession:
+        """The plan's session (deterministic: ``rng`` is not drawn from; the aeroelastic
+        noise, allocation and estimator options are the annular wing's)."""
+        return DeltaSession(
+            self._params, plan.native, options.wind, options.record_rate_hz, PHYSICS_RATE_HZ
+        )
+
+    def column_groups(self, options: FlightOptions) -> tuple[ColumnGroup, ...]:
+        """Elevons (applied and feedforward), propeller commands, saturation flag."""
+        return EXTRA_GROUPS
+
+    def estimator_columns(self) -> list[str]:
+        return []
+
+    def visual(self) -> VisualModel:
+        return VisualModel(
+            "delta",
+            (90, 90, 100),
+            (MovingPart("rotor", 2, "rotor_radps"), MovingPart("elevon", 2, "elevon_rad")),
+        )
+
+    def mavlink(self) -> MavlinkIdentity:
+        return MavlinkIdentity(MAV_TYPE_VTOL_TAILSITTER_DUOROTOR)
+
+    def flight_options(self, requested: FlightOptions) -> FlightOptions:
+        """Allocation, record rate and wind as requested; no aeroelastic noise, no EKF (the
+        delta wing flies on its true state)."""
+        return FlightOptions(
+            allocation=requested.allocation, aeroelastic_noise=False,
+            record_rate_hz=requested.record_rate_hz, wind=requested.wind,
+        )  # fmt: skip
+
+    def flight_metrics(
+        self, plan: FlightPlan, mission: Any, result: FlightResult, options: FlightOptions
+    ) -> dict[str, Any]:
+        """Chapter 5 scenario errors and plan diagnostics; turbine inspection metrics."""
+        from sim.delta.fly import scenario_metrics
+
+        m: dict[str, Any] = {"feedback": plan.feedback}
+        m.update(scenario_metrics(plan.native, result, options.record_rate_hz))
+        if isinstance(mission, TurbineInspectionMission):
+            from missions.turbine_plan import inspection_flight_metrics
+            from sim.delta.turbine import DELTA_CAMERA
+
+            m.update(
+                inspection_flight_metrics(
+                    mission, self.envelope, self.half_span_m, result.columns, result.crashed,
+                    plan.inspection, DELTA_CAMERA,
+                )
+            )  # fmt: skip
+        return m
+
+
+def _factory(make_params: Callable[[], Any]) -> Callable[[], DeltaAirframe]:
+    return lambda: DeltaAirframe(make_params())
+
+
+AIRFRAMES: dict[str, Callable[[], DeltaAirframe]] = {
+    name: _factory(f) for name, f in delta_params.AIRFRAMES.items()
+}
+"""Registry entries of this package (name -> factory)."""
