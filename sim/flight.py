@@ -1,9 +1,11 @@
 """Fly a mission with a named airframe and summarise the flight.
 
 This is the airframe-independent entry point used by ``twin fly``, the benchmarks and the
-tests: it resolves the airframe by name, compiles the mission against that airframe's
-flight envelope, flies it closed loop with a ``numpy.random.Generator`` seeded from
-``seed``, and computes the summary metrics of issue 2 from the recorded columns.
+tests: it resolves the airframe by name (:mod:`sim.airframes`), plans the mission with it
+(:meth:`~sim.airframes.base.Airframe.plan`), flies it closed loop in the airframe's session
+with a ``numpy.random.Generator`` seeded from ``seed``, and computes the summary metrics of
+issue 2 from the recorded columns plus the airframe's own
+(:meth:`~sim.airframes.base.Airframe.flight_metrics`).
 """
 
 from __future__ import annotations
@@ -15,8 +17,6 @@ from typing import Any
 
 import numpy as np
 
-from missions.compile import compile_mission
-from missions.errors import MissionError
 from missions.scenarios.schema import WindScenario
 from missions.schema import (
     CircleMission,
@@ -25,11 +25,12 @@ from missions.schema import (
     TurbineInspectionMission,
     WaypointsMission,
 )
-from sim.annular import params as annular_params
-from sim.annular.simulate import ALLOCATIONS, FlightOptions, FlightResult, simulate
-from sim.delta import params as delta_params
+from sim import airframes
+from sim.airframes import FlightPlan
+from sim.airframes.registry import AirframeError
+from sim.annular.params import AnnularParams
+from sim.annular.simulate import ALLOCATIONS, FlightOptions, FlightResult
 from sim.delta.params import DeltaParams
-from sim.estimation.fault_metrics import sensor_fault_metrics
 from sim.estimation.metrics import estimation_metrics
 from sim.rotations import body_k_axis_W, tilt_angle_rad
 from sim.sensors.params import SensorSuite
@@ -48,27 +49,26 @@ Mission = (
     LineMission | CircleMission | TurbineInspectionMission | WaypointsMission | ThesisScenario
 )
 
-AirframeParams = annular_params.AnnularParams | DeltaParams
+AirframeParams = AnnularParams | DeltaParams
+"""Parameter classes of the registered airframes (type hints of the command modules)."""
 
-AIRFRAMES: dict[str, Callable[[], AirframeParams]] = {
-    **annular_params.AIRFRAMES,
-    **delta_params.AIRFRAMES,
+__all__ = ["AirframeError"]
+
+
+def _params_factory(name: str) -> Callable[[], Any]:
+    return lambda: airframes.get_airframe(name).params
+
+
+AIRFRAMES: dict[str, Callable[[], Any]] = {
+    name: _params_factory(name) for name in airframes.airframe_names()
 }
+"""Name -> parameter factory of every registered airframe (:mod:`sim.airframes.registry`)."""
 
 
-class AirframeError(ValueError):
-    """Unknown airframe name, with a one-line message naming the field and the choices."""
-
-
-def get_airframe(name: str) -> AirframeParams:
-    """The parameter set of airframe ``name`` (``white``, ``blue``, ``delta``)."""
-    try:
-        return AIRFRAMES[name]()
-    except KeyError:
-        raise AirframeError(
-            f"field 'airframe': value {name!r} is not a known airframe "
-            f"(known: {', '.join(sorted(AIRFRAMES))})"
-        ) from None
+def get_airframe(name: str) -> Any:
+    """The parameter set of airframe ``name`` (``white``, ``blue``, ``delta``); the
+    interface itself is :func:`sim.airframes.get_airframe`."""
+    return airframes.get_airframe(name).params
 
 
 def check_allocation(name: str) -> str:
@@ -83,7 +83,7 @@ def check_allocation(name: str) -> str:
 class Flight:
     """One flown mission: inputs, reference, raw result and summary."""
 
-    airframe: AirframeParams
+    airframe: Any  # the airframe's parameters
     mission: Mission
     reference: ReferenceTrajectory
     options: FlightOptions
@@ -97,21 +97,23 @@ class Flight:
 
 @dataclass(frozen=True)
 class PreparedMission:
-    """An airframe's parameters and a mission compiled for it, see :func:`prepare`."""
+    """An airframe's parameters and a mission planned for it, see :func:`prepare`."""
 
-    params: AirframeParams
-    reference: ReferenceTrajectory | None  # None: compiled per flight (the delta wing)
+    params: Any
+    plan: FlightPlan | None  # None: planned per flight (airframes that do not reuse plans)
+    name: str = ""
 
 
 def prepare(mission: Mission, airframe: str) -> PreparedMission:
-    """Resolve ``airframe`` and compile ``mission`` for it once, for the many :func:`fly`
+    """Resolve ``airframe`` and plan ``mission`` for it once, for the many :func:`fly`
     calls of one (mission, airframe) in a campaign worker; ``fly(..., prepared=...)`` then
     skips both (a pure cache: the flight is bit-identical). Pass it only with the same
     ``mission`` and ``airframe``."""
-    params = get_airframe(airframe)
-    if isinstance(params, DeltaParams) or isinstance(mission, ThesisScenario):
-        return PreparedMission(params, None)
-    return PreparedMission(params, compile_mission(mission, params.envelope))
+    af = airframes.get_airframe(airframe)
+    plan = None
+    if af.reuses_plan and mission.kind in af.mission_kinds:
+        plan = af.plan(mission)
+    return PreparedMission(af.params, plan, airframe)
 
 
 def fly(
@@ -129,103 +131,46 @@ def fly(
     prepared: PreparedMission | None = None,
     wind_observer: bool = True,
 ) -> Flight:
-    """Compile ``mission`` for ``airframe`` and fly it; see module docstring.
+    """Plan ``mission`` for ``airframe`` and fly it; see module docstring.
 
     ``wind``: a wind scenario (:mod:`missions.scenarios`), generated for this flight from
-    ``seed`` (:mod:`sim.wind.flight_wind`); None is still air. ``sensors``: the sensor suite
-    of an ``estimator="ekf"`` flight; None takes the scenario's ``sensors`` block
-    (:mod:`sim.sensors.scenario`), else the datasheet suite. ``prepared``: the
+    ``seed`` (:mod:`sim.wind.flight_wind`); None is still air; the airframe's planner sees
+    it as a forecast. ``sensors``: the sensor suite of an ``estimator="ekf"`` flight; None
+    takes the scenario's ``sensors`` block (:mod:`sim.sensors.scenario`), else the datasheet
+    suite. ``feedback=False`` flies the delta wing's feedforward alone. ``prepared``: the
     :func:`prepare` of this ``mission`` and ``airframe`` (None: done here)."""
-    params = get_airframe(airframe) if prepared is None else prepared.params
+    af = airframes.get_airframe(airframe)
     check_allocation(allocation)
-    if isinstance(params, DeltaParams):
-        return _fly_delta(params, mission, seed, record_rate_hz, wind, allocation, feedback)
-    if not isinstance(
-        mission, LineMission | CircleMission | TurbineInspectionMission | WaypointsMission
-    ):
-        raise MissionError(
-            f"kind '{mission.kind}' is a seed-001 Chapter 5 scenario; fly it with airframe "
-            "'delta'",
-            field="kind",
-            value=mission.kind,
-        )
-    if prepared is not None and prepared.reference is not None:
-        ref = prepared.reference
+    if prepared is not None and prepared.plan is not None:
+        plan = prepared.plan
     else:
-        ref = compile_mission(mission, params.envelope)
+        plan = af.plan(mission, wind, feedback=feedback)
     wind_input, wind_info = flight_wind(
-        wind, ref, mission.altitude_m, params, FlightOptions().physics_rate_hz, seed
+        wind, plan.reference, plan.altitude_m, af.params, af.physics_rate_hz, seed
     )
     if sensors is None:
         sensors = suite_from_scenario(wind)
-    opts = FlightOptions(
-        allocation=allocation,
-        aeroelastic_noise=aeroelastic_noise,
-        record_rate_hz=record_rate_hz,
-        wind=wind_input,
-        estimator=estimator,
-        sensors=sensors,
-        wind_observer=wind_observer,
+    opts = af.flight_options(
+        FlightOptions(
+            allocation=allocation,
+            aeroelastic_noise=aeroelastic_noise,
+            record_rate_hz=record_rate_hz,
+            wind=wind_input,
+            estimator=estimator,
+            sensors=sensors,
+            wind_observer=wind_observer,
+        )
     )
     rng = np.random.default_rng(seed)
-    result = simulate(params, ref, opts, rng)
-    metrics = flight_metrics(result, params.mass_kg, mission)
-    metrics.update(sensor_fault_metrics(result.columns, sensors))
-    inspection = None
-    if isinstance(mission, TurbineInspectionMission):  # clearance, coverage, transit energy
-        from missions.turbine_plan import inspection_flight_metrics, plan_mission
-
-        inspection = plan_mission(mission, params.envelope)
-        metrics.update(
-            inspection_flight_metrics(
-                mission, params.envelope, 0.5 * params.wing_diameter_m, result.columns,
-                result.crashed,
-            )
-        )  # fmt: skip
-    return Flight(params, mission, ref, opts, seed, result, metrics, wind_info, inspection)
-
-
-def _fly_delta(
-    params: DeltaParams,
-    mission: Mission,
-    seed: int,
-    record_rate_hz: float,
-    wind: WindScenario | None,
-    allocation: str,
-    feedback: bool,
-) -> Flight:
-    """The delta wing (seed 001): flatness feedforward + SVD-PID (:mod:`sim.delta.fly`)."""
-    from sim.delta.fly import build_plan, reference_of, scenario_metrics
-    from sim.delta.simulate import simulate_plan
-    from sim.wind.build import mean_parameters
-
-    plan = build_plan(params, mission, feedback, None if wind is None else mean_parameters(wind))
-    ref = reference_of(plan)
-    alt = float(getattr(mission, "altitude_m", getattr(mission, "altitude_start_m", 10.0)))
-    wind_input, wind_info = flight_wind(wind, ref, alt, params, 1000.0, seed)
-    opts = FlightOptions(
-        allocation=allocation, aeroelastic_noise=False, record_rate_hz=record_rate_hz,
-        wind=wind_input,
+    session = af.session(plan, opts, rng)
+    session.run_to_end()
+    result = session.result()
+    metrics = flight_metrics(result, af.params.mass_kg, mission)
+    metrics.update(af.flight_metrics(plan, mission, result, opts))
+    return Flight(
+        af.params, mission, plan.reference, opts, seed, result, metrics, wind_info,
+        plan.inspection,
     )  # fmt: skip
-    result = simulate_plan(
-        params, plan, None if wind_input is None else wind_input.mean,
-        None if wind_input is None else wind_input.seq, record_rate_hz,
-    )  # fmt: skip
-    metrics = flight_metrics(result, params.mass_kg, mission)
-    metrics["feedback"] = feedback
-    metrics.update(scenario_metrics(plan, result, record_rate_hz))
-    if isinstance(mission, TurbineInspectionMission):  # clearance, coverage, transit energy
-        from missions.turbine_plan import inspection_flight_metrics
-        from sim.delta.turbine import DELTA_CAMERA
-
-        metrics.update(
-            inspection_flight_metrics(
-                mission, params.envelope, 0.5 * params.span_m, result.columns, result.crashed,
-                plan.info["inspection"], DELTA_CAMERA,  # type: ignore[arg-type]
-            )
-        )  # fmt: skip
-    inspection = plan.info.get("inspection")
-    return Flight(params, mission, ref, opts, seed, result, metrics, wind_info, inspection)
 
 
 def _vec(cols: dict[str, np.ndarray], group: str, comps: str = "xyz") -> np.ndarray:
