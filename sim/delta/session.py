@@ -95,7 +95,8 @@ class DeltaSession:
         self.column_names = column_names()
         self.k = 0
         self.wall_s = 0.0
-        self._latest: tuple[int, dict[str, float]] = (-1, {})
+        self._conv = np.full((self.rec.shape[0], len(self.column_names)), np.nan)
+        self._n_conv = 0  # rows of _conv converted so far
 
     # ------------------------------------------------------------------ state
     @property
@@ -154,25 +155,31 @@ class DeltaSession:
         self.step(self.n_ctrl - self.k)
 
     # ------------------------------------------------------------------ records
+    def _convert(self, stop: int) -> None:
+        """Convert the kernel rows up to ``stop`` (each row once, in batches)."""
+        n0 = self._n_conv
+        if stop <= n0:
+            return
+        cols = record_columns(self.params, self.plan, self.rec[n0:stop], self.rec_every, n0)
+        for j, name in enumerate(self.column_names):
+            self._conv[n0:stop, j] = cols[name]
+        self._n_conv = stop
+
     def rows(self, start: int, stop: int | None = None) -> np.ndarray:
-        """Recorded rows ``start:stop`` in the layout :attr:`column_names` (a new array)."""
+        """Recorded rows ``start:stop`` in the layout :attr:`column_names` (a copy)."""
         n = self.rows_recorded
         stop = n if stop is None else min(stop, n)
         start = max(0, min(start, stop))
-        if stop <= start:
-            return np.zeros((0, len(self.column_names)))
-        cols = record_columns(self.params, self.plan, self.rec[start:stop], self.rec_every, start)
-        return np.stack([cols[name] for name in self.column_names], axis=1)
+        self._convert(stop)
+        return self._conv[start:stop].copy()
 
     def latest(self) -> dict[str, float]:
         """The last recorded row as a name -> value dict (empty before the first row)."""
         n = self.rows_recorded
         if n == 0:
             return {}
-        if self._latest[0] != n:
-            row = self.rows(n - 1, n)[0]
-            self._latest = (n, {c: float(v) for c, v in zip(self.column_names, row, strict=True)})
-        return dict(self._latest[1])
+        row = self.rows(n - 1, n)[0]
+        return {name: float(v) for name, v in zip(self.column_names, row, strict=True)}
 
     def regime(self) -> str:
         """Flight regime of the reference at the current step (module docstring)."""
@@ -182,8 +189,8 @@ class DeltaSession:
         return regime_of_blend(float(b[k]), trend)
 
     def result(self) -> FlightResult:
-        rows = self.rows_recorded
-        cols = record_columns(self.params, self.plan, self.rec[:rows], self.rec_every)
+        rows = self.rows(0)
+        cols = {name: rows[:, j].copy() for j, name in enumerate(self.column_names)}
         return FlightResult(
             cols, self.crashed, CRASH_REASONS[int(self.flags[cl.FL_CRASH_CODE])],
             float(self.flags[cl.FL_CRASH_T]), float(self.flags[cl.FL_MAX_IMPACT]), self.t_s,

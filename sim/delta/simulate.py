@@ -12,6 +12,8 @@ drive efficiency); ``motor_V`` = battery voltage times the command fraction.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from sim.annular.simulate import FlightResult
@@ -44,7 +46,12 @@ EXTRA_GROUPS: tuple[ColumnGroup, ...] = (
 
 def column_names() -> list[str]:
     """Standard columns (2 rotors) plus the delta-wing extra groups."""
-    return standard_column_names(2, EXTRA_GROUPS)
+    return list(_column_names())
+
+
+@functools.lru_cache(maxsize=1)
+def _column_names() -> tuple[str, ...]:
+    return tuple(standard_column_names(2, EXTRA_GROUPS))
 
 
 def _ned(a: np.ndarray) -> np.ndarray:
@@ -141,10 +148,20 @@ def record_columns(
         "motor_saturated": sat.astype(float),
     }
     cols: dict[str, np.ndarray] = {}
+    for name, g, j in _column_sources(tuple(groups)):
+        arr = groups[g]
+        cols[name] = np.asarray(arr if j < 0 else arr[:, j], dtype=float)
+    return cols
+
+
+@functools.lru_cache(maxsize=4)
+def _column_sources(groups: tuple[str, ...]) -> tuple[tuple[str, str, int], ...]:
+    """(column, group, component or -1) for every column of :func:`column_names`."""
+    out: list[tuple[str, str, int]] = []
     for name in column_names():
-        for g, arr in groups.items():
+        for g in groups:
             if name == g:
-                cols[name] = np.asarray(arr, dtype=float)
+                out.append((name, g, -1))
                 break
             if name.startswith(g + "_"):
                 suf = name[len(g) + 1 :]
@@ -152,9 +169,9 @@ def record_columns(
                 if g in ("q_WB", "q_cmd_WB"):
                     comps = {"w": 0, "x": 1, "y": 2, "z": 3}
                 j = comps.get(suf, int(suf) if suf.isdigit() else -1)
-                if j >= 0 and arr.ndim == 2:
-                    cols[name] = np.asarray(arr[:, j], dtype=float)
+                if j >= 0:
+                    out.append((name, g, j))
                     break
         else:
             raise KeyError(f"no data for column {name}")
-    return cols
+    return tuple(out)
