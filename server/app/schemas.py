@@ -49,7 +49,7 @@ class FlightStart(_In):
     airframe, calm air, seed 0, true-state feedback, Algorithm 1, real time)."""
 
     mission_id: str | None = Field(default=None, max_length=64)
-    airframe: str | None = Field(default=None, max_length=64, description="white | blue")
+    airframe: str | None = Field(default=None, max_length=64, description="white | blue | delta")
     wind_scenario: str = Field(default="calm", max_length=64)
     seed: int = Field(default=0, ge=0, le=2**63 - 1)
     estimator: str = Field(default="truth", max_length=64)
@@ -135,6 +135,13 @@ class Telemetry(BaseModel):
     phase_code: int | None = None
     phase: str | None = None
     contact: bool | None = None
+    elevon_rad: list[float | None] | None = Field(
+        default=None, description="Elevon deflections (left, right), rad; airframes with elevons"
+    )
+    regime: str | None = Field(
+        default=None,
+        description="hover | transition to wing-borne | wing-borne | transition to hover",
+    )
     estimator: EstimatorHealth | None = Field(
         default=None, description="EKF health; null when the flight flies on the true state"
     )

@@ -1,7 +1,8 @@
 """What the real-time loop steps: a live flight (:class:`FlightRun`) or a replay
 (:class:`ReplayRun`).
 
-A :class:`FlightRun` owns an :class:`~sim.annular.simulate.AnnularSession` and the
+A :class:`FlightRun` owns an airframe's stepping session
+(:class:`sim.airframes.base.Session`, whatever the airframe) and the
 streaming :class:`~sim.recording.RecordingWriter` of its recording: after each tick it
 appends the rows recorded since the last flush once ``flush_period_s`` of wall time has
 passed or :data:`MAX_UNFLUSHED_SIM_S` of sim time is pending (and at the end), so a killed
@@ -19,7 +20,7 @@ import numpy as np
 
 from server.realtime.clock import RunClock
 from server.realtime.snapshot import make_snapshot
-from sim.annular.simulate import AnnularSession
+from sim.airframes import Airframe, Session
 from sim.recording import Recording, RecordingWriter
 from sim.trajectory.reference import ReferenceTrajectory
 
@@ -34,7 +35,7 @@ class FlightRun:
     ----------
     run_id : str
         Flight id.
-    session : AnnularSession
+    session : Session
         The flight; its reference may be longer than the mission (spare steps for "land
         now").
     writer : RecordingWriter
@@ -47,6 +48,8 @@ class FlightRun:
         Phase code -> name.
     flush_period_s : float
         Wall time between recording flushes, s.
+    airframe : Airframe, optional
+        The airframe flown (what can be asked of it: re-planning, MAVLink identity).
     """
 
     kind = "flight"
@@ -54,15 +57,17 @@ class FlightRun:
     def __init__(
         self,
         run_id: str,
-        session: AnnularSession,
+        session: Session,
         writer: RecordingWriter,
         end_k: int,
         clock: RunClock,
         phase_names: Mapping[int, str],
         flush_period_s: float = 0.25,
+        airframe: Airframe | None = None,
     ) -> None:
         self.run_id = run_id
         self.session = session
+        self.airframe = airframe
         self.writer = writer
         self.end_k = min(end_k, session.n_ctrl)
         self.clock = clock
@@ -146,7 +151,9 @@ class FlightRun:
         return self._rows_written
 
     def telemetry(self) -> dict[str, Any]:
-        return make_snapshot(self.session.latest(), self.session.params.n_rotors, self.phase_names)
+        snap = make_snapshot(self.session.latest(), self.session.params.n_rotors, self.phase_names)
+        snap["regime"] = self.session.regime() if snap.get("t_s") is not None else None
+        return snap
 
 
 def _slice_reference(ref: ReferenceTrajectory, start: int) -> ReferenceTrajectory:

@@ -49,8 +49,10 @@ def make_snapshot(
     dict
         ``t_s``, ``p_W_m``, ``v_W_mps``, ``q_WB_wxyz``, ``w_B_radps``, ``rotor_radps``,
         ``motor_V``, ``p_ref_W_m``, ``v_ref_W_mps``, ``wind_W_mps``, ``airspeed_mps``,
-        ``alpha_rad``, ``power_W``, ``phase``, ``phase_code``, ``contact``; ``null`` where
-        unknown.
+        ``alpha_rad``, ``power_W``, ``phase``, ``phase_code``, ``contact``, ``elevon_rad``
+        (left, right; airframes with elevons), ``regime`` (hover, transition to
+        wing-borne, wing-borne, transition to hover: live flights set it,
+        :meth:`sim.airframes.base.Session.regime`); ``null`` where unknown.
     """
     if not row:
         return {"t_s": None}
@@ -74,4 +76,6 @@ def make_snapshot(
         "phase_code": code_i,
         "phase": phase_names.get(code_i, None) if code_i is not None else None,
         "contact": None if contact is None or not math.isfinite(contact) else bool(contact > 0.5),
+        "elevon_rad": _indexed(row, "elevon_rad", 2),
+        "regime": None,
     }

@@ -161,7 +161,8 @@ def run_estimator_health(run: Any, limits: HealthLimits = DEFAULT_LIMITS) -> dic
     (:class:`server.realtime.runs.FlightRun` / ``ReplayRun``); ``None`` on the true state."""
     session = getattr(run, "session", None)
     if session is not None:  # live flight
-        if not session.est.on:
+        est = getattr(session, "est", None)  # sessions without an estimator fly the truth
+        if est is None or not est.on:
             return None
         n = session.rows_recorded
         if n == 0:

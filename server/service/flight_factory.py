@@ -1,14 +1,21 @@
-"""Build a live flight: compile the mission, create the session, open its recording.
+"""Build a live flight: plan the mission, create the session, open its recording.
 
-The session's reference is the mission's plus :func:`land_now_margin_s` of standing on the
-ground, so that "land now" issued late in a mission still has steps to fly its full
-descent; the flight itself ends at the end of the mission's reference (or of the land-now
-reference). The recording's metadata is built as by ``twin fly``
-(:func:`server.fly_command.write_flight_recording`).
+Everything airframe-specific goes through the airframe interface (:mod:`sim.airframes`):
+the plan (:meth:`~sim.airframes.base.Airframe.plan`), the session, the recording's
+columns. An airframe that can re-plan in flight (the annular wing) gets a reference of
+the mission plus :func:`land_now_margin_s` of standing on the ground, so that "land now"
+issued late in a mission still has steps to fly its full descent; the flight itself ends
+at the end of the mission's reference (or of the land-now reference). Plans are cached
+(:class:`PlanCache`): the delta wing's planner designs its scheduled feedback at many
+points (tens of seconds), so a second flight of the same mission, airframe and wind
+forecast starts at once. The recording's metadata is built as by ``twin fly``.
 """
 
 from __future__ import annotations
 
+import collections
+import json
+import threading
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -16,18 +23,18 @@ from typing import Any
 import numpy as np
 
 import sim
-from missions.compile import compile_mission
 from missions.errors import MissionError
 from missions.scenarios import load_scenario, scenario_names
-from missions.schema import FlightMission
+from missions.scenarios.schema import WindScenario
 from server.realtime.clock import RunClock
 from server.realtime.runs import FlightRun
 from server.service.errors import BadInputError
 from server.service.mission_upload import mission_error
-from sim.annular.params import AnnularParams
+from sim import airframes
+from sim.airframes import Airframe, AirframeError, FlightPlan
 from sim.annular.simulate import ESTIMATORS as SESSION_ESTIMATORS
-from sim.annular.simulate import AnnularSession, FlightOptions, WindInput
-from sim.flight import AirframeError, check_allocation, get_airframe
+from sim.annular.simulate import FlightOptions
+from sim.flight import check_allocation
 from sim.recording import RecordingWriter, make_metadata
 from sim.sensors.scenario import suite_from_scenario
 from sim.trajectory.reference import ReferenceTrajectory
@@ -35,6 +42,8 @@ from sim.wind.flight_wind import flight_wind
 
 ESTIMATORS: tuple[str, ...] = tuple(SESSION_ESTIMATORS)
 """``truth``: fly on the true state; ``ekf``: sensors + EKF (sim.estimation)."""
+PLAN_CACHE_SIZE = 8
+"""Plans kept by :class:`PlanCache` (the delta wing's turbine inspection is ~0.6 GB)."""
 
 
 def wind_scenarios() -> list[str]:
@@ -45,9 +54,10 @@ def wind_scenarios() -> list[str]:
 
 @dataclass(frozen=True)
 class FlightSpec:
-    """What to fly (validated by :func:`build_flight_run`)."""
+    """What to fly (validated by :func:`build_flight_run`); ``mission`` is any mission
+    model (:data:`missions.schema.FlightMission` or a Chapter 5 scenario)."""
 
-    mission: FlightMission
+    mission: Any
     airframe: str = "white"
     wind_scenario: str = "calm"
     seed: int = 0
@@ -57,36 +67,51 @@ class FlightSpec:
     speed_factor: float | None = 1.0
 
 
-def land_now_margin_s(mission: FlightMission) -> float:
+def land_now_margin_s(mission: Any) -> float:
     """Spare reference time for a land-now from the mission altitude, s."""
-    return mission.altitude_m / mission.descent_rate_mps + 30.0
+    return float(mission.altitude_m) / float(mission.descent_rate_mps) + 30.0
 
 
-def _padded(ref: ReferenceTrajectory, extra_s: float) -> ReferenceTrajectory:
-    n_extra = round(extra_s * ref.rate_hz)
-    idx = np.concatenate([np.arange(len(ref)), np.full(n_extra, len(ref) - 1)])
-    zero = np.zeros((n_extra, 3))
+class PlanCache:
+    """Plans by (airframe, mission content, wind scenario, padding), least recently used
+    dropped beyond ``size``. Plans are never modified after planning, so one plan serves
+    any number of sessions. Thread-safe; two threads planning the same key at once both
+    plan (the second result is kept)."""
 
-    def rest(a: np.ndarray) -> np.ndarray:  # derivatives are zero while standing
-        return np.concatenate([a, zero])
+    def __init__(self, size: int = PLAN_CACHE_SIZE) -> None:
+        self.size = size
+        self._plans: collections.OrderedDict[tuple[str, ...], FlightPlan] = (
+            collections.OrderedDict()
+        )
+        self._lock = threading.Lock()
 
-    return ReferenceTrajectory(
-        np.arange(len(idx)) / ref.rate_hz,
-        ref.p_W_m[idx],
-        rest(ref.v_W_mps),
-        rest(ref.a_W_mps2),
-        rest(ref.j_W_mps3),
-        rest(ref.snap_W_mps4),
-        ref.psi_rad[idx],
-        ref.phase[idx],
-        ref.rate_hz,
-    )
+    def get(
+        self, af: Airframe, mission: Any, scenario_name: str, scenario: WindScenario | None,
+        padding_s: float,
+    ) -> FlightPlan:  # fmt: skip
+        key = (af.name, json.dumps(mission.model_dump(mode="json"), sort_keys=True),
+               scenario_name, repr(padding_s))  # fmt: skip
+        with self._lock:
+            plan = self._plans.get(key)
+            if plan is not None:
+                self._plans.move_to_end(key)
+                return plan
+        plan = af.plan(mission, scenario, padding_s=padding_s)
+        with self._lock:
+            self._plans[key] = plan
+            while len(self._plans) > self.size:
+                self._plans.popitem(last=False)
+        return plan
 
 
-def check_spec(spec: FlightSpec) -> None:
-    """Raise :class:`BadInputError` naming the field for anything that cannot be flown."""
+PLANS = PlanCache()
+
+
+def check_spec(spec: FlightSpec) -> Airframe:
+    """The spec's airframe; raises :class:`BadInputError` naming the field for anything
+    that cannot be flown (unknown names, a mission kind the airframe does not fly)."""
     try:
-        get_airframe(spec.airframe)
+        af = airframes.get_airframe(spec.airframe)
     except AirframeError as e:
         raise BadInputError(str(e), field="airframe") from None
     try:
@@ -105,21 +130,32 @@ def check_spec(spec: FlightSpec) -> None:
             f"(known: {', '.join(wind_scenarios())})",
             field="wind_scenario",
         )
-    params = get_airframe(spec.airframe)
-    if not isinstance(params, AnnularParams):
+    kind = spec.mission.kind
+    if kind not in af.mission_kinds:
         raise BadInputError(
-            f"field 'airframe': value {spec.airframe!r} cannot be flown in real time yet "
-            "(the server steps the annular-wing session only)",
+            f"field 'airframe': {spec.airframe!r} cannot fly a mission of kind {kind!r} "
+            f"(it flies: {', '.join(af.mission_kinds)})",
             field="airframe",
         )
+    return af
+
+
+def plan_for(spec: FlightSpec) -> tuple[Airframe, FlightPlan, WindScenario | None]:
+    """Check ``spec`` and plan its mission (cached); returns the airframe, the plan and
+    the wind scenario (None for ``calm``)."""
+    af = check_spec(spec)
+    scenario = None if spec.wind_scenario == "calm" else load_scenario(spec.wind_scenario)
+    padding = land_now_margin_s(spec.mission) if af.replans_in_flight else 0.0
+    try:
+        plan = PLANS.get(af, spec.mission, spec.wind_scenario, scenario, padding)
+    except MissionError as e:
+        raise mission_error(e) from None
+    return af, plan, scenario
 
 
 def compile_for(spec: FlightSpec) -> ReferenceTrajectory:
-    check_spec(spec)
-    try:
-        return compile_mission(spec.mission, get_airframe(spec.airframe).envelope)
-    except MissionError as e:
-        raise mission_error(e) from None
+    """The mission's reference for ``spec``'s airframe (checks and plans, cached)."""
+    return plan_for(spec)[1].reference
 
 
 def build_flight_run(
@@ -131,32 +167,29 @@ def build_flight_run(
     flush_period_s: float,
     extra_meta: dict[str, Any] | None = None,
 ) -> FlightRun:
-    """Compile, create the session and the streaming recording, and wrap them in a run."""
-    ref = compile_for(spec)
-    params = get_airframe(spec.airframe)
-    assert isinstance(params, AnnularParams)  # check_spec
-    padded = _padded(ref, land_now_margin_s(spec.mission))
-    physics_rate_hz = FlightOptions().physics_rate_hz
+    """Plan, create the session and the streaming recording, and wrap them in a run."""
+    af, plan, scenario = plan_for(spec)
+    ref = plan.reference
     wind_info: dict[str, Any] = {}
-    wind: WindInput | None = None
-    scenario = None
-    if spec.wind_scenario != "calm":  # "calm" is still air, nothing to generate
-        scenario = load_scenario(spec.wind_scenario)
+    wind = None
+    if scenario is not None:  # "calm" is still air, nothing to generate
         wind, wind_info = flight_wind(
-            scenario, padded, spec.mission.altitude_m, params, physics_rate_hz, spec.seed
+            scenario, plan.flown, plan.altitude_m, af.params, af.physics_rate_hz, spec.seed
         )
-    opts = FlightOptions(
-        allocation=spec.allocation,
-        aeroelastic_noise=spec.aeroelastic_noise,
-        wind=wind,
-        estimator=spec.estimator,
-        # the scenario's sensors block (switches, GPS mode, faults), as `twin fly` applies it
-        sensors=suite_from_scenario(scenario),
+    opts = af.flight_options(
+        FlightOptions(
+            allocation=spec.allocation,
+            aeroelastic_noise=spec.aeroelastic_noise,
+            wind=wind,
+            estimator=spec.estimator,
+            # the scenario's sensors block (switches, GPS mode, faults), as `twin fly` does
+            sensors=suite_from_scenario(scenario),
+        )
     )
-    session = AnnularSession(params, padded, opts, np.random.default_rng(spec.seed))
+    session = af.session(plan, opts, np.random.default_rng(spec.seed))
     meta = make_metadata(
-        airframe=params.airframe_id,
-        n_rotors=params.n_rotors,
+        airframe=af.name,
+        n_rotors=af.n_rotors,
         software_version=sim.__version__,
         mission_name=spec.mission.name,
         mission_content=spec.mission.model_dump(mode="json"),
@@ -164,13 +197,13 @@ def build_flight_run(
         wind_seed=spec.seed if wind is not None else None,
         seed=spec.seed,
         allocation=spec.allocation,
-        physics_rate_hz=opts.physics_rate_hz,
+        physics_rate_hz=af.physics_rate_hz,
         control_rate_hz=ref.rate_hz,
-        record_rate_hz=opts.record_rate_hz,
+        record_rate_hz=session.record_rate_hz,
         phase_names=dict(ref.phase_names),
         extra={
-            "aeroelastic_noise": spec.aeroelastic_noise,
-            "estimator": spec.estimator,
+            "aeroelastic_noise": opts.aeroelastic_noise,
+            "estimator": opts.estimator,
             "flight_id": flight_id,
             "source": "twin serve",
             **({"wind": wind_info} if wind_info else {}),
@@ -180,5 +213,6 @@ def build_flight_run(
     writer = RecordingWriter(recording_path, meta, session.column_names)
     clock = RunClock(session.dt_s, wall_s, 0, spec.speed_factor)
     return FlightRun(
-        flight_id, session, writer, len(ref), clock, ref.phase_names, flush_period_s=flush_period_s
-    )
+        flight_id, session, writer, len(ref), clock, ref.phase_names,
+        flush_period_s=flush_period_s, airframe=af,
+    )  # fmt: skip

@@ -10,7 +10,7 @@ from typing import Any
 
 from missions.errors import MissionError
 from missions.files import parse_json, parse_yaml
-from missions.schema import FlightMission, parse_mission
+from missions.schema import FlightMission, ThesisScenario, parse_any_mission, parse_mission
 from server.service.errors import BadInputError
 
 YAML_TYPES = ("application/yaml", "application/x-yaml", "text/yaml", "text/x-yaml")
@@ -61,5 +61,14 @@ def validate_mission_data(data: Any, source: str = "mission") -> FlightMission:
     """Validate an already decoded mission (e.g. inline in a campaign request)."""
     try:
         return parse_mission(data, source)
+    except MissionError as e:
+        raise mission_error(e) from None
+
+
+def validate_stored_mission(data: Any, source: str = "mission") -> FlightMission | ThesisScenario:
+    """Validate a stored mission: a flight mission or a Chapter 5 scenario of the delta wing
+    (stored from the examples)."""
+    try:
+        return parse_any_mission(data, source)
     except MissionError as e:
         raise mission_error(e) from None

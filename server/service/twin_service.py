@@ -14,11 +14,8 @@ import logging
 import threading
 import time
 from collections.abc import Callable, Iterator
-from dataclasses import replace
 from pathlib import Path
 from typing import Any
-
-import numpy as np
 
 import sim
 from missions.compile import check_envelope, compile_mission, mission_segments
@@ -28,9 +25,9 @@ from missions.schema import (
     CircleMission,
     FlightMission,
     LineMission,
+    ThesisScenario,
     TurbineInspectionMission,
     load_any_mission,
-    load_mission,
 )
 from server.realtime.clock import WALL_CLOCK, Clock, RunClock, check_speed_factor
 from server.realtime.loop import RealtimeLoop
@@ -54,7 +51,12 @@ from server.service.flight_factory import (
     wind_scenarios,
 )
 from server.service.land_now import land_now_reference
-from server.service.mission_upload import decode_mission, mission_error, validate_mission_data
+from server.service.mission_upload import (
+    decode_mission,
+    mission_error,
+    validate_mission_data,
+    validate_stored_mission,
+)
 from server.settings import TwinSettings
 from server.storage.database import SCHEMA_VERSION, Database
 from server.storage.layout import DataDir, PathEscapeError
@@ -65,10 +67,7 @@ from server.storage.repositories import (
     RecordingStore,
     new_id,
 )
-from sim.annular.closed_loop import FL_CRASH_CODE
-from sim.annular.params import AnnularParams
-from sim.annular.simulate import CRASH_REASONS
-from sim.flight import AIRFRAMES, get_airframe
+from sim import airframes
 from sim.recording import RecordingFormatError, read_recording
 from sim.recording.format import MAGIC
 from sim.trajectory.reference import (
@@ -147,20 +146,16 @@ class TwinService:
             log.exception("warming up the compiled kernel failed")
 
     def warm_up(self) -> None:
-        """Load the compiled kernel (numba cache; compiles after an edit of sim/) before the
-        first real-time flight, so that the loop thread never waits for the compiler."""
-        spec = FlightSpec(mission=LineMission(), airframe=self.settings.default_airframe)
-        try:
-            ref = compile_for(spec)
-        except BadInputError:
-            spec = replace(spec, airframe="white")
-            ref = compile_for(spec)
-        from sim.annular.simulate import AnnularSession, FlightOptions
-
-        params = get_airframe(spec.airframe)
-        assert isinstance(params, AnnularParams)
-        s = AnnularSession(params, ref, FlightOptions(), np.random.default_rng(0))
-        s.step(10)
+        """Load the compiled kernels of every airframe (numba cache; compiles after an edit
+        of sim/) before the first real-time flight, so that the loop thread never waits
+        for the compiler (:meth:`sim.airframes.base.Airframe.warm_up`)."""
+        names = [self.settings.default_airframe, *airframes.airframe_names()]
+        for name in dict.fromkeys(names):
+            try:
+                af = airframes.get_airframe(name)
+            except airframes.AirframeError:
+                continue
+            af.warm_up()
         self.ready = True
         self._ready.set()
 
@@ -180,7 +175,7 @@ class TwinService:
     def _ensure_mission_file(self, path: Path, field: str) -> str:
         """Id of the stored copy of mission file ``path`` (stored if not yet there)."""
         try:
-            m = load_mission(path)
+            m = load_any_mission(path)
         except MissionError as e:
             raise BadInputError(str(e), field=field) from None
         for row in self.missions.list():
@@ -189,16 +184,19 @@ class TwinService:
         return str(self._store_mission(m)["id"])
 
     # ------------------------------------------------------------------ missions
-    def _mission_duration_s(self, m: FlightMission) -> float:
+    def _mission_duration_s(self, m: FlightMission | ThesisScenario) -> float:
         """Duration of the mission's reference; refuses a mission no airframe can fly
-        (the error names the field the default airframe's envelope rejects)."""
+        (the error names the field the default airframe's envelope rejects). A Chapter 5
+        scenario lasts its ``duration_s``."""
+        if m.kind in THESIS_KINDS:
+            return float(m.duration_s)
         names = [
             self.settings.default_airframe,
-            *(a for a in AIRFRAMES if a != self.settings.default_airframe),
+            *(a for a in airframes.airframe_names() if a != self.settings.default_airframe),
         ]
         first: MissionError | None = None
         for name in names:
-            env = get_airframe(name).envelope
+            env = airframes.get_airframe(name).envelope
             try:
                 if isinstance(m, TurbineInspectionMission):  # planned, then sampled
                     return compile_mission(m, env).duration_s
@@ -213,11 +211,14 @@ class TwinService:
         assert first is not None
         raise mission_error(first)
 
-    def _store_mission(self, m: FlightMission) -> dict[str, Any]:
+    def _store_mission(self, m: FlightMission | ThesisScenario) -> dict[str, Any]:
         dur = self._mission_duration_s(m)
         limit = self.settings.max_mission_duration_s
         if dur > limit:
-            field = "laps" if isinstance(m, CircleMission) else "hover_s"
+            field = (
+                "laps" if isinstance(m, CircleMission)
+                else "duration_s" if m.kind in THESIS_KINDS else "hover_s"
+            )  # fmt: skip
             raise BadInputError(
                 f"field '{field}': the mission lasts {dur:.1f} s, above the server's limit "
                 f"of {limit:g} s (max_mission_duration_s)",
@@ -259,21 +260,11 @@ class TwinService:
 
     def ensure_example_mission(self, file: str) -> str:
         """Id of the stored copy of example ``file`` (stored on first use, then reused).
-
-        The thesis scenarios (``thesis/*.json``) are refused with the command that flies
-        them: they are delta-wing scenarios, and the server flies the annular wing."""
+        The thesis scenarios (``thesis/*.json``) are stored too; only the delta wing flies
+        them (a start with another airframe is refused naming the airframe)."""
         path = example_missions.example_path(file)
         if path is None:
             raise NotFoundError(f"no example mission {file!r}", field="file")
-        kind = load_any_mission(path).kind
-        if kind in THESIS_KINDS:
-            raise BadInputError(
-                f"field 'mission': {file} is a Chapter 5 scenario of the delta wing ({kind}), "
-                "which the real-time server cannot fly yet: run "
-                f"`twin fly missions/{file} --airframe delta`",
-                field="mission",
-                reason="delta-wing scenario",
-            )
         return self._ensure_mission_file(path, "file")
 
     def get_mission(self, mission_id: str) -> dict[str, Any]:
@@ -314,7 +305,7 @@ class TwinService:
         except ValueError as e:
             raise BadInputError(str(e), field="speed_factor") from None
         spec = FlightSpec(
-            mission=validate_mission_data(stored["content"], f"mission {mission_id}"),
+            mission=validate_stored_mission(stored["content"], f"mission {mission_id}"),
             airframe=airframe or self.settings.default_airframe,
             wind_scenario=wind_scenario,
             seed=seed,
@@ -377,8 +368,7 @@ class TwinService:
         }
         if isinstance(run, FlightRun):
             s = run.session
-            reason = CRASH_REASONS.get(int(s.flags[FL_CRASH_CODE]), "") if s.crashed else ""
-            cols.update(crashed=int(s.crashed), crash_reason=reason)
+            cols.update(crashed=int(s.crashed), crash_reason=s.crash_reason)
             self.recordings.mark_complete(run.run_id)
         self.flights.update(run.run_id, **cols)
 
@@ -489,11 +479,16 @@ class TwinService:
         run = self._live(flight_id)
         if not isinstance(run, FlightRun):
             raise ConflictError(refusal, field="flight_id")
+        if run.airframe is not None and not run.airframe.replans_in_flight:
+            raise ConflictError(
+                f"airframe {run.airframe.name!r} cannot re-plan in flight (land now, divert): "
+                "it flies its plan to its own landing; abort stops it where it is",
+                field="flight_id",
+            )
         s = run.session
         with self.loop.lock:
             k0 = min(s.k, s.n_ctrl - 1)
-            p0, v0, a0 = s.ref_p[k0].copy(), s.ref_v[k0].copy(), s.ref_a[k0].copy()
-            psi, phase = float(s.ref_psi[k0]), int(s.ref_phase[k0])
+            p0, v0, a0, psi, phase = s.reference_sample(k0)
         return run, k0, p0, v0, a0, psi, phase
 
     def land_now(self, flight_id: str) -> dict[str, Any]:
@@ -505,7 +500,7 @@ class TwinService:
         stored = self.missions.get(self.flights.get(flight_id)["mission_id"])  # type: ignore[index]
         content = stored["content"] if stored else {}
         m = validate_mission_data(content) if content else LineMission()
-        rest = s.params.rest_height_m
+        rest = s.params.envelope.rest_height_m
         if phase == PHASE_GROUND:
             from sim.trajectory.reference import hold
 
@@ -748,7 +743,9 @@ class TwinService:
             allocation=allocation,
             wind_scenario=wind_scenario,
         )
-        compile_for(spec)  # envelope and names checked before anything is queued
+        af = check_spec(spec)  # names and mission kind checked before anything is queued
+        if af.reuses_plan:  # cheap to plan: the envelope is checked too
+            compile_for(spec)
         cid = self.campaigns.submit(
             {
                 "mission_id": mission_id,

@@ -118,7 +118,8 @@ class AnnularAirframe:
             from missions.turbine_plan import plan_mission
 
             inspection = plan_mission(mission, self.envelope)
-        return FlightPlan(ref, padded(ref, padding_s), float(mission.altitude_m), inspection)
+        flown = padded(ref, padding_s)
+        return FlightPlan(ref, flown, float(mission.altitude_m), inspection, True, flown)
 
     def session(
         self, plan: FlightPlan, options: FlightOptions, rng: np.random.Generator
@@ -129,6 +130,13 @@ class AnnularAirframe:
         """None beyond the standard groups (the EKF's columns when ``estimator="ekf"``,
         :func:`~sim.annular.simulate.est_column_names`, are listed by the session)."""
         return ()
+
+    def warm_up(self) -> None:
+        from missions.schema import LineMission
+
+        s = self.session(self.plan(LineMission()), FlightOptions(), np.random.default_rng(0))
+        s.step(10)
+        s.latest()
 
     def estimator_columns(self) -> list[str]:
         return est_column_names(self.n_rotors)

@@ -60,6 +60,9 @@ class FlightPlan:
         The turbine inspection plan on this flight's clock, else None.
     feedback : bool
         False: the plan flies its feedforward alone (the delta wing's Chapter 4 runs).
+    padded : ReferenceTrajectory or None
+        ``reference`` with the spare standing time the session flies (``padding_s`` of
+        :meth:`Airframe.plan`); None: none.
     """
 
     reference: ReferenceTrajectory
@@ -67,6 +70,12 @@ class FlightPlan:
     altitude_m: float
     inspection: Any = None
     feedback: bool = True
+    padded: ReferenceTrajectory | None = None
+
+    @property
+    def flown(self) -> ReferenceTrajectory:
+        """The reference over the session's whole length (with the padding)."""
+        return self.reference if self.padded is None else self.padded
 
     @property
     def duration_s(self) -> float:
@@ -262,6 +271,11 @@ class Airframe(Protocol):
 
     def column_groups(self, options: FlightOptions) -> tuple[ColumnGroup, ...]:
         """Recording column groups beyond the standard ones."""
+        ...
+
+    def warm_up(self) -> None:
+        """Load its compiled kernels (fly a few steps of a small plan), so that a real-time
+        loop never waits for the compiler."""
         ...
 
     def visual(self) -> VisualModel: ...

@@ -113,6 +113,16 @@ class DeltaAirframe:
         """Elevons (applied and feedforward), propeller commands, saturation flag."""
         return EXTRA_GROUPS
 
+    def warm_up(self) -> None:
+        """A 0.1 s hover plan (Sec. 3.4 flatness, Sec. 5.1.2 design), 10 steps, one row."""
+        from sim.delta.plan import hover_plan
+
+        wp = np.array([[0.0, 0.0, -4.0, 0.0], [0.0, 0.0, -4.0, 0.0]])
+        plan = hover_plan(self._params, wp, np.array([0.0, 0.1]), 0.1, True, "hover")
+        s = DeltaSession(self._params, plan)
+        s.step(10)
+        s.latest()
+
     def estimator_columns(self) -> list[str]:
         return []
 
