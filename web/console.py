@@ -213,10 +213,11 @@ class Console:
         if snap is not None and snap.get("t_s") is not None:
             t, dur = snap["t_s"], st.get("duration_s") or 0.0
             sp, err = derived.speed_mps(snap), derived.tracking_error_m(snap)
+            regime = f", {snap['regime']}" if snap.get("regime") else ""
             lines.append(
                 f"t = {t:.1f} / {dur:.1f} s, speed {sp or 0:.1f} m/s, "
                 f"error {err if err is not None else float('nan'):.2f} m, "
-                f"tilt {derived.tilt_deg(snap):.0f} deg"
+                f"tilt {derived.tilt_deg(snap):.0f} deg{regime}"
             )
         warn = self.warnings(snap)
         if warn:

@@ -134,9 +134,9 @@ class ConsolePanel:
         tabs = gui.add_tab_group()
         with tabs.add_tab("Fly"):
             health = svc.health()
-            from sim.flight import AIRFRAMES
+            from sim.airframes import airframe_names
 
-            self.airframe = gui.add_dropdown("Airframe", tuple(AIRFRAMES),
+            self.airframe = gui.add_dropdown("Airframe", tuple(airframe_names()),
                                              initial_value=health["default_airframe"])  # fmt: skip
             self.mission = gui.add_dropdown("Mission", (DEFAULT_CHOICE,))
             self.upload = gui.add_upload_button("Upload mission", mime_type="*/*")

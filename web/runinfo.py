@@ -27,13 +27,14 @@ def reference_path(svc: Any, status: dict[str, Any]) -> np.ndarray | None:
         mid = status.get("mission_id")
         if not mid:
             return None
-        from missions.compile import compile_mission
-        from server.service.mission_upload import validate_mission_data
-        from sim.flight import get_airframe
+        from server.service.flight_factory import FlightSpec, plan_for
+        from server.service.mission_upload import validate_stored_mission
 
-        m = validate_mission_data(svc.get_mission(mid)["content"])
-        ref = compile_mission(m, get_airframe(status["airframe"]).envelope)
-        return np.asarray(ref.p_W_m)
+        m = validate_stored_mission(svc.get_mission(mid)["content"])
+        spec = FlightSpec(mission=m, airframe=status["airframe"],
+                          wind_scenario=status.get("wind_scenario") or "calm")  # fmt: skip
+        _af, plan, _wind = plan_for(spec)  # the flight's own plan (cached when it started)
+        return np.asarray(plan.reference.p_W_m)
     except Exception:  # drawing aid only: a mission kind the compiler lacks, a lost file
         return None
 

@@ -92,7 +92,7 @@ class Footprint:
         try:
             from missions.turbine_plan import plan_mission
             from server.service.mission_upload import validate_mission_data
-            from sim.flight import get_airframe
+            from sim.airframes import get_airframe
 
             m = validate_mission_data(dict(mission))
             return Footprint(plan_mission(m, get_airframe(airframe).envelope))  # type: ignore[arg-type]

@@ -7,8 +7,9 @@
 - :class:`DeltaModel`: the flying wing of seed 001 (body x forward, z down) with two
   propellers and two elevons deflecting by their commanded angle.
 
-Both are drawn :data:`MODEL_SCALE` times life size under one frame node so that they read
-at mission scale; the body axes are drawn with the thrust axis (k of the annular wing, the
+:func:`make_vehicle` picks the model an airframe asks for
+(:meth:`sim.airframes.base.Airframe.visual`). Both are drawn :data:`MODEL_SCALE` times
+life size under one frame node so that they read at mission scale; the body axes are drawn with the thrust axis (k of the annular wing, the
 propeller axis of the delta wing) highlighted.
 """
 
@@ -21,21 +22,23 @@ from typing import Any
 import numpy as np
 import viser
 
-from sim.annular.params import AnnularParams
-from sim.delta.params import DeltaParams
+from sim import airframes
 from web import derived, geometry
 
 MODEL_SCALE = 4.0
 SPIN_VISUAL_RATIO = 0.05
 K_AXIS_COLOR = (255, 200, 0)
-RING_COLOR = {"white": (235, 235, 240), "blue": (60, 110, 220)}
 
 
 class AnnularModel:
     """The annular-wing quadrotor under ``root`` (default ``/vehicle``)."""
 
     def __init__(
-        self, server: viser.ViserServer, params: AnnularParams, root: str = "/vehicle"
+        self,
+        server: viser.ViserServer,
+        params: Any,
+        root: str = "/vehicle",
+        color: tuple[int, int, int] = (200, 200, 200),
     ) -> None:
         self.params = params
         self.root = root
@@ -44,7 +47,6 @@ class AnnularModel:
         S = MODEL_SCALE  # a frame's scale does not carry to its children: scale each part
         r = 0.5 * params.wing_diameter_m
         v, f = geometry.ring(r, params.wing_chord_m, 0.012)
-        color = RING_COLOR.get(params.airframe_id, (200, 200, 200))
         sc.add_mesh_simple(f"{root}/ring", v * S, f, color=color, side="double")
         sc.add_frame(f"{root}/axes", axes_length=0.3 * S, axes_radius=0.006 * S)
         sc.add_line_segments(
@@ -108,7 +110,11 @@ class DeltaModel:
     """The twin-rotor delta wing under ``root``; body frame x forward, z down (seed 001)."""
 
     def __init__(
-        self, server: viser.ViserServer, params: DeltaParams, root: str = "/vehicle"
+        self,
+        server: viser.ViserServer,
+        params: Any,
+        root: str = "/vehicle",
+        color: tuple[int, int, int] = (90, 90, 100),
     ) -> None:
         self.params = params
         self.root = root
@@ -117,7 +123,7 @@ class DeltaModel:
         S = MODEL_SCALE / 2.0  # the delta wing spans 1.42 m: drawn half as enlarged
         b, c = params.span_m * S, params.chord_m * S
         v, f = geometry.delta_wing(b, c)
-        sc.add_mesh_simple(f"{root}/wing", v, f, color=(90, 90, 100), side="double")
+        sc.add_mesh_simple(f"{root}/wing", v, f, color=color, side="double")
         sc.add_frame(f"{root}/axes", axes_length=0.4 * S, axes_radius=0.008 * S)
         sc.add_line_segments(
             f"{root}/thrust_axis", np.array([[[0, 0, 0], [0.8 * S, 0, 0]]], dtype=np.float32),
@@ -161,15 +167,18 @@ class DeltaModel:
             node.wxyz = derived.axis_angle_wxyz((0, 1, 0), float(d))
 
 
+MODELS: dict[str, type[AnnularModel] | type[DeltaModel]] = {
+    "annular": AnnularModel,
+    "delta": DeltaModel,
+}
+"""Scene model classes by :attr:`sim.airframes.base.VisualModel.model`."""
+
+
 def make_vehicle(server: viser.ViserServer, airframe: str) -> AnnularModel | DeltaModel:
     """The model of a named airframe (``white``, ``blue``, ``delta``; unknown: white)."""
-    from sim.flight import AirframeError, get_airframe
-
     try:
-        params = get_airframe(airframe)
-    except AirframeError:
-        params = get_airframe("white")
-    if isinstance(params, DeltaParams):
-        return DeltaModel(server, params)
-    assert isinstance(params, AnnularParams)
-    return AnnularModel(server, params)
+        af = airframes.get_airframe(airframe)
+    except airframes.AirframeError:
+        af = airframes.get_airframe("white")
+    vis = af.visual()
+    return MODELS[vis.model](server, af.params, color=vis.color_rgb)

@@ -17,7 +17,7 @@ from typing import Any, Final
 from pymavlink.dialects.v20 import ardupilotmega as mav
 
 from server.mavlink.frames import Home
-from server.mavlink.params import airframe_params
+from server.mavlink.params import airframe_of
 from server.mavlink.telemetry import BUILDERS, VehicleView
 from server.realtime.clock import WALL_CLOCK, Clock
 from server.service import ServiceError, TwinService
@@ -125,20 +125,19 @@ class Fleet:
         return out
 
     def _view(self, m: _Member, snap: dict[str, Any]) -> VehicleView:
-        p = airframe_params(m.airframe)
-        n = p.n_rotors
+        af = airframe_of(m.airframe)
         return VehicleView(
             time_boot_ms=int((self.clock.now() - self._boot) * 1e3) & 0xFFFFFFFF,
             snap=snap,
             home=self.home,
-            mav_type=mav.MAV_TYPE_VTOL_QUADROTOR if n >= 4 else mav.MAV_TYPE_VTOL_DUOROTOR,
+            mav_type=af.mavlink().mav_type,
             armed=True,
             flying_mission=True,
-            n_rotors=n,
-            battery_V=float(getattr(p, "battery_V", 11.1)),
+            n_rotors=af.n_rotors,
+            battery_V=af.battery_V,
             battery_remaining=1.0,
             consumed_mAh=0.0,
             mission_seq=0,
             mission_total=0,
-            rest_height_m=float(p.envelope.rest_height_m),
+            rest_height_m=float(af.envelope.rest_height_m),
         )

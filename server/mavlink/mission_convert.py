@@ -55,7 +55,7 @@ from missions.schema import (
 from missions.waypoints_plan import TAKEOFF_INDEX, waypoints_plan
 from server.mavlink.frames import Home
 from server.mavlink.mission_items import AMSL_FRAMES, GLOBAL_FRAMES, MISSION_FRAME, MissionItem
-from server.mavlink.params import ParamSet, airframe_params
+from server.mavlink.params import ParamSet, airframe_of
 
 TAKEOFFS: Final = frozenset({mav.MAV_CMD_NAV_TAKEOFF, mav.MAV_CMD_NAV_VTOL_TAKEOFF})
 LANDS: Final = frozenset(
@@ -388,7 +388,7 @@ def _waypoints(
     except MissionError as e:
         raise PlanRefusedError(mav.MAV_MISSION_INVALID, str(e)) from None
     assert isinstance(m, WaypointsMission)
-    env = airframe_params(params.airframe).envelope
+    env = airframe_of(params.airframe).envelope
     _, leg_block = waypoints_plan(m, env)
     reached = {first.item.seq: TAKEOFF_INDEX}
     for i, seq in enumerate(leg_seq):

@@ -23,19 +23,22 @@ import math
 from dataclasses import dataclass
 from typing import Final
 
+from sim import airframes
+from sim.airframes import Airframe
 from sim.annular.params import DEFAULT_GAINS
-from sim.flight import AirframeParams, get_airframe
 
-ANNULAR_AIRFRAMES: Final = ("white", "blue")
-"""Airframes the server's real-time loop can fly, indexed by ``TWIN_AIRFRAME``."""
+AIRFRAMES: Final = tuple(dict.fromkeys(("white", "blue", *airframes.airframe_names())))
+"""Airframes the MAVLink vehicle can fly, indexed by ``TWIN_AIRFRAME`` (0 white, 1 blue,
+then the other registered airframes by name: 2 delta)."""
 ALLOCATIONS: Final = ("algorithm1", "hover")
 """Allocations, indexed by ``TWIN_ALLOC``."""
 
 
 @functools.cache
-def airframe_params(name: str) -> AirframeParams:
-    """The (frozen) parameters of an airframe, built once: building them costs ~80 ms."""
-    return get_airframe(name)
+def airframe_of(name: str) -> Airframe:
+    """The airframe named ``name`` (:mod:`sim.airframes`), built once: building its
+    parameters costs ~80 ms."""
+    return airframes.get_airframe(name)
 
 
 @dataclass
@@ -57,23 +60,24 @@ class ParamSet:
     Parameters
     ----------
     airframe : str
-        Initial airframe (``white`` or ``blue``).
+        Initial airframe (one of :data:`AIRFRAMES`).
     speed_factor : float
         Initial speed factor of flights started over MAVLink.
     """
 
     def __init__(self, airframe: str = "white", speed_factor: float = 1.0) -> None:
-        idx = ANNULAR_AIRFRAMES.index(airframe) if airframe in ANNULAR_AIRFRAMES else 0
+        idx = AIRFRAMES.index(airframe) if airframe in AIRFRAMES else 0
         g = DEFAULT_GAINS
         rows = [
             Param(
                 "TWIN_AIRFRAME",
                 idx,
                 0,
-                len(ANNULAR_AIRFRAMES) - 1,
+                len(AIRFRAMES) - 1,
                 True,
                 True,
-                "airframe of the next flight: 0 white, 1 blue",
+                "airframe of the next flight: "
+                + ", ".join(f"{i} {n}" for i, n in enumerate(AIRFRAMES)),
             ),
             Param(
                 "TWIN_SPEED_FAC",
@@ -144,7 +148,7 @@ class ParamSet:
         self._add_envelope()
 
     def _add_envelope(self) -> None:
-        p = airframe_params(self.airframe)
+        p = airframe_of(self.airframe).params
         env = p.envelope
         for name, v in (
             ("ENV_SPD_MAX", env.max_speed_mps),
@@ -196,7 +200,7 @@ class ParamSet:
     # ------------------------------------------------------------------ typed views
     @property
     def airframe(self) -> str:
-        return ANNULAR_AIRFRAMES[int(self._rows["TWIN_AIRFRAME"].value)]
+        return AIRFRAMES[int(self._rows["TWIN_AIRFRAME"].value)]
 
     @property
     def allocation(self) -> str:

@@ -17,6 +17,7 @@ import numpy as np
 from pymavlink.dialects.v20 import ardupilotmega as mav
 
 from server.mavlink.frames import Home, attitude_ned_frd, enu_to_ned, rates_frd
+from sim.airframes import MavlinkIdentity
 
 GROUND_PHASES: Final = frozenset({"ground", "landed", None})
 
@@ -89,7 +90,15 @@ def landed_state(v: VehicleView) -> int:
 
 
 def vtol_state(v: VehicleView) -> int:
-    """MC below 30 deg of tilt, FW above 60 deg, transition in between (by sign of accel)."""
+    """The flight's regime (snapshot ``regime``, from the airframe's session) as
+    MAV_VTOL_STATE (:meth:`sim.airframes.base.MavlinkIdentity.vtol_state`); MC on the
+    ground. Snapshots without a regime (replays): MC below 30 deg of tilt of k, FW above
+    60 deg, in between a transition (towards FW above 5 m/s of horizontal speed)."""
+    regime = v.snap.get("regime")
+    if landed_state(v) == mav.MAV_LANDED_STATE_ON_GROUND:
+        return mav.MAV_VTOL_STATE_MC
+    if regime is not None:
+        return MavlinkIdentity.vtol_state(str(regime))
     tilt = math.degrees(v.tilt_rad())
     if landed_state(v) == mav.MAV_LANDED_STATE_ON_GROUND or tilt < 30.0:
         return mav.MAV_VTOL_STATE_MC

@@ -24,7 +24,7 @@ from server.mavlink.divert import DivertError, Limits, Tail, divert_reference
 from server.mavlink.frames import Home
 from server.mavlink.mission_convert import Converted, PlanRefusedError, convert_plan
 from server.mavlink.mission_items import MissionItem
-from server.mavlink.params import ParamSet, airframe_params
+from server.mavlink.params import ParamSet, airframe_of
 from server.mavlink.telemetry import VehicleView
 from server.realtime.clock import WALL_CLOCK, Clock
 from server.service import ServiceError, TwinService
@@ -93,7 +93,7 @@ class Vehicle:
             rec = self.service.store_mission_model(conv.mission)
         except ServiceError as e:
             raise PlanRefusedError(mav.MAV_MISSION_INVALID, str(e)) from None
-        env = airframe_params(self.params.airframe).envelope
+        env = airframe_of(self.params.airframe).envelope
         t, ends = 0.0, []
         if isinstance(conv.mission, LineMission | CircleMission | WaypointsMission):
             for seg in mission_segments(conv.mission, env):  # known building blocks
@@ -229,7 +229,7 @@ class Vehicle:
             jerk_pulse_s=p.value("MIS_JERK_S"),
             descent_rate_mps=p.value("MIS_DESC_MPS"),
             hold_s=p.value("MIS_HOLD_S"),
-            envelope=airframe_params(p.airframe).envelope,
+            envelope=airframe_of(p.airframe).envelope,
         )
         try:
             tail = make_tail(lim)
@@ -305,15 +305,14 @@ class Vehicle:
 
     @property
     def battery_V(self) -> float:
-        return float(getattr(airframe_params(self.params.airframe), "battery_V", 11.1))
+        return airframe_of(self.params.airframe).battery_V
 
     @property
     def mav_type(self) -> int:
-        """MAV_TYPE_VTOL_QUADROTOR (20, "quad-rotor tail-sitter VTOL", renamed
-        VTOL_TAILSITTER_QUADROTOR in newer MAVLink) for the annular wing; VTOL_DUOROTOR (19,
-        "two-rotor tail-sitter VTOL") for the delta wing."""
-        n = airframe_params(self.params.airframe).n_rotors
-        return mav.MAV_TYPE_VTOL_QUADROTOR if n >= 4 else mav.MAV_TYPE_VTOL_DUOROTOR
+        """The airframe's MAV_TYPE (:meth:`sim.airframes.base.Airframe.mavlink`):
+        VTOL_TAILSITTER_QUADROTOR (20, older name VTOL_QUADROTOR) for the annular wing,
+        VTOL_TAILSITTER_DUOROTOR (19, VTOL_DUOROTOR) for the delta wing."""
+        return airframe_of(self.params.airframe).mavlink().mav_type
 
     def time_boot_ms(self) -> int:
         return int((self.clock.now() - self._boot) * 1e3) & 0xFFFFFFFF
@@ -330,7 +329,7 @@ class Vehicle:
             mav_type=self.mav_type,
             armed=self.armed,
             flying_mission=self.flying,
-            n_rotors=airframe_params(self.params.airframe).n_rotors,
+            n_rotors=airframe_of(self.params.airframe).n_rotors,
             battery_V=self.battery_V,
             battery_remaining=max(0.0, 1.0 - self.consumed_mAh / BATTERY_CAPACITY_MAH),
             consumed_mAh=self.consumed_mAh,

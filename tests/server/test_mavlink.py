@@ -544,7 +544,7 @@ def test_waypoint_chain_with_a_circle_converts_to_the_waypoints_kind() -> None:
     from missions.compile import mission_segments
     from missions.schema import LandLeg, LoiterLeg, SpeedLeg, WaypointLeg
     from server.mavlink.mission_convert import PlanRefusedError, convert_plan
-    from server.mavlink.params import ParamSet, airframe_params
+    from server.mavlink.params import ParamSet, airframe_of
 
     plan = waypoints_plan_items()
     conv = convert_plan(plan, HOME, ParamSet())
@@ -562,7 +562,7 @@ def test_waypoint_chain_with_a_circle_converts_to_the_waypoints_kind() -> None:
     assert abs(np.linalg.norm(np.array(w2.position_W_m[:2]) - c) - 10.0) < 1e-9
     assert land.position_W_m == (0.0, 0.0) and m.legs[4].speed_mps == 6.0
     # every nav item maps to the block at whose end it is reached, in flight order
-    segs = mission_segments(m, airframe_params("white").envelope)
+    segs = mission_segments(m, airframe_of("white").envelope)
     blocks = [conv.reached_segment[s] for s in (0, 2, 3, 4, 6)]
     assert blocks == sorted(blocks) and 1 not in conv.reached_segment
     for seq, k in conv.reached_segment.items():
