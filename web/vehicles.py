@@ -9,8 +9,9 @@
 
 :func:`make_vehicle` picks the model an airframe asks for
 (:meth:`sim.airframes.base.Airframe.visual`). Both are drawn :data:`MODEL_SCALE` times
-life size under one frame node so that they read at mission scale; the body axes are drawn with the thrust axis (k of the annular wing, the
-propeller axis of the delta wing) highlighted.
+life size under one frame node so that they read at mission scale; the body axes are
+drawn with the thrust axis (k of the annular wing, the propeller axis of the delta wing)
+highlighted.
 """
 
 from __future__ import annotations
