@@ -9,7 +9,13 @@ skipped steps, late ticks) and prints one JSON line with ``lag_p99_ms``, ``skipp
 ``rest_p95_ms``, ``duration_s`` and more. Requirement (issue 4): ``lag_p99_ms <= 5``,
 ``skipped_steps == 0``, ``rest_p95_ms <= 20``.
 
-Usage: ``python -m benchmarks.realtime_server [--duration-s 300] [--ws-rate-hz 30]``.
+``--airframe delta`` flies the delta wing instead: the server's default mission (the paper's
+line, 59.5 s) when ``--duration-s`` is at most 60 s, else the turbine inspection
+(``missions/turbine_inspection.json``, 43 min); its plan is made when the flight starts
+(tens of seconds, before the measured window).
+
+Usage: ``python -m benchmarks.realtime_server [--duration-s 300] [--ws-rate-hz 30]
+[--airframe white|blue|delta]``.
 """
 
 from __future__ import annotations
@@ -74,7 +80,37 @@ def _hold_ws(url: str, stop: threading.Event, count: list[int]) -> None:
             count[0] += 1
 
 
-def run(duration_s: float, ws_rate_hz: float, rest_rate_hz: float) -> dict[str, Any]:
+DELTA_LINE_S = 60.0  # the default line flown by the delta wing lasts 59.5 s
+
+
+def _start_flight(api: str, airframe: str, duration_s: float) -> dict[str, Any]:
+    """Upload the benchmark's mission and start it; returns the flight's status."""
+    if airframe == "delta":  # the delta flies lines and turbine inspections, not circles
+        body: dict[str, Any] = {"airframe": "delta"}
+        if duration_s > DELTA_LINE_S:
+            mission = json.loads((REPO / "missions" / "turbine_inspection.json").read_text())
+            body["mission_id"] = httpx.post(f"{api}/missions", json=mission, timeout=30).json()[
+                "id"
+            ]
+        httpx.post(f"{api}/sim/reset", timeout=10).raise_for_status()
+        r = httpx.post(f"{api}/flights", json=body, timeout=900)  # plans first
+        r.raise_for_status()
+        return dict(r.json())
+    lap_s = 2 * math.pi * RADIUS_M / SPEED_MPS
+    laps = max(1, math.ceil((duration_s - OVERHEAD_S) / lap_s))
+    mission = {
+        "version": 1, "kind": "circle", "name": f"bench-circle-{laps}-laps",
+        "radius_m": RADIUS_M, "speed_mps": SPEED_MPS, "laps": laps,
+    }  # fmt: skip
+    m = httpx.post(f"{api}/missions", json=mission, timeout=10).json()
+    httpx.post(f"{api}/sim/reset", timeout=10).raise_for_status()
+    body = {"mission_id": m["id"], "airframe": airframe}
+    return dict(httpx.post(f"{api}/flights", json=body, timeout=30).json())
+
+
+def run(
+    duration_s: float, ws_rate_hz: float, rest_rate_hz: float, airframe: str = "white"
+) -> dict[str, Any]:
     port = _free_port()
     api = f"http://127.0.0.1:{port}/api/v1"
     with tempfile.TemporaryDirectory() as tmp:
@@ -93,15 +129,7 @@ def run(duration_s: float, ws_rate_hz: float, rest_rate_hz: float) -> dict[str, 
                 if time.monotonic() > deadline or proc.poll() is not None:
                     raise RuntimeError("server did not start")
                 time.sleep(0.2)
-            lap_s = 2 * math.pi * RADIUS_M / SPEED_MPS
-            laps = max(1, math.ceil((duration_s - OVERHEAD_S) / lap_s))
-            mission = {
-                "version": 1, "kind": "circle", "name": f"bench-circle-{laps}-laps",
-                "radius_m": RADIUS_M, "speed_mps": SPEED_MPS, "laps": laps,
-            }  # fmt: skip
-            m = httpx.post(f"{api}/missions", json=mission, timeout=10).json()
-            httpx.post(f"{api}/sim/reset", timeout=10).raise_for_status()
-            f = httpx.post(f"{api}/flights", json={"mission_id": m["id"]}, timeout=30).json()
+            f = _start_flight(api, airframe, duration_s)
             fid = f["id"]
             t0 = time.perf_counter()
             stop = threading.Event()
@@ -134,6 +162,8 @@ def run(duration_s: float, ws_rate_hz: float, rest_rate_hz: float) -> dict[str, 
     a = np.array(lat)
     return {
         "benchmark": "realtime_server",
+        "airframe": airframe,
+        "flight_crashed": st["crashed"],
         "duration_s": wall,
         "flight_duration_s": st["duration_s"],
         "sim_time_s": st["t_s"],
@@ -163,8 +193,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--duration-s", type=float, default=300.0)
     p.add_argument("--ws-rate-hz", type=float, default=30.0)
     p.add_argument("--rest-rate-hz", type=float, default=20.0)
+    p.add_argument("--airframe", default="white", help="white | blue | delta")
     args = p.parse_args(argv)
-    out = run(args.duration_s, args.ws_rate_hz, args.rest_rate_hz)
+    out = run(args.duration_s, args.ws_rate_hz, args.rest_rate_hz, args.airframe)
     ok = (
         out["lag_p99_ms"] is not None
         and out["lag_p99_ms"] <= 5.0

@@ -135,6 +135,11 @@ class Vehicle:
         if not getattr(self.service, "ready", True):  # kernel still loading: do not block
             return mav.MAV_RESULT_TEMPORARILY_REJECTED, "warming up, try again shortly"
         p = self.params
+        try:  # a slow planner (the delta wing) runs in the background: do not block
+            if not self.service.prepare_flight(mission_id=self.mission_id, airframe=p.airframe):
+                return mav.MAV_RESULT_TEMPORARILY_REJECTED, "planning the flight, try again shortly"
+        except ServiceError as e:
+            return mav.MAV_RESULT_FAILED, str(e)
         try:
             st = self.service.start_flight(
                 mission_id=self.mission_id,

@@ -75,33 +75,67 @@ def land_now_margin_s(mission: Any) -> float:
 class PlanCache:
     """Plans by (airframe, mission content, wind scenario, padding), least recently used
     dropped beyond ``size``. Plans are never modified after planning, so one plan serves
-    any number of sessions. Thread-safe; two threads planning the same key at once both
-    plan (the second result is kept)."""
+    any number of sessions. Thread-safe; a key being planned is planned once (other
+    callers wait for it); :meth:`plan_in_background` plans on a daemon thread."""
 
     def __init__(self, size: int = PLAN_CACHE_SIZE) -> None:
         self.size = size
         self._plans: collections.OrderedDict[tuple[str, ...], FlightPlan] = (
             collections.OrderedDict()
         )
+        self._planning: dict[tuple[str, ...], threading.Event] = {}
         self._lock = threading.Lock()
+
+    @staticmethod
+    def key(af: Airframe, mission: Any, scenario_name: str, padding_s: float) -> tuple[str, ...]:
+        return (af.name, json.dumps(mission.model_dump(mode="json"), sort_keys=True),
+                scenario_name, repr(padding_s))  # fmt: skip
+
+    def ready(self, key: tuple[str, ...]) -> bool:
+        with self._lock:
+            return key in self._plans
 
     def get(
         self, af: Airframe, mission: Any, scenario_name: str, scenario: WindScenario | None,
         padding_s: float,
     ) -> FlightPlan:  # fmt: skip
-        key = (af.name, json.dumps(mission.model_dump(mode="json"), sort_keys=True),
-               scenario_name, repr(padding_s))  # fmt: skip
-        with self._lock:
-            plan = self._plans.get(key)
-            if plan is not None:
-                self._plans.move_to_end(key)
-                return plan
-        plan = af.plan(mission, scenario, padding_s=padding_s)
-        with self._lock:
-            self._plans[key] = plan
-            while len(self._plans) > self.size:
-                self._plans.popitem(last=False)
-        return plan
+        key = self.key(af, mission, scenario_name, padding_s)
+        while True:
+            with self._lock:
+                plan = self._plans.get(key)
+                if plan is not None:
+                    self._plans.move_to_end(key)
+                    return plan
+                busy = self._planning.get(key)
+                if busy is None:
+                    busy = self._planning[key] = threading.Event()
+                    break
+            busy.wait()  # planned by another thread: then read it (or plan if it failed)
+        try:
+            plan = af.plan(mission, scenario, padding_s=padding_s)
+            with self._lock:
+                self._plans[key] = plan
+                while len(self._plans) > self.size:
+                    self._plans.popitem(last=False)
+            return plan
+        finally:
+            with self._lock:
+                self._planning.pop(key, None)
+            busy.set()
+
+    def plan_in_background(
+        self, af: Airframe, mission: Any, scenario_name: str, scenario: WindScenario | None,
+        padding_s: float,
+    ) -> None:  # fmt: skip
+        """Start planning on a daemon thread (errors are left for the flight's start)."""
+
+        def work() -> None:
+            try:
+                self.get(af, mission, scenario_name, scenario, padding_s)
+            except Exception:
+                pass
+
+        threading.Thread(target=work, name=f"twin-plan-{af.name}", daemon=True).start()
 
 
 PLANS = PlanCache()
@@ -140,17 +174,37 @@ def check_spec(spec: FlightSpec) -> Airframe:
     return af
 
 
-def plan_for(spec: FlightSpec) -> tuple[Airframe, FlightPlan, WindScenario | None]:
-    """Check ``spec`` and plan its mission (cached); returns the airframe, the plan and
-    the wind scenario (None for ``calm``)."""
+def _plan_args(spec: FlightSpec) -> tuple[Airframe, WindScenario | None, float]:
     af = check_spec(spec)
     scenario = None if spec.wind_scenario == "calm" else load_scenario(spec.wind_scenario)
     padding = land_now_margin_s(spec.mission) if af.replans_in_flight else 0.0
+    return af, scenario, padding
+
+
+def plan_for(spec: FlightSpec) -> tuple[Airframe, FlightPlan, WindScenario | None]:
+    """Check ``spec`` and plan its mission (cached); returns the airframe, the plan and
+    the wind scenario (None for ``calm``)."""
+    af, scenario, padding = _plan_args(spec)
     try:
         plan = PLANS.get(af, spec.mission, spec.wind_scenario, scenario, padding)
     except MissionError as e:
         raise mission_error(e) from None
     return af, plan, scenario
+
+
+def plan_ready(spec: FlightSpec, background: bool = True) -> bool:
+    """Whether ``spec``'s plan is ready (checked, cached). An airframe whose planning is
+    quick is planned here; a slow one (:attr:`~sim.airframes.base.Airframe.slow_planning`)
+    is started on a background thread when ``background`` and reported not ready."""
+    af, scenario, padding = _plan_args(spec)
+    if not af.slow_planning:
+        plan_for(spec)
+        return True
+    if PLANS.ready(PlanCache.key(af, spec.mission, spec.wind_scenario, padding)):
+        return True
+    if background:
+        PLANS.plan_in_background(af, spec.mission, spec.wind_scenario, scenario, padding)
+    return False
 
 
 def compile_for(spec: FlightSpec) -> ReferenceTrajectory:

@@ -48,6 +48,7 @@ from server.service.flight_factory import (
     build_flight_run,
     check_spec,
     compile_for,
+    plan_ready,
     wind_scenarios,
 )
 from server.service.land_now import land_now_reference
@@ -280,6 +281,25 @@ class TwinService:
     # ------------------------------------------------------------------ flights
     def _active_flights(self) -> int:
         return sum(1 for r in self.loop.active() if isinstance(r, FlightRun))
+
+    def prepare_flight(
+        self,
+        *,
+        mission_id: str | None = None,
+        airframe: str | None = None,
+        wind_scenario: str = "calm",
+    ) -> bool:
+        """Whether a flight of this mission, airframe and wind would start at once (its
+        plan is ready). If not, the plan is started in the background: the delta wing's
+        planner takes tens of seconds, which a command thread (MAVLink) must not wait for."""
+        mission_id = mission_id or self.default_mission_id
+        stored = self.get_mission(mission_id or "")
+        spec = FlightSpec(
+            mission=validate_stored_mission(stored["content"], f"mission {mission_id}"),
+            airframe=airframe or self.settings.default_airframe,
+            wind_scenario=wind_scenario,
+        )
+        return plan_ready(spec)
 
     def start_flight(
         self,

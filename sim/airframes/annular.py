@@ -93,6 +93,10 @@ class AnnularAirframe:
         return True
 
     @property
+    def slow_planning(self) -> bool:
+        return False  # compiling a mission takes milliseconds
+
+    @property
     def reuses_plan(self) -> bool:
         return True
 

@@ -241,6 +241,12 @@ class Airframe(Protocol):
         ...
 
     @property
+    def slow_planning(self) -> bool:
+        """Whether planning takes seconds or more (servers plan it off their command
+        threads: :meth:`server.service.TwinService.prepare_flight`)."""
+        ...
+
+    @property
     def reuses_plan(self) -> bool:
         """Whether one plan may be flown by many sessions (campaign caching)."""
         ...

@@ -74,6 +74,10 @@ class DeltaAirframe:
         return False
 
     @property
+    def slow_planning(self) -> bool:
+        return True  # scheduled designs at many points: tens of seconds
+
+    @property
     def reuses_plan(self) -> bool:
         return False  # the plan depends on the wind forecast
 
