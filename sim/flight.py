@@ -100,20 +100,19 @@ class PreparedMission:
     """An airframe's parameters and a mission planned for it, see :func:`prepare`."""
 
     params: Any
-    plan: FlightPlan | None  # None: planned per flight (airframes that do not reuse plans)
+    plan: FlightPlan | None  # None: planned per flight
     name: str = ""
+    wind: WindScenario | None = None  # the forecast the plan was made with
 
 
-def prepare(mission: Mission, airframe: str) -> PreparedMission:
+def prepare(mission: Mission, airframe: str, wind: WindScenario | None = None) -> PreparedMission:
     """Resolve ``airframe`` and plan ``mission`` for it once, for the many :func:`fly`
-    calls of one (mission, airframe) in a campaign worker; ``fly(..., prepared=...)`` then
-    skips both (a pure cache: the flight is bit-identical). Pass it only with the same
-    ``mission`` and ``airframe``."""
+    calls of one (mission, airframe, wind) in a campaign worker; ``fly(..., prepared=...)``
+    then skips both (a pure cache: the flight is bit-identical). A plan that depends on the
+    wind forecast (the delta wing's) is used only by flights in the same ``wind``."""
     af = airframes.get_airframe(airframe)
-    plan = None
-    if af.reuses_plan and mission.kind in af.mission_kinds:
-        plan = af.plan(mission)
-    return PreparedMission(af.params, plan, airframe)
+    plan = af.plan(mission, wind) if mission.kind in af.mission_kinds else None
+    return PreparedMission(af.params, plan, airframe, wind)
 
 
 def fly(
@@ -141,7 +140,12 @@ def fly(
     :func:`prepare` of this ``mission`` and ``airframe`` (None: done here)."""
     af = airframes.get_airframe(airframe)
     check_allocation(allocation)
-    if prepared is not None and prepared.plan is not None:
+    if (
+        prepared is not None
+        and prepared.plan is not None
+        and feedback
+        and (af.reuses_plan or prepared.wind == wind)
+    ):
         plan = prepared.plan
     else:
         plan = af.plan(mission, wind, feedback=feedback)

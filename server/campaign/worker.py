@@ -34,12 +34,13 @@ def _parsed(task: dict[str, Any]) -> tuple[Any, Any]:
     return _PARSED["value"]
 
 
-def _prepared(mission: Any, airframe: str) -> Any:
-    """:func:`sim.flight.prepare` of ``airframe`` and the current parsed mission, memoised."""
+def _prepared(mission: Any, airframe: str, wind: Any = None) -> Any:
+    """:func:`sim.flight.prepare` of ``airframe`` and the current parsed mission and wind,
+    memoised (the delta wing's plan takes tens of seconds: one per campaign, not per run)."""
     from sim.flight import prepare
 
     if airframe not in _PREPARED:
-        _PREPARED[airframe] = prepare(mission, airframe)
+        _PREPARED[airframe] = prepare(mission, airframe, wind)
     return _PREPARED[airframe]
 
 
@@ -72,7 +73,7 @@ def _fly(task: dict[str, Any]) -> Any:
         allocation=task["allocation"],
         seed=task["seed"],
         wind=wind,
-        prepared=_prepared(mission, task["airframe"]),
+        prepared=_prepared(mission, task["airframe"], wind),
         wind_observer=task.get("wind_observer", True),
     )
 
