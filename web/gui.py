@@ -215,14 +215,21 @@ class ConsolePanel:
     def _wire(self) -> None:
         svc = self.svc
 
-        @self.start.on_click
-        def _(event: viser.GuiEvent) -> None:
-            self._do(event, "Start", lambda: svc.start_flight(
-                mission_id=self.chosen_mission_id(), airframe=self.airframe.value,
-                wind_scenario=self.wind.value,
+        def start() -> Any:
+            mid, af, wind = self.chosen_mission_id(), self.airframe.value, self.wind.value
+            if not svc.prepare_flight(mission_id=mid, airframe=af, wind_scenario=wind):
+                # a slow planner (the delta wing): say so; start_flight waits for the plan
+                self.status_line.say(f"⏳ **Planning** the {af} flight (tens of seconds)...")
+            return svc.start_flight(
+                mission_id=mid, airframe=af, wind_scenario=wind,
                 seed=int(self.seed.value), estimator="ekf" if self.estimator.value else "truth",
                 speed_factor=float(self.speed.value),
-            ))  # fmt: skip
+            )  # fmt: skip
+
+        @self.start.on_click
+        def _(event: viser.GuiEvent) -> None:
+            if self._do(event, "Start", start) is not None:
+                self.status_line.say(None)
 
         def on_run(label: str, method: Callable[[str], Any]) -> Callable[[viser.GuiEvent], None]:
             def cb(event: viser.GuiEvent) -> None:
