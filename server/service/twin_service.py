@@ -118,6 +118,7 @@ class TwinService:
         self.started_unix_s = time.time()
         self.ready = False
         self._ready = threading.Event()
+        self._warm: dict[str, threading.Event] = {}  # airframe -> its kernels are loaded
         self.default_mission_id: str | None = None
         self.interrupted_at_start = self.flights.mark_interrupted()
         self.campaign_store.interrupt_running()
@@ -147,18 +148,29 @@ class TwinService:
             log.exception("warming up the compiled kernel failed")
 
     def warm_up(self) -> None:
-        """Load the compiled kernels of every airframe (numba cache; compiles after an edit
-        of sim/) before the first real-time flight, so that the loop thread never waits
-        for the compiler (:meth:`sim.airframes.base.Airframe.warm_up`)."""
+        """Load the compiled kernels (numba cache; compiles after an edit of sim/) before
+        the first real-time flight, so that the loop thread never waits for the compiler
+        (:meth:`sim.airframes.base.Airframe.warm_up`): the default airframe's first (then
+        the server is ready), then every other airframe (a flight of one waits for it)."""
         names = [self.settings.default_airframe, *airframes.airframe_names()]
         for name in dict.fromkeys(names):
             try:
                 af = airframes.get_airframe(name)
             except airframes.AirframeError:
                 continue
-            af.warm_up()
+            try:
+                af.warm_up()
+            finally:
+                self._warm_event(name).set()
+                if not self.ready:
+                    self.ready = True
+                    self._ready.set()
         self.ready = True
         self._ready.set()
+
+    def _warm_event(self, airframe: str) -> threading.Event:
+        with self._lock:
+            return self._warm.setdefault(airframe, threading.Event())
 
     def close(self) -> None:
         """Abort running flights (their recordings are closed), stop loop and workers."""
@@ -335,7 +347,9 @@ class TwinService:
             speed_factor=speed,
         )
         check_spec(spec)
-        if not self.wait_ready(WARM_UP_WAIT_S):
+        if not self.wait_ready(WARM_UP_WAIT_S) or not self._warm_event(spec.airframe).wait(
+            WARM_UP_WAIT_S
+        ):
             raise ConflictError("the simulator kernel is still being compiled; retry shortly")
         with self._lock:
             if self._active_flights() >= self.settings.max_concurrent_flights:
