@@ -62,15 +62,18 @@ def test_an_example_mission_is_stored_once_and_other_names_are_refused(tmp_path:
         assert svc.get_mission(mid)["content"]["radius_m"] == circle["radius_m"]
         thesis = json.loads((REPO / "missions/thesis/climb_4_to_8m.json").read_text())
         assert ex["thesis/climb_4_to_8m.json"]["name"] == thesis["name"]
-        n = len(svc.list_missions())
-        try:  # listed, but the real-time server flies the annular wing only: one clear line
-            svc.ensure_example_mission("thesis/climb_4_to_8m.json")
+        # the thesis scenarios are stored too (the delta wing flies them live, issue 21);
+        # an airframe that cannot fly them is refused in one line naming the airframe
+        tid = svc.ensure_example_mission("thesis/climb_4_to_8m.json")
+        assert svc.ensure_example_mission("thesis/climb_4_to_8m.json") == tid
+        assert svc.get_mission(tid)["kind"] == "hover_climb"
+        try:
+            svc.start_flight(mission_id=tid, airframe="white")
         except BadInputError as e:
-            assert e.field == "mission" and "--airframe delta" in e.message
+            assert e.field == "airframe" and "hover_climb" in e.message
             assert "\n" not in e.message
         else:
-            raise AssertionError("a delta-wing scenario was stored as a flight mission")
-        assert len(svc.list_missions()) == n
+            raise AssertionError("the annular wing accepted a delta-wing scenario")
         for bad in ("../../pyproject.toml", "/etc/passwd", "line_fast.json"):
             try:
                 svc.ensure_example_mission(bad)
