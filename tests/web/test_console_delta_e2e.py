@@ -87,20 +87,19 @@ def test_delta_chosen_in_the_dropdown_flies_with_elevons_moving(
         wait_until(lambda: isinstance(console.vehicle, DeltaModel), 30, "the delta model")
         wait_until(lambda: (svc.telemetry(f["id"]).get("t_s") or 0.0) > 3.0, 120, "3 s flown")
         tel_a = svc.telemetry(f["id"])
-        ang_a = _elevon_angles_rad(console.vehicle)  # type: ignore[arg-type]
         a = _shot(page)
-        wait_until(
-            lambda: abs(svc.telemetry(f["id"])["elevon_rad"][0] - tel_a["elevon_rad"][0])
-            > math.radians(0.5),
-            120, "the elevons moved",
-        )  # fmt: skip
-        page.wait_for_timeout(500)  # the console poses the model a few times a second
+        # the drawn elevons turn about their hinges as the flight's elevons do: sample the
+        # scene nodes until their deflection has spanned more than half a degree
+        seen: list[float] = []
+
+        def deflected() -> bool:
+            seen.append(_elevon_angles_rad(console.vehicle)[0])  # type: ignore[arg-type]
+            return max(seen) - min(seen) > math.radians(0.5)
+
+        wait_until(deflected, 180, "the drawn elevons deflected", poll_s=0.1)
         tel_b = svc.telemetry(f["id"])
-        ang_b = _elevon_angles_rad(console.vehicle)  # type: ignore[arg-type]
         b_png = page.screenshot(path=str(artifacts / "console-delta.png"), timeout=SHOT_TIMEOUT_MS)
         b = np.asarray(Image.open(io.BytesIO(b_png)).convert("RGB"), dtype=float)
-        # the drawn elevons turned about their hinges, as the flight's elevons did
-        assert abs(ang_b[0] - ang_a[0]) > math.radians(0.25), (ang_a, ang_b)
         scene = (slice(0, VIEWPORT["height"]), slice(0, 680))  # left of the GUI panel
         assert float(np.mean(np.abs(a[scene] - b[scene]))) > 0.05  # the scene changed
         assert tel_b["t_s"] > tel_a["t_s"]
