@@ -34,13 +34,16 @@ def _parsed(task: dict[str, Any]) -> tuple[Any, Any]:
     return _PARSED["value"]
 
 
-def _prepared(mission: Any, airframe: str) -> Any:
-    """:func:`sim.flight.prepare` of ``airframe`` and the current parsed mission, memoised."""
+def _prepared(mission: Any, airframe: str, wind: Any = None, controller: str = "twin") -> Any:
+    """:func:`sim.flight.prepare` of ``airframe`` and ``controller`` and the current parsed
+    mission and wind, memoised (the delta wing's plan takes tens of seconds: one per
+    campaign variant, not per run)."""
     from sim.flight import prepare
 
-    if airframe not in _PREPARED:
-        _PREPARED[airframe] = prepare(mission, airframe)
-    return _PREPARED[airframe]
+    key = f"{airframe}/{controller}"
+    if key not in _PREPARED:
+        _PREPARED[key] = prepare(mission, airframe, wind, controller)
+    return _PREPARED[key]
 
 
 def warm_up() -> None:
@@ -87,7 +90,7 @@ def _fly(task: dict[str, Any]) -> Any:
         allocation=task["allocation"],
         seed=task["seed"],
         wind=wind,
-        prepared=_prepared(mission, task["airframe"]),
+        prepared=_prepared(mission, task["airframe"], wind, task.get("controller", "twin")),
         wind_observer=task.get("wind_observer", True),
         controller=task.get("controller", "twin"),
     )

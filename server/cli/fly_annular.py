@@ -4,7 +4,7 @@ allocation on the same seed (Figure 14), the recordings, the report and the summ
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 from missions.schema import TurbineInspectionMission
 from server.cli.fly_common import FlyRequest, default_out_dir, finish_fly, write_fly_recording
@@ -96,14 +96,14 @@ def run_fly_annular(r: FlyRequest) -> dict[str, Any]:
         "controller": r.controller,
         **primary.metrics,
     }
-    assert isinstance(primary.airframe, AnnularParams)  # the delta wing: fly_delta
-    t1 = table1_check(primary.airframe)
+    params = cast(AnnularParams, primary.airframe)  # fly_path: the delta wing flies fly_delta
+    t1 = table1_check(params)
     summary["table1"] = t1
     turbine_figs: list[Any] = []
     turbine_secs: list[TextSection] = []
     if isinstance(mission, TurbineInspectionMission):  # hover-transit comparison, figures
         turbine_figs, turbine_secs = turbine_report(
-            primary, out, summary, write_flight_recording, turbine_vehicle(primary.airframe),
+            primary, out, summary, write_flight_recording, turbine_vehicle(params),
             wind=r.wind, estimator=r.estimator,
         )  # fmt: skip
     if r.compare_allocation:

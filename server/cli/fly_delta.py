@@ -4,7 +4,7 @@ feedforward only against feedforward + feedback (Figures 5.3-5.16)."""
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 from server.cli.fly_common import FlyRequest, default_out_dir, finish_fly, write_fly_recording
 from server.cli.fly_turbine import TurbineVehicle, turbine_report
@@ -117,8 +117,7 @@ def run_fly_delta(r: FlyRequest) -> dict[str, Any]:
                 transition_figure(runs[0][1]),
             )
         )
-    params = primary.airframe
-    assert isinstance(params, DeltaParams)  # what sim.flight.fly flies for "delta"
+    params = cast(DeltaParams, primary.airframe)  # what sim.flight.fly flies for "delta"
     secs = sections(params, summary)
     if kind == "turbine_inspection":  # hover-mode-transit comparison, inspection figures
         t_figs, t_secs = turbine_report(

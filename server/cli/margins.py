@@ -44,12 +44,13 @@ def run_margins(airframe: str, quiet: bool) -> dict[str, Any]:
     """Margins of every loop (JSON-ready; None where a margin is infinite)."""
     from rich.table import Table
 
+    from sim import airframes
     from sim.annular.margins import all_margins
-    from sim.annular.params import DEFAULT_GAINS, AnnularParams
-    from sim.flight import get_airframe
+    from sim.annular.params import DEFAULT_GAINS
 
-    p = get_airframe(airframe)
-    if not isinstance(p, AnnularParams):
+    af = airframes.get_airframe(airframe)
+    p = af.params
+    if "margins" not in af.analyses:
         raise ValueError(
             f"field 'airframe': value {airframe!r} has no linearised loop model yet "
             "(margins are for the annular wing: white, blue)"

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import argparse
 import math
-from typing import Any
+from typing import Any, cast
 
 from server.cli.options import checked_airframe
 from server.cli.output import bad_input, finish, human_console
@@ -47,8 +47,7 @@ def run_trim(airframe: str, speed_mps: float, quiet: bool) -> dict[str, Any]:
 
     if airframe == "delta":
         return run_trim_delta(speed_mps, quiet)
-    p = get_airframe(airframe)
-    assert isinstance(p, AnnularParams)  # the delta wing is handled above
+    p = cast(AnnularParams, get_airframe(airframe))  # the delta wing is handled above
     t = solve_trim(p, speed_mps)
     sp = t.specific_power_W_per_kg(p.mass_kg)
     table = TABLE1_HOVER_W_PER_KG if speed_mps == 0.0 else TABLE1_10MPS_W_PER_KG

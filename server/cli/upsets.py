@@ -36,13 +36,13 @@ def run_upsets(airframe: str, n: int, seed: int, quiet: bool) -> dict[str, Any]:
     """``n`` random upsets of ``airframe`` from ``seed``; prints one line; the summary."""
     import numpy as np
 
-    from sim.annular.params import AnnularParams
+    from sim import airframes
     from sim.annular.upsets import UpsetCampaign, run_upset_campaign
-    from sim.flight import get_airframe
 
-    p = get_airframe(airframe)
-    if not isinstance(p, AnnularParams):
+    af = airframes.get_airframe(airframe)
+    if "upsets" not in af.analyses:
         raise ValueError(f"field 'airframe': value {airframe!r} has no upset campaign yet")
+    p = af.params
     rng = np.random.default_rng(seed)
     campaign: UpsetCampaign = run_upset_campaign(p, n, rng, progress=tracked("upsets", n))
     out = campaign.summary()
