@@ -18,8 +18,13 @@ from missions.compile import compile_mission
 from missions.errors import MissionError
 from missions.scenarios.schema import WindScenario
 from missions.schema import TurbineInspectionMission
-from sim.airframe import FlightEnvelope
-from sim.airframes.base import FlightPlan, MavlinkIdentity, MovingPart, VisualModel
+from sim.airframes.base import (
+    FlightPlan,
+    MavlinkIdentity,
+    MovingPart,
+    ParamsBackedAirframe,
+    VisualModel,
+)
 from sim.annular import params as annular_params
 from sim.annular.params import AnnularParams
 from sim.annular.simulate import AnnularSession, FlightOptions, FlightResult, est_column_names
@@ -50,31 +55,8 @@ def padded(ref: ReferenceTrajectory, extra_s: float) -> ReferenceTrajectory:
     )  # fmt: skip
 
 
-class AnnularAirframe:
+class AnnularAirframe(ParamsBackedAirframe[AnnularParams]):
     """One annular-wing parameter set behind the airframe interface."""
-
-    def __init__(self, params: AnnularParams) -> None:
-        self._params = params
-
-    @property
-    def name(self) -> str:
-        return self._params.airframe_id
-
-    @property
-    def params(self) -> AnnularParams:
-        return self._params
-
-    @property
-    def envelope(self) -> FlightEnvelope:
-        return self._params.envelope
-
-    @property
-    def n_rotors(self) -> int:
-        return self._params.n_rotors
-
-    @property
-    def battery_V(self) -> float:
-        return float(self._params.battery_V)
 
     @property
     def physics_rate_hz(self) -> float:

@@ -15,7 +15,7 @@ wing-borne flight (FW) and the transitions between them.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Protocol, runtime_checkable
+from typing import Any, Generic, Protocol, TypeVar, runtime_checkable
 
 import numpy as np
 
@@ -306,3 +306,47 @@ class Airframe(Protocol):
     ) -> dict[str, Any]:
         """Airframe-specific summary metrics (scenario errors, inspection metrics)."""
         ...
+
+
+class _HasCommonParams(Protocol):
+    """The fields every airframe's parameter dataclass carries."""
+
+    @property
+    def airframe_id(self) -> str: ...
+    @property
+    def envelope(self) -> FlightEnvelope: ...
+    @property
+    def n_rotors(self) -> int: ...
+    @property
+    def battery_V(self) -> float: ...
+
+
+P = TypeVar("P", bound=_HasCommonParams)
+
+
+class ParamsBackedAirframe(Generic[P]):
+    """The part of :class:`Airframe` read straight off the parameter dataclass (name,
+    parameters, envelope, rotor count, battery voltage); each airframe's class adds the rest."""
+
+    def __init__(self, params: P) -> None:
+        self._params = params
+
+    @property
+    def name(self) -> str:
+        return self._params.airframe_id
+
+    @property
+    def params(self) -> P:
+        return self._params
+
+    @property
+    def envelope(self) -> FlightEnvelope:
+        return self._params.envelope
+
+    @property
+    def n_rotors(self) -> int:
+        return self._params.n_rotors
+
+    @property
+    def battery_V(self) -> float:
+        return float(self._params.battery_V)

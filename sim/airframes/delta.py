@@ -15,8 +15,13 @@ import numpy as np
 
 from missions.scenarios.schema import WindScenario
 from missions.schema import TurbineInspectionMission
-from sim.airframe import FlightEnvelope
-from sim.airframes.base import FlightPlan, MavlinkIdentity, MovingPart, VisualModel
+from sim.airframes.base import (
+    FlightPlan,
+    MavlinkIdentity,
+    MovingPart,
+    ParamsBackedAirframe,
+    VisualModel,
+)
 from sim.annular.simulate import FlightOptions, FlightResult
 from sim.delta import params as delta_params
 from sim.delta.params import DeltaParams
@@ -31,31 +36,8 @@ PHYSICS_RATE_HZ = 1000.0
 MAV_TYPE_VTOL_TAILSITTER_DUOROTOR = 19
 
 
-class DeltaAirframe:
+class DeltaAirframe(ParamsBackedAirframe[DeltaParams]):
     """The delta wing behind the airframe interface."""
-
-    def __init__(self, params: DeltaParams) -> None:
-        self._params = params
-
-    @property
-    def name(self) -> str:
-        return self._params.airframe_id
-
-    @property
-    def params(self) -> DeltaParams:
-        return self._params
-
-    @property
-    def envelope(self) -> FlightEnvelope:
-        return self._params.envelope
-
-    @property
-    def n_rotors(self) -> int:
-        return self._params.n_rotors
-
-    @property
-    def battery_V(self) -> float:
-        return float(self._params.battery_V)
 
     @property
     def physics_rate_hz(self) -> float:
