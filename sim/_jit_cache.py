@@ -9,17 +9,9 @@ cache. Base directory: ``$TWIN_JIT_CACHE_DIR``, else ``$XDG_CACHE_HOME/tailsitte
 
 from __future__ import annotations
 
-import hashlib
 import os
-from pathlib import Path
 
-
-def source_hash(package_dir: Path) -> str:
-    h = hashlib.sha256()
-    for path in sorted(package_dir.rglob("*.py")):
-        h.update(str(path.relative_to(package_dir)).encode())
-        h.update(path.read_bytes())
-    return h.hexdigest()[:16]
+from sim.memo import sim_source_hash
 
 
 def configure() -> None:
@@ -29,7 +21,7 @@ def configure() -> None:
     if not base:
         xdg = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
         base = os.path.join(xdg, "tailsitter-twin")
-    path = os.path.join(base, "numba-" + source_hash(Path(__file__).resolve().parent))
+    path = os.path.join(base, "numba-" + sim_source_hash())
     try:
         os.makedirs(path, exist_ok=True)
     except OSError:

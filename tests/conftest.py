@@ -8,11 +8,30 @@ every missing tool at once, and the summary that ``.ci/run`` prints last.
 
 from __future__ import annotations
 
+import os
+import shutil
+import tempfile
 from typing import Any
 
 import pytest
 
 from tests.tools import ABSENT_DATA, MISSING_TOOL, TOOLS, find_tool, in_ci
+
+_MEMO_DIR_CREATED: list[str] = []
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    # slow pure results (sim/memo.py: the delta's leg design) are shared by the tests of one
+    # run and the processes they start, and computed afresh by every run
+    if not os.environ.get("TWIN_MEMO_DIR"):
+        path = tempfile.mkdtemp(prefix="twin-memo-")
+        _MEMO_DIR_CREATED.append(path)
+        os.environ["TWIN_MEMO_DIR"] = path
+
+
+def pytest_unconfigure(config: pytest.Config) -> None:
+    for path in _MEMO_DIR_CREATED:
+        shutil.rmtree(path, ignore_errors=True)
 
 
 def pytest_sessionstart(session: pytest.Session) -> None:

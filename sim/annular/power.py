@@ -26,6 +26,7 @@ from scipy.optimize import least_squares
 from sim.annular.dynamics import N_BASE, derivative
 from sim.annular.model import pack
 from sim.annular.rotor import rotor_loads_B
+from sim.memo import memoized
 from sim.rotations import quat_rotate_inv_t
 
 if TYPE_CHECKING:
@@ -124,7 +125,11 @@ def solve_trim(p: AnnularParams, speed_mps: float) -> Trim:
     return Trim(speed_mps, alpha, bank, np.asarray(omega), u, cur, power, residual)
 
 
+@memoized
 def calibrate_efficiency(p: AnnularParams, hover_specific_power_W_per_kg: float) -> float:
-    """The ``eta`` for which hover draws ``hover_specific_power_W_per_kg`` (Table 1: 116)."""
+    """The ``eta`` for which hover draws ``hover_specific_power_W_per_kg`` (Table 1: 116).
+
+    Memoized (:mod:`sim.memo`): a hover trim, ~1 s, that every start of the annular wing's
+    parameters would otherwise repeat."""
     t = solve_trim(replace(p, esc_efficiency=1.0), 0.0)
     return t.power_W / (hover_specific_power_W_per_kg * p.mass_kg)

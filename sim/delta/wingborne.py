@@ -21,6 +21,7 @@ the (theta, w) parametrisation); every other sample is solved by the unified map
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Final
@@ -41,6 +42,7 @@ from sim.delta.minsnap import min_snap
 from sim.delta.model import pack
 from sim.delta.params import DeltaParams
 from sim.delta.trim import hover_prop_cmd, solve_level, stall_speed
+from sim.memo import memoized
 from sim.trajectory.reference import (
     PHASE_CRUISE,
     PHASE_GROUND,
@@ -122,8 +124,26 @@ def _trim_z(p: DeltaParams, V: float) -> tuple[float, float, float]:
     return tr.alpha_rad, float(tr.u[0]), float(tr.u[2])
 
 
+@memoized
 def design_leg(p: DeltaParams, cruise_mps: float, dt: float) -> LegDesign:
-    """Forward transition to ``cruise_mps`` and a feasible flare (see module docstring)."""
+    """Forward transition to ``cruise_mps`` and a feasible flare (see module docstring).
+
+    Memoized (:mod:`sim.memo`): the design is a pure function of its arguments and takes
+    ~20 s at 10 m/s; the manoeuvres' arrays are returned read-only, since every plan of
+    this airframe and speed shares them."""
+    return _read_only(_design_leg(p, cruise_mps, dt))
+
+
+def _read_only(leg: LegDesign) -> LegDesign:
+    for m in (leg.forward, leg.flare):
+        for f in dataclasses.fields(m):
+            v = getattr(m, f.name)
+            if isinstance(v, np.ndarray):
+                v.flags.writeable = False
+    return leg
+
+
+def _design_leg(p: DeltaParams, cruise_mps: float, dt: float) -> LegDesign:
     M = pack(p)
     w_h = hover_prop_cmd(p)
     th_c, _de_c, w_c = _trim_z(p, cruise_mps)
