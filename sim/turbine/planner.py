@@ -86,6 +86,14 @@ INSPECTION_KINDS = ("tower_scan", "blade_pass", "look", "reposition", "aim")
 """Activity kinds that make up the inspection (hover-heavy) part of a flight."""
 
 
+PACKAGE_TOWER = "tower"
+"""Package part: the tower scan of a turbine."""
+PACKAGE_BLADE = "blade"
+"""Package part prefix: ``blade0``, ``blade1``, ... the passes over one blade."""
+Package = tuple[int, str]
+"""A unit of inspection work: (turbine index, part)."""
+
+
 class PlanError(ValueError):
     """A plan that cannot be flown safely; ``field`` names the mission field to change."""
 
@@ -473,7 +481,9 @@ def _root_looks(
         r -= ROOT_LOOK_STEP_M
 
 
-def _approach_station(t: PlacedTurbine, st: InspectionSettings) -> FloatArray:
+def approach_station_W_m(t: PlacedTurbine, st: InspectionSettings) -> FloatArray:
+    """Approach station of a turbine: ``approach_distance_m`` upwind of the tower surface at
+    the transit altitude, m."""
     r0 = 0.5 * t.params.tower_base_diameter_m
     p = np.asarray(t.base_W_m) + (r0 + st.approach_distance_m) * t.u_W
     return np.array([p[0], p[1], st.altitude_m])
@@ -532,6 +542,37 @@ def _check_ceiling(ref: ReferenceTrajectory, farm: Farm, env: FlightEnvelope) ->
         )
 
 
+def turbine_packages(farm: Farm, settings: InspectionSettings) -> tuple[Package, ...]:
+    """Every package of the farm in inspection order: per turbine the tower (if the tower
+    surface is asked for), then each blade (if any blade surface is)."""
+    blade_faces = any(SURFACE_NAMES[f] in settings.surfaces for f in FACE_ORDER)
+    out: list[Package] = []
+    for ti, t in enumerate(farm.turbines):
+        if SURFACE_NAMES[SURF_TOWER] in settings.surfaces:
+            out.append((ti, PACKAGE_TOWER))
+        if blade_faces:
+            out += [(ti, f"{PACKAGE_BLADE}{k}") for k in range(t.params.n_blades)]
+    return tuple(out)
+
+
+def blade_of_package(part: str) -> int:
+    """Blade index of a ``bladeK`` package part."""
+    if not part.startswith(PACKAGE_BLADE):
+        raise ValueError(f"package part {part!r} is not 'tower' or 'bladeK'")
+    return int(part[len(PACKAGE_BLADE) :])
+
+
+def _group_packages(packages: Sequence[Package]) -> list[tuple[int, list[str]]]:
+    """Consecutive packages of one turbine grouped (one visit per group)."""
+    groups: list[tuple[int, list[str]]] = []
+    for ti, part in packages:
+        if groups and groups[-1][0] == ti:
+            groups[-1][1].append(part)
+        else:
+            groups.append((ti, [part]))
+    return groups
+
+
 @functools.lru_cache(maxsize=8)
 def plan_inspection(
     farm: Farm, settings: InspectionSettings, envelope: FlightEnvelope, rate_hz: float = 500.0
@@ -559,6 +600,43 @@ def plan_inspection(
     PlanError
         If no plan keeps the required clearance or the ceiling is exceeded.
     """
+    return plan_sortie(farm, turbine_packages(farm, settings), settings, envelope, rate_hz)
+
+
+@functools.lru_cache(maxsize=64)
+def plan_sortie(
+    farm: Farm,
+    packages: tuple[Package, ...],
+    settings: InspectionSettings,
+    envelope: FlightEnvelope,
+    rate_hz: float = 500.0,
+) -> InspectionPlan:
+    """Plan one flight from ``settings.home_W_m`` that inspects ``packages`` and lands there.
+
+    The flight order of the module docstring, restricted to the packages: a turbine is
+    visited once per run of consecutive packages on it (station, its packages, back to the
+    station). Clearance is proved against the **whole** farm. :func:`plan_inspection` is the
+    case of every package.
+
+    Parameters
+    ----------
+    farm : Farm
+        All turbines (the clearance field is built from all of them).
+    packages : tuple of (int, str)
+        ``(turbine index, part)`` with part ``tower`` or ``bladeK``, in flight order.
+    settings, envelope, rate_hz
+        As :func:`plan_inspection`.
+
+    Returns
+    -------
+    InspectionPlan
+        The sortie's reference on its own clock (t = 0 at the ground idle).
+
+    Raises
+    ------
+    PlanError
+        If no plan keeps the required clearance or the ceiling is exceeded.
+    """
     st = settings
     z0 = envelope.rest_height_m
     home = np.array([st.home_W_m[0], st.home_W_m[1], z0])
@@ -575,14 +653,16 @@ def plan_inspection(
     )
     b.cur = np.array([home[0], home[1], st.altitude_m])
     b.hover(st.hover_s, "hover after take-off", -1)
-    for ti, t in enumerate(farm.turbines):
-        station = _approach_station(t, st)
+    for ti, parts in _group_packages(packages):
+        t = farm.turbines[ti]
+        station = approach_station_W_m(t, st)
         _transit(b, station, f"transit to {t.name}")
         b.hover(st.hover_s, f"hover at {t.name}", ti)
-        if SURFACE_NAMES[SURF_TOWER] in st.surfaces:
-            _tower_passes(b, t, ti)
-        for k in range(t.params.n_blades):
-            _blade_passes(b, t, ti, k)
+        for part in parts:
+            if part == PACKAGE_TOWER:
+                _tower_passes(b, t, ti)
+            else:
+                _blade_passes(b, t, ti, blade_of_package(part))
         b.connect(station, t, ti, f"leave {t.name}")
     _transit(b, np.array([home[0], home[1], st.altitude_m]), "transit home")
     b.hover(st.hover_s, "hover before landing", -1)
