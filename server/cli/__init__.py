@@ -21,6 +21,8 @@ the last line of stdout is one JSON object):
   (:mod:`server.cli.envelope`);
 - ``twin diagnose RECORDING [--airframe A|FILE] [--heldout F ...] [--out D]`` model-mismatch
   diagnosis (``--proof``: the concealed-effect proof suite; :mod:`server.cli.diagnose`);
+- ``twin farm MISSION [--airframe A]`` a farm inspected by a fleet: plan, fly every sortie,
+  fleet report (:mod:`server.cli.farm`);
 - ``twin airframe-from-log LOG [--out FILE]`` a starting multirotor airframe file from a log
   (:mod:`server.cli.airframe_from_log`).
 
@@ -42,6 +44,7 @@ from server.cli import (
     campaign,
     diagnose,
     envelope,
+    farm,
     fly,
     margins,
     serve,
@@ -53,7 +56,7 @@ from server.cli.output import TwinParser
 
 COMMANDS = (
     fly, trim, margins, upsets, serve, wind_check, campaign, envelope, diagnose,
-    airframe_from_log,
+    airframe_from_log, farm,
 )  # fmt: skip
 """The command modules, in the order ``twin --help`` lists them."""
 

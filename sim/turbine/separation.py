@@ -56,7 +56,9 @@ class SeparationProof:
         )
 
 
-def pairwise_distance_m(timelines: Sequence[FloatArray]) -> tuple[FloatArray, list[tuple[int, int]]]:
+def pairwise_distance_m(
+    timelines: Sequence[FloatArray],
+) -> tuple[FloatArray, list[tuple[int, int]]]:
     """Distance of every pair (i < j) at every sample, shape (pairs, T), m, and the pairs."""
     pairs = list(itertools.combinations(range(len(timelines)), 2))
     if not pairs:
