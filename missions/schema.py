@@ -353,7 +353,9 @@ AnyMission = Annotated[
 """Any mission or Chapter 5 scenario."""
 
 _ADAPTER: Final[TypeAdapter[FlightMission]] = TypeAdapter(Mission)
-_ANY_ADAPTER: Final[TypeAdapter[FlightMission | ThesisScenario]] = TypeAdapter(AnyMission)
+_ANY_ADAPTER: Final[TypeAdapter[FlightMission | ThesisScenario]] = TypeAdapter(
+    AnyMission
+)
 _MODELS: Final[dict[str, type[BaseModel]]] = {
     "line": LineMission,
     "circle": CircleMission,
@@ -537,7 +539,9 @@ def parse_mission(data: object, source: str = "<mission>") -> FlightMission:
     return mission
 
 
-def parse_any_mission(data: object, source: str = "<mission>") -> FlightMission | ThesisScenario:
+def parse_any_mission(
+    data: object, source: str = "<mission>"
+) -> FlightMission | ThesisScenario:
     """As :func:`parse_mission`, also accepting the Chapter 5 scenario kinds."""
     if isinstance(data, dict) and data.get("kind") in THESIS_KINDS and data.get("version") == 1:
         try:
