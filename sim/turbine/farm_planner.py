@@ -649,4 +649,4 @@ def plan_farm(
             )
         )
     makespan = max(v.end_s for v in out)
-    return FarmPlan(tuple(out), proof, delays, makespan, est_makespan, single, fleet, farm)
+    return FarmPlan(tuple(out), proof, tuple(delays), makespan, est_makespan, single, fleet, farm)

@@ -121,10 +121,10 @@ def flown_timelines(
         return np.zeros(0), []
     end = max(s.sortie.start_s + s.flight_time_s for f in active for s in f)
     n = round(end / dt_s) + 1
-    t = np.arange(n) * dt_s
-    out = []
+    t = np.arange(n, dtype=float) * dt_s
+    out: list[NDArray[np.float64]] = []
     for f in active:
-        tl = np.tile(f[0].p_W_m[0], (n, 1))
+        tl = np.tile(np.asarray(f[0].p_W_m[0], dtype=float), (n, 1))
         for s in f:
             k = np.clip(np.round((s.sortie.start_s + s.t_s) / dt_s).astype(int), 0, n - 1)
             tl[k] = s.p_W_m
@@ -145,7 +145,7 @@ def fleet_report(
     """
     fleet = plan.fleet
     first = next((s for f in flown for s in f), None)
-    vehicles = []
+    vehicles: list[dict[str, Any]] = []
     for v, f in zip(plan.vehicles, flown, strict=True):
         sorties = [
             {
@@ -185,7 +185,7 @@ def fleet_report(
                 "sorties": sorties,
             }
         )
-    turbines = []
+    turbines: list[dict[str, Any]] = []
     blades_asked = False
     if first is not None:
         patches = coverage_patches(first)
