@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import json
 from pathlib import Path
 
@@ -23,7 +24,7 @@ def test_shipped_farm_has_three_vehicles_and_six_turbines_630_m_apart() -> None:
     m = load_farm_mission(ROOT / "missions" / "farm_inspection.json")
     assert m.vehicles == 3 and len(m.turbines) == 6
     xs = [t.position_W_m[0] for t in m.turbines]
-    assert [b - a for a, b in zip(xs, xs[1:], strict=False)] == [630.0] * 5
+    assert [b - a for a, b in itertools.pairwise(xs)] == [630.0] * 5
     fast = load_farm_mission(ROOT / "missions" / "farm_inspection_fast.json")
     assert fast.vehicles == 2 and fast.surfaces == ("tower",)
 
