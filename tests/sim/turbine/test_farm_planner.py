@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from missions.errors import MissionError
@@ -21,7 +22,7 @@ def test_energy_of_a_hover_is_power_times_time() -> None:
     ref = sample_segments([hold((0.0, 0.0, 10.0), 100.0, PHASE_HOVER, 0.0)], 500.0)
     curve = PowerCurve((0.0, 10.0), (80.0, 120.0))
     assert reference_energy_Wh(ref, curve) == pytest.approx(80.0 * 100.0 / 3600.0, rel=1e-3)
-    assert float(curve(5.0)) == pytest.approx(100.0)  # linear between the points
+    assert float(curve(np.array([5.0]))[0]) == pytest.approx(100.0)  # linear between the points
 
 
 def test_fast_farm_one_turbine_each_every_package_once_within_the_pack() -> None:
@@ -63,3 +64,21 @@ def test_a_layer_above_the_ceiling_is_refused_naming_the_step() -> None:
 def test_the_delta_wing_has_no_power_model_for_the_planner() -> None:
     with pytest.raises(MissionError, match="'airframe'"):
         plan_farm_mission(load_farm_mission(FAST), "delta")
+
+
+def test_shipped_single_vehicle_reference_unchanged_by_the_sortie_refactor() -> None:
+    # sha256 of the shipped turbine_inspection reference computed on main before
+    # plan_inspection became the all-packages case of plan_sortie
+    import hashlib
+
+    from missions.schema import TurbineInspectionMission, load_mission
+    from missions.turbine_plan import plan_mission
+    from sim.airframes import get_airframe
+
+    m = load_mission(ROOT / "missions" / "turbine_inspection.json")
+    assert isinstance(m, TurbineInspectionMission)
+    r = plan_mission(m, get_airframe("white").envelope).reference
+    h = hashlib.sha256()
+    for a in (r.p_W_m, r.v_W_mps, r.a_W_mps2, r.psi_rad, r.phase):
+        h.update(np.ascontiguousarray(a).tobytes())
+    assert h.hexdigest() == "b38001677566fc887e52109763ad425113a65afd680026d29a92217f6ed1535c"
