@@ -204,7 +204,10 @@ class FarmPlan:
 
 
 def package_of_label(label: str, turbine_name: str) -> str | None:
-    """Package part an activity label belongs to (``tower``, ``bladeK``), None for the visit."""
+    """Package part an activity label belongs to (``tower``, ``bladeK``), None for the visit.
+
+    The planner labels every block of a package with ``"<turbine> tower ..."`` or
+    ``"<turbine> blade <k> ..."`` (k one digit: at most 10 blades)."""
     if f"{turbine_name} tower" in label:
         return PACKAGE_TOWER
     key = f"{turbine_name} blade "
@@ -491,15 +494,21 @@ class _Estimator:
 
 
 def _costs(
-    farm: Farm, st: InspectionSettings, env: FlightEnvelope, power: PowerCurve, rate_hz: float
+    farm: Farm,
+    st: InspectionSettings,
+    env: FlightEnvelope,
+    power: PowerCurve,
+    rate_hz: float,
+    pad_offset_m: float,
 ) -> dict[tuple[object, ...], dict[Package, PackageCost]]:
+    """Package costs of each distinct turbine, planned once alone from its pad."""
     out: dict[tuple[object, ...], dict[Package, PackageCost]] = {}
     for t in farm.turbines:
         key = _visit_key(t)
         if key in out:
             continue
         alone = Farm((t,))
-        xy = pad_W_m(t, st, 60.0)
+        xy = pad_W_m(t, st, pad_offset_m)
         s1 = replace(st, home_W_m=(float(xy[0]), float(xy[1])))
         plan = plan_sortie(alone, turbine_packages(alone, s1), s1, env, rate_hz)
         out[key] = package_costs(plan, power)
@@ -563,7 +572,7 @@ def plan_farm(
             f"{envelope.max_altitude_m:g} m of airframe '{envelope.airframe_id}'",
             field="transit_layer_step_m",
         )
-    costs = _costs(farm, settings, envelope, power, rate_hz)
+    costs = _costs(farm, settings, envelope, power, rate_hz, fleet.pad_offset_m)
     est = _Estimator(farm, settings, envelope, fleet, power, costs)
     m = len(farm.turbines)
     single = est.vehicle(tuple(range(m)))[0]
