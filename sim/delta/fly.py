@@ -38,6 +38,7 @@ from sim.delta.plan import CONTROL_RATE_HZ, DeltaPlan, hover_plan, level_plan
 from sim.delta.simulate import simulate_plan
 from sim.delta.wingborne import WINGBORNE_MIN_MPS, wingborne_reference
 from sim.trajectory.reference import ReferenceTrajectory
+from sim.wind.kernel import MEAN_SPEED
 
 AnyMission = BaseModel
 """Any validated mission model (the union grows with new kinds); unsupported kinds are refused."""
@@ -57,7 +58,10 @@ def build_plan(
 
     ``wind_mean``: the scenario's mean wind (layout ``MEAN_*`` of :mod:`sim.wind.kernel`),
     known before the flight like a forecast. The turbine inspection plans air-relative
-    (:mod:`sim.delta.turbine`); the other plans ignore it (hover plans are weathervaned by
+    (:mod:`sim.delta.turbine`), and so does the wing-borne line in wind with the twin's
+    controller (:mod:`sim.delta.line_wind`: the cruise on the ground line with a crab into
+    the wind; "thesis" and calm air keep the ground-referenced line of
+    :mod:`sim.delta.wingborne`); the other plans ignore it (hover plans are weathervaned by
     :func:`sim.delta.simulate.simulate_plan`).
 
     ``controller``: "thesis" (the default here, so the plant-effect proofs of
@@ -87,6 +91,10 @@ def build_plan(
         return level_plan(p, m.speed_start_mps, m.speed_end_mps, m.t_start_s, m.t_end_s,
                           m.duration_s, m.altitude_m, feedback)  # fmt: skip
     if isinstance(mission, LineMission) and mission.top_speed_mps >= WINGBORNE_MIN_MPS:
+        if twin and wind_mean is not None and float(wind_mean[MEAN_SPEED]) > 0.0:
+            from sim.delta.line_wind import plan_line_in_wind
+
+            return plan_line_in_wind(p, mission, feedback, wind_mean)
         return wingborne_plan(p, wingborne_reference(p, mission), feedback)
     if isinstance(mission, LineMission):
         ref = mission_reference(p, mission)

@@ -258,44 +258,93 @@ def _phi_of(psi: A, dt: float) -> A:
     return np.stack([phi, np.gradient(phi, dt), np.gradient(np.gradient(phi, dt), dt)])
 
 
-def _transit_blocks(
+@dataclass(frozen=True)
+class HoverMoves:
+    """Limits of the hover moves around a wing-borne leg (the mission's)."""
+
+    descent_rate_mps: float
+    max_accel_mps2: float
+    jerk_pulse_s: float
+
+
+Block = tuple[str, str, A, A, NDArray[np.int64]]
+"""``(kind, label, rows, a_ref, phase)``: one block of a plan; its first sample repeats the
+last one of the block before (:func:`concat_blocks`)."""
+
+
+def concat_blocks(blocks: list[Block]) -> tuple[A, A, NDArray[np.int64]]:
+    """Rows, reference acceleration and phases of consecutive blocks, the first sample of
+    each block after the first dropped (it repeats the last one of the block before)."""
+    rows = [b[2][(1 if i else 0) :] for i, b in enumerate(blocks)]
+    a_I = [b[3][(1 if i else 0) :] for i, b in enumerate(blocks)]
+    ph = [b[4][(1 if i else 0) :] for i, b in enumerate(blocks)]
+    return np.concatenate(rows), np.concatenate(a_I), np.concatenate(ph)
+
+
+def air_rest_offset(w_NED: A, chi: float, dt: float) -> A:
+    """Ground displacement (3, NED, m) from rest over the ground to the start of a
+    wing-borne leg of air course ``chi`` in :func:`air_leg_blocks`: the drift ramp
+    (:func:`_drift`) and the drifting turn from edge-on (:func:`edge_on_phi`) to the course;
+    zeros in still air."""
+    if float(np.hypot(w_NED[0], w_NED[1])) <= 0.0:
+        return np.zeros(3)
+    P, _v, _a = _drift(np.zeros(3), w_NED, True, dt)
+    tp, _phi = _turn(P[-1], edge_on_phi(w_NED, chi), -chi, dt)
+    w3 = np.array([w_NED[0], w_NED[1], 0.0])
+    return P[-1] + (tp.shape[0] - 1) * dt * w3
+
+
+def turn_block(
+    p: DeltaParams, p_NED: A, phi0: float, phi1: float, feedback: bool, wind_mean: A | None
+) -> Block | None:
+    """A hover turn in place at ``p_NED`` from heading-roll ``phi0`` to ``phi1`` (rad,
+    shortest way, :func:`_turn`) in the forecast mean wind; None when the change is below
+    :data:`TURN_SKIP_RAD`."""
+    if abs((phi1 - phi0 + math.pi) % (2 * math.pi) - math.pi) < TURN_SKIP_RAD:
+        return None
+    dt = 1.0 / CONTROL_RATE_HZ
+    tp, tphi = _turn(p_NED, phi0, phi1, dt)
+    z = np.zeros_like(tp)
+    r, aa, ph, _x = hover_block(p, tp, z, z, tphi, _hover_phase(tp), feedback,
+                                wind_NED(wind_mean, tp))  # fmt: skip
+    return ("aim", "turn in place", r, aa, ph)
+
+
+def air_leg_blocks(
     p: DeltaParams,
     leg: LegDesign,
     start_NED: A,
+    chi: float,
+    L: float,
+    move: tuple[A, float] | None,
     end_NED: A,
-    m: TurbineInspectionMission,
+    moves: HoverMoves,
     w_NED: A,
     wind_mean: A | None,
     feedback: bool,
-) -> tuple[list[tuple[str, str, A, A, NDArray[np.int64]]], float, float]:
-    """A transit from ``start`` to ``end`` (both at rest, same altitude) in the forecast mean
-    wind ``w_NED`` (zeros in still air); returns the blocks ``(kind, label, rows, a_ref,
-    phase)`` and the heading-rolls its hover parts begin and end with (rad; the hover turns
-    before and after aim at them): edge-on to the wind (:func:`edge_on_phi`), in still air
-    along the course. In wind the vehicle turns to the leg's course after the first ramp
-    and back after the flare, both at rest in the air mass (no air load).
+) -> tuple[list[Block], float, float]:
+    """A wing-borne leg of air course ``chi`` (rad, NED) and air length ``L`` (m) from
+    ``start_NED`` (at rest) to ``end_NED`` (at rest) in the forecast mean wind ``w_NED``
+    (zeros in still air); returns the blocks and the heading-rolls its hover parts begin
+    and end with (rad; the hover turns before and after aim at them): edge-on to the wind
+    (:func:`edge_on_phi`), in still air along the course. In wind the vehicle turns to the
+    leg's course after the first ramp and back after the flare, both at rest in the air
+    mass (no air load).
 
+    0. ``move`` = (unit vector, distance m): a hover reposition (at
+       :data:`DELTA_REPOSITION_MPS`, edge-on to the air it meets) to where the leg starts;
     1. drift ramp (hover flatness): from rest over the ground to rest in the air mass;
-    2. the wing-borne leg of :mod:`sim.delta.wingborne`, designed in the air mass (course and
-       length from :func:`air_course`) and drifted with the wind, so that its manoeuvres'
-       exact feedforward sees the designed air-relative motion;
+    2. the wing-borne leg of :mod:`sim.delta.wingborne`, designed in the air mass and
+       drifted with the wind, so that its manoeuvres' exact feedforward sees the designed
+       air-relative motion;
     3. drift ramp back to rest over the ground;
     4. hover descent from the flare's height to ``end``.
     """
     dt = 1.0 / CONTROL_RATE_HZ
-    chi, L, backoff = air_course(leg, start_NED, end_NED, w_NED, dt)
-    V = leg.cruise_mps
-    if L < leg.min_length_m + V * dt:
-        raise MissionError(
-            f"leaves {L:.1f} m (in the air mass) between turbines, too short for a wing-borne "
-            f"transit at {V:g} m/s (its transitions need {leg.min_length_m:.1f} m)",
-            field="transit_speed_mps",
-            value=V,
-        )
     windy = float(np.hypot(w_NED[0], w_NED[1])) > 0.0
     phi_leg = -chi
     phi = edge_on_phi(w_NED, chi) if windy else phi_leg
-    blocks: list[tuple[str, str, A, A, NDArray[np.int64]]] = []
+    blocks: list[Block] = []
 
     def hover(kind: str, label: str, P: A, Vel: A, Acc: A, ph: NDArray[np.int64],
               phis: A | None = None) -> None:  # fmt: skip
@@ -318,16 +367,16 @@ def _transit_blocks(
     start = start_NED.copy()
     psi = 0.5 * math.pi - chi  # ENU azimuth of the course (only used by the segment helpers)
     phi_in = phi
-    if backoff > 0.0:
-        e_back = -np.array([math.cos(chi), math.sin(chi), 0.0])
-        back = start + backoff * e_back
+    if move is not None:
+        e_move, dist = move
+        back = start + dist * e_move
         pre = piece_from_reference(sample_segments(
             [straight_move(ned_point_to_enu(start), ned_point_to_enu(back), DELTA_REPOSITION_MPS,
-                           DRIFT_ACCEL_MPS2, m.jerk_pulse_s, psi)],
+                           DRIFT_ACCEL_MPS2, moves.jerk_pulse_s, psi)],
             CONTROL_RATE_HZ,
         ))  # fmt: skip
         # edge-on to the air the move itself meets (wind minus the move's top speed)
-        phi_in = edge_on_phi(w_NED - DELTA_REPOSITION_MPS * e_back, chi)
+        phi_in = edge_on_phi(w_NED - DELTA_REPOSITION_MPS * e_move, chi)
         z = np.zeros(pre.P.shape[0])
         hover("reposition", "back off upwind of the transit", pre.P, pre.V, pre.Acc, pre.phase,
               np.stack([np.full(pre.P.shape[0], phi_in), z, z]))  # fmt: skip
@@ -360,14 +409,46 @@ def _transit_blocks(
     mid = piece_from_reference(sample_segments(
         [
             hold(ned_point_to_enu(top), DESCENT_HOLD_S, PHASE_HOVER, psi),
-            straight_move(ned_point_to_enu(top), ned_point_to_enu(end_NED), m.descent_rate_mps,
-                          m.max_accel_mps2, m.jerk_pulse_s, psi),
+            straight_move(ned_point_to_enu(top), ned_point_to_enu(end_NED), moves.descent_rate_mps,
+                          moves.max_accel_mps2, moves.jerk_pulse_s, psi),
             hold(ned_point_to_enu(end_NED), DESCENT_HOLD_S, PHASE_HOVER, psi),
         ],
         CONTROL_RATE_HZ,
     ))  # fmt: skip
     hover("reposition", "descend after the flare", mid.P, mid.V, mid.Acc, mid.phase)
     return blocks, phi_in, phi
+
+
+def _transit_blocks(
+    p: DeltaParams,
+    leg: LegDesign,
+    start_NED: A,
+    end_NED: A,
+    m: TurbineInspectionMission,
+    w_NED: A,
+    wind_mean: A | None,
+    feedback: bool,
+) -> tuple[list[Block], float, float]:
+    """A transit from ``start`` to ``end`` (both at rest, same altitude) in the forecast mean
+    wind ``w_NED`` (zeros in still air): course and air length from :func:`air_course`
+    (backing off upwind when even the shortest leg would overshoot), the blocks from
+    :func:`air_leg_blocks`."""
+    dt = 1.0 / CONTROL_RATE_HZ
+    chi, L, backoff = air_course(leg, start_NED, end_NED, w_NED, dt)
+    V = leg.cruise_mps
+    if L < leg.min_length_m + V * dt:
+        raise MissionError(
+            f"leaves {L:.1f} m (in the air mass) between turbines, too short for a wing-borne "
+            f"transit at {V:g} m/s (its transitions need {leg.min_length_m:.1f} m)",
+            field="transit_speed_mps",
+            value=V,
+        )
+    move = None
+    if backoff > 0.0:
+        move = (-np.array([math.cos(chi), math.sin(chi), 0.0]), backoff)
+    moves = HoverMoves(m.descent_rate_mps, m.max_accel_mps2, m.jerk_pulse_s)
+    return air_leg_blocks(p, leg, start_NED, chi, L, move, end_NED, moves, w_NED, wind_mean,
+                          feedback)  # fmt: skip
 
 
 def edge_on_profile(w_NED: A, V_NED: A, phi_near: float, dt: float) -> A:
@@ -468,13 +549,11 @@ def plan_delta_inspection(
         """A hover turn in place (skipped when already there); returns the final phi."""
         if abs((phi1 - phi0 + math.pi) % (2 * math.pi) - math.pi) < TURN_SKIP_RAD:
             return phi0
-        tp, tphi = _turn(p_NED, phi0, phi1, dt)
-        z = np.zeros_like(tp)
-        r, aa, ph, _x = hover_block(
-            p, tp, z, z, tphi, _hover_phase(tp), feedback, wind_NED(wind_mean, tp)
-        )
+        blk = turn_block(p, p_NED, phi0, phi1, feedback, wind_mean)
+        assert blk is not None
+        _kind, _label, r, aa, ph = blk
         act("aim", label, add(r, aa, ph))
-        return float(tphi[0, -1])
+        return phi0 + (phi1 - phi0 + math.pi) % (2 * math.pi) - math.pi
 
     def hover_span(a: Activity, phi_in: float | None, phi_out: float | None) -> float:
         """Fly the planner's samples of ``a``; turns from ``phi_in`` before, to ``phi_out``
