@@ -27,7 +27,7 @@ from server.mavlink.mission_items import MissionItem
 from server.mavlink.params import ParamSet, airframe_of
 from server.mavlink.telemetry import VehicleView
 from server.realtime.clock import WALL_CLOCK, Clock
-from server.service import ServiceError, TwinService
+from server.service import ServiceError, TemporaryConflictError, TwinService
 
 ENDED = frozenset({"landed", "aborted", "crashed"})
 BATTERY_CAPACITY_MAH = 2500.0
@@ -214,6 +214,8 @@ class Vehicle:
     def _call(self, fn: Any, *args: Any) -> tuple[int, str]:
         try:
             fn(*args)
+        except TemporaryConflictError as e:  # e.g. the delta wing is wing-borne until t
+            return mav.MAV_RESULT_TEMPORARILY_REJECTED, str(e)
         except ServiceError as e:
             return mav.MAV_RESULT_DENIED, str(e)
         return mav.MAV_RESULT_ACCEPTED, ""

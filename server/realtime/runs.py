@@ -75,6 +75,7 @@ class FlightRun:
         self.flush_period_s = flush_period_s
         self.aborted = False
         self.landing_now = False
+        self.refusal: str | None = None  # the last re-plan refusal (shown in the console)
         self.closed = False
         self._rows_written = 0
         self._last_flush_s = -np.inf
@@ -118,12 +119,13 @@ class FlightRun:
 
     # ------------------------------------------------------------------ commands
     def replace_reference(self, ref: ReferenceTrajectory, k_ref0: int) -> None:
-        """Fly ``ref`` (whose sample 0 belongs to step ``k_ref0 <= k``) from now on, to its end."""
-        k = self.session.k
-        skip = max(0, k - k_ref0)
-        cut = _slice_reference(ref, skip)
-        self.session.replace_reference_from_now(cut)
-        self.end_k = min(self.session.n_ctrl, k + len(cut))
+        """Fly ``ref`` (whose sample 0 belongs to step ``k_ref0``: already flown, or the
+        session's :meth:`~sim.airframes.base.Session.replan_step` ahead) from then on, to
+        its end."""
+        k0 = max(self.session.k, k_ref0)
+        cut = _slice_reference(ref, k0 - k_ref0)
+        self.session.replace_reference_from_now(cut, k0)
+        self.end_k = min(self.session.n_ctrl, k0 + len(cut))
 
     # ------------------------------------------------------------------ status
     @property

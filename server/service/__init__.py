@@ -8,6 +8,7 @@ from server.service.errors import (
     LimitError,
     NotFoundError,
     ServiceError,
+    TemporaryConflictError,
 )
 from server.service.twin_service import TwinService
 
@@ -17,5 +18,6 @@ __all__ = [
     "LimitError",
     "NotFoundError",
     "ServiceError",
+    "TemporaryConflictError",
     "TwinService",
 ]

@@ -21,6 +21,11 @@ class ConflictError(ServiceError):
     """The request does not fit the current state, e.g. abort a landed flight (HTTP 409)."""
 
 
+class TemporaryConflictError(ConflictError):
+    """Refused in the current state but may be accepted later, e.g. a land-now while the
+    delta wing is wing-borne (HTTP 409; MAVLink ``MAV_RESULT_TEMPORARILY_REJECTED``)."""
+
+
 class BadInputError(ServiceError):
     """Input that fails validation; names the field (HTTP 422)."""
 

@@ -69,8 +69,13 @@ class FlightSpec:
 
 
 def land_now_margin_s(mission: Any) -> float:
-    """Spare reference time for a land-now from the mission altitude, s."""
-    return float(mission.altitude_m) / float(mission.descent_rate_mps) + 30.0
+    """Spare reference time for a land-now from the mission altitude, s (a Chapter 5
+    scenario of the delta wing: its highest altitude, at the line's descent rate)."""
+    alt = max(
+        float(getattr(mission, name, 0.0) or 0.0)
+        for name in ("altitude_m", "altitude_start_m", "altitude_end_m")
+    )
+    return alt / float(getattr(mission, "descent_rate_mps", 1.0)) + 30.0
 
 
 class PlanCache:

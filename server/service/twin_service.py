@@ -40,6 +40,7 @@ from server.service.errors import (
     ConflictError,
     LimitError,
     NotFoundError,
+    TemporaryConflictError,
 )
 from server.service.estimator_health import run_estimator_health
 from server.service.flight_factory import (
@@ -69,6 +70,7 @@ from server.storage.repositories import (
     new_id,
 )
 from sim import airframes
+from sim.airframes.base import ReplanRefusedError
 from sim.recording import RecordingFormatError, read_recording
 from sim.recording.format import MAGIC
 from sim.trajectory.reference import (
@@ -506,10 +508,12 @@ class TwinService:
         return self.flight_status(flight_id)
 
     def _reference_now(
-        self, flight_id: str, refusal: str
+        self, flight_id: str, refusal: str, action: str = "re-plan"
     ) -> tuple[FlightRun, int, Any, Any, Any, float, int]:
-        """(run, k0, p, v, a, psi, phase) of the reference at the flight's current step;
-        ``refusal`` is the message for a replay, which cannot be re-planned."""
+        """(run, k0, p, v, a, psi, phase) of the reference at the step a re-plan starts
+        (:meth:`~sim.airframes.base.Session.replan_step`: now, or a few control periods
+        ahead); ``refusal`` is the message for a replay, which cannot be re-planned. A
+        session that cannot re-plan now is a 409 (TemporaryConflictError) with its reason."""
         run = self._live(flight_id)
         if not isinstance(run, FlightRun):
             raise ConflictError(refusal, field="flight_id")
@@ -521,19 +525,38 @@ class TwinService:
             )
         s = run.session
         with self.loop.lock:
-            k0 = min(s.k, s.n_ctrl - 1)
+            try:
+                k0 = min(s.replan_step(action), s.n_ctrl - 1)
+            except ReplanRefusedError as e:
+                run.refusal = str(e)
+                raise TemporaryConflictError(str(e), field="flight_id") from None
             p0, v0, a0, psi, phase = s.reference_sample(k0)
         return run, k0, p0, v0, a0, psi, phase
 
+    def _replace(self, run: FlightRun, ref: ReferenceTrajectory, k0: int) -> None:
+        """Install ``ref`` from step ``k0`` (the caller holds the loop lock); a session that
+        refuses (the loop flew past a wing-borne boundary meanwhile) is a 409."""
+        try:
+            run.replace_reference(ref, k0)
+        except ReplanRefusedError as e:
+            run.refusal = str(e)
+            raise TemporaryConflictError(str(e), field="flight_id") from None
+        run.refusal = None
+
     def land_now(self, flight_id: str) -> dict[str, Any]:
         """Replace the rest of the flight by a smooth stop and a vertical landing."""
-        run, k0, p0, v0, a0, psi, phase = self._reference_now(flight_id, "a replay cannot land")
+        run, k0, p0, v0, a0, psi, phase = self._reference_now(
+            flight_id, "a replay cannot land", "land now"
+        )
         s = run.session
         if phase in (PHASE_LANDING, PHASE_LANDED) or run.landing_now:
             return self.flight_status(flight_id)  # already on its way down
         stored = self.missions.get(self.flights.get(flight_id)["mission_id"])  # type: ignore[index]
         content = stored["content"] if stored else {}
+        # the Chapter 5 scenarios of the delta wing have no landing parameters: the line's
         m = validate_mission_data(content) if content else LineMission()
+        if not hasattr(m, "descent_rate_mps"):
+            m = LineMission()
         rest = s.params.envelope.rest_height_m
         if phase == PHASE_GROUND:
             from sim.trajectory.reference import hold
@@ -549,7 +572,7 @@ class TwinService:
                 rate_hz=1.0 / s.dt_s,
             )  # fmt: skip
         with self.loop.lock:
-            run.replace_reference(ref, k0)
+            self._replace(run, ref, k0)
             run.landing_now = True
         self.flights.update(flight_id, state="landing", duration_s=run.duration_s)
         return self.flight_status(flight_id)
@@ -562,7 +585,7 @@ class TwinService:
         MAVLink return/reposition/orbit of server/mavlink/divert.py). Refused on the ground,
         while landing, or if it does not fit in the steps the flight has left."""
         run, k0, p0, v0, a0, psi, phase = self._reference_now(
-            flight_id, "a replay cannot be re-planned"
+            flight_id, "a replay cannot be re-planned", "divert"
         )
         s = run.session
         if phase in (PHASE_GROUND, PHASE_LANDING, PHASE_LANDED) or run.landing_now:
@@ -578,7 +601,7 @@ class TwinService:
                     f"{(s.n_ctrl - s.k) * s.dt_s:.0f} s this flight has left",
                     field="command",
                 )
-            run.replace_reference(ref, k0)
+            self._replace(run, ref, k0)
         self.flights.update(flight_id, duration_s=run.duration_s)
         return self.flight_status(flight_id)
 

@@ -141,6 +141,12 @@ class MavlinkIdentity:
         return VTOL_STATE_OF_REGIME.get(regime or REGIME_HOVER, VTOL_STATE_OF_REGIME[REGIME_HOVER])
 
 
+class ReplanRefusedError(Exception):
+    """A session cannot re-plan now (e.g. the delta wing while wing-borne); ``str(e)`` is one
+    line for a person saying why and until when. A server answers it with a temporary
+    refusal (HTTP 409, ``MAV_RESULT_TEMPORARILY_REJECTED``)."""
+
+
 @runtime_checkable
 class Session(Protocol):
     """A flight in progress, stepped a few control periods at a time.
@@ -195,7 +201,18 @@ class Session(Protocol):
         """(p_W_m, v_W_mps, a_W_mps2, psi_rad, phase) of the reference at step ``k``."""
         ...
 
-    def replace_reference_from_now(self, ref: ReferenceTrajectory) -> None: ...
+    def replan_step(self, action: str = "re-plan") -> int:
+        """First step a re-plan may change (the current step, or a few control periods
+        ahead so nothing jumps); raises :class:`ReplanRefusedError` if it cannot re-plan now
+        (``action``, e.g. "land now", names the request in the message)."""
+        ...
+
+    def replace_reference_from_now(
+        self, ref: ReferenceTrajectory, k_start: int | None = None
+    ) -> None:
+        """Fly ``ref`` (W = ENU; sample 0 at step ``k_start``, default the current step, or
+        :meth:`replan_step`) from then on."""
+        ...
 
 
 class Airframe(Protocol):

@@ -63,7 +63,9 @@ class DeltaAirframe(ParamsBackedAirframe[DeltaParams]):
 
     @property
     def replans_in_flight(self) -> bool:
-        return False
+        """From hover only (land now, divert: :mod:`sim.delta.replan`); wing-borne, the
+        session refuses with the time it is next in hover."""
+        return True
 
     @property
     def slow_planning(self) -> bool:
@@ -84,8 +86,9 @@ class DeltaAirframe(ParamsBackedAirframe[DeltaParams]):
     ) -> FlightPlan:
         """Plan with :func:`sim.delta.fly.build_plan` for ``controller``, hover plans turned
         edge-on to the forecast mean wind (:func:`sim.delta.weathervane.weathervane_hover`);
-        the plan is not changed afterwards. ``padding_s`` is unused: the session cannot
-        re-plan, so it needs no spare steps."""
+        the plan is not changed afterwards. ``padding_s`` of the plan's last row are
+        appended (spare steps for a land-now or a divert); ``reference`` is the plan
+        without them, ``padded`` with them."""
         from sim.delta.fly import build_plan, reference_of
         from sim.delta.weathervane import weathervane_hover
         from sim.wind.build import mean_parameters
@@ -95,7 +98,13 @@ class DeltaAirframe(ParamsBackedAirframe[DeltaParams]):
         plan = build_plan(self._params, mission, feedback, mean, controller)
         weathervane_hover(plan, calm_mean() if mean is None else mean)
         alt = float(getattr(mission, "altitude_m", getattr(mission, "altitude_start_m", 10.0)))
-        return FlightPlan(reference_of(plan), plan, alt, plan.info.get("inspection"), feedback)
+        ref = reference_of(plan)
+        if padding_s <= 0.0:
+            return FlightPlan(ref, plan, alt, plan.info.get("inspection"), feedback)
+        flown = padded_plan(plan, padding_s)
+        return FlightPlan(
+            ref, flown, alt, plan.info.get("inspection"), feedback, reference_of(flown)
+        )
 
     def session(
         self, plan: FlightPlan, options: FlightOptions, rng: np.random.Generator
@@ -160,6 +169,25 @@ class DeltaAirframe(ParamsBackedAirframe[DeltaParams]):
                 )
             )  # fmt: skip
         return m
+
+
+def padded_plan(plan: Any, padding_s: float) -> Any:
+    """``plan`` (a :class:`~sim.delta.plan.DeltaPlan`) with ``padding_s`` of its last row
+    appended (the phase and the reference held; zero reference acceleration)."""
+    from dataclasses import replace
+
+    from sim.delta.plan import CONTROL_RATE_HZ
+
+    n_pad = round(padding_s * CONTROL_RATE_HZ)
+    n = plan.ref.shape[0]
+    last = np.repeat(plan.ref[-1:], n_pad, axis=0)
+    return replace(
+        plan,
+        t_s=np.arange(n + n_pad) / CONTROL_RATE_HZ + float(plan.t_s[0]),
+        ref=np.concatenate([plan.ref, last]),
+        a_ref_I=np.concatenate([plan.a_ref_I, np.zeros((n_pad, 3))]),
+        phase=np.concatenate([plan.phase, np.repeat(plan.phase[-1:], n_pad)]),
+    )
 
 
 def _factory(make_params: Callable[[], Any]) -> Callable[[], DeltaAirframe]:

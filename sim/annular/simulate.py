@@ -278,13 +278,22 @@ class AnnularSession:
         speed = math.hypot(row["v_W_mps_x"], row["v_W_mps_y"])
         return "transition to wing-borne" if speed > TRANSITION_SPEED_MPS else "transition to hover"
 
-    def replace_reference_from_now(self, ref: ReferenceTrajectory) -> None:
-        """Fly ``ref`` from the current step on (its sample 0 is the current step).
+    def replan_step(self, action: str = "re-plan") -> int:
+        """The current step: the cascade inverts its reference online, so a re-plan may
+        start at once (never refused)."""
+        return self.k
+
+    def replace_reference_from_now(
+        self, ref: ReferenceTrajectory, k_start: int | None = None
+    ) -> None:
+        """Fly ``ref`` from step ``k_start`` on (default: the current step; a step already
+        flown counts as the current one, the caller cuts ``ref``); sample 0 of ``ref`` is
+        that step.
 
         The flight's length is fixed at creation: the new reference is cut, or held at its
         last sample, to fill the remaining steps.
         """
-        k = self.k
+        k = self.k if k_start is None else max(self.k, int(k_start))
         m = self.n_ctrl - k
         idx = np.minimum(np.arange(m), len(ref) - 1)
         self.ref_p[k:] = ref.p_W_m[idx]

@@ -230,8 +230,12 @@ def control_step(M: Model, x, r, dt: float, cs, u, e, Rc, v0) -> None:
 
 @nb.njit(cache=True)
 def run_segment(M: Model, x, cs, ref, feet, k0: int, k1: int, substeps: int, dt: float,
-                wind_mean, wind_seq, u, rec, rec_every: int, flags) -> int:  # fmt: skip
-    """Advance control steps k0..k1-1 in place; returns the next step index."""
+                wind_mean, wind_seq, u, rec, rec_every: int, flags,
+                ref_k0: int = 0) -> int:  # fmt: skip
+    """Advance control steps k0..k1-1 in place; returns the next step index.
+
+    Row ``k - ref_k0`` of ``ref`` is the reference of step ``k`` (``ref_k0 > 0``: a
+    re-planned remainder that starts at step ``ref_k0``, :mod:`sim.delta.replan`)."""
     nx = x.shape[0]
     h = dt / substeps
     work = np.empty((5, nx))
@@ -240,7 +244,7 @@ def run_segment(M: Model, x, cs, ref, feet, k0: int, k1: int, substeps: int, dt:
     v0 = np.empty(4)
     windN = (0.0, 0.0, 0.0)
     for k in range(k0, k1):
-        r = ref[k]
+        r = ref[k - ref_k0]
         control_step(M, x, r, dt, cs, u, e, Rc, v0)
         ut = (u[0], u[1], u[2], u[3])
         wv, _wr = wind_at(wind_mean, wind_seq, k * substeps, -x[2])

@@ -20,6 +20,7 @@ import time
 
 import numpy as np
 
+from sim.airframes.base import ReplanRefusedError
 from sim.annular.simulate import FlightResult
 from sim.delta import closed_loop as cl
 from sim.delta.model import pack
@@ -86,6 +87,9 @@ class DeltaSession:
         self._record_rate_hz = CONTROL_RATE_HZ / self.rec_every
         self.n_ctrl = int(plan.ref.shape[0])
         self.ref = np.ascontiguousarray(plan.ref)
+        # (first step, plan): the plan, then re-planned remainders (row i of a part is
+        # step first + i); the shared plan itself is never written
+        self._parts: list[tuple[int, DeltaPlan]] = [(0, plan)]
         self.x = plan.x0.astype(np.float64).copy()
         self.cs = np.zeros(cl.N_MEM)
         self.u = plan.ref[0, cl.R_UFF : cl.R_UFF + 4].copy()
@@ -128,7 +132,8 @@ class DeltaSession:
     @property
     def landed(self) -> bool:
         """Flown to its end on the ground (the plan's last phase ``landed``), not crashed."""
-        return self.done and not self.crashed and int(self.plan.phase[-1]) == PHASE_LANDED
+        last = self._parts[-1][1]
+        return self.done and not self.crashed and int(last.phase[-1]) == PHASE_LANDED
 
     @property
     def rows_recorded(self) -> int:
@@ -142,14 +147,42 @@ class DeltaSession:
         if self.done or k1 <= k0:
             return 0
         t0 = time.perf_counter()
-        self.k = int(
-            cl.run_segment(
-                self.M, self.x, self.cs, self.ref, self.feet, k0, k1, self.substeps, self._dt,
-                self.wind_mean, self.wind_seq, self.u, self.rec, self.rec_every, self.flags,
-            )
-        )  # fmt: skip
+        while self.k < k1 and not self.crashed:
+            i = self._part_index(self.k)
+            first, part = self._parts[i]
+            stop = k1 if i + 1 == len(self._parts) else min(k1, self._parts[i + 1][0])
+            ref = self.ref if i == 0 else part.ref
+            self.k = int(
+                cl.run_segment(
+                    self.M, self.x, self.cs, ref, self.feet, self.k, stop, self.substeps,
+                    self._dt, self.wind_mean, self.wind_seq, self.u, self.rec, self.rec_every,
+                    self.flags, first,
+                )
+            )  # fmt: skip
         self.wall_s += time.perf_counter() - t0
         return self.k - k0
+
+    def _part_index(self, k: int) -> int:
+        """Index in ``_parts`` of the part that holds step ``k``."""
+        i = 0
+        while i + 1 < len(self._parts) and self._parts[i + 1][0] <= k:
+            i += 1
+        return i
+
+    def _rows_of(self, k: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(reference rows, reference accelerations NED, phases) of steps ``k``."""
+        k = np.clip(np.asarray(k, dtype=np.int64), 0, self.n_ctrl - 1)
+        rows = np.empty((k.size, cl.N_REF))
+        acc = np.empty((k.size, 3))
+        phase = np.empty(k.size, dtype=np.int64)
+        for i, (first, part) in enumerate(self._parts):
+            end = self._parts[i + 1][0] if i + 1 < len(self._parts) else self.n_ctrl
+            sel = (k >= first) & (k < end)
+            j = k[sel] - first
+            rows[sel] = part.ref[j]
+            acc[sel] = part.a_ref_I[j]
+            phase[sel] = part.phase[j]
+        return rows, acc, phase
 
     def run_to_end(self) -> None:
         self.step(self.n_ctrl - self.k)
@@ -160,9 +193,18 @@ class DeltaSession:
         n0 = self._n_conv
         if stop <= n0:
             return
-        cols = record_columns(self.params, self.plan, self.rec[n0:stop], self.rec_every, n0)
-        for j, name in enumerate(self.column_names):
-            self._conv[n0:stop, j] = cols[name]
+        for i, (first, part) in enumerate(self._parts):
+            # parts start on record rows (first % rec_every == 0: replace_reference_from_now)
+            r0 = max(n0, first // self.rec_every)
+            end = self.n_ctrl if i + 1 == len(self._parts) else self._parts[i + 1][0]
+            r1 = min(stop, -(-end // self.rec_every))
+            if r1 <= r0:
+                continue
+            cols = record_columns(
+                self.params, part, self.rec[r0:r1], self.rec_every, r0 - first // self.rec_every
+            )
+            for j, name in enumerate(self.column_names):
+                self._conv[r0:r1, j] = cols[name]
         self._n_conv = stop
 
     def rows(self, start: int, stop: int | None = None) -> np.ndarray:
@@ -184,9 +226,9 @@ class DeltaSession:
     def regime(self) -> str:
         """Flight regime of the reference at the current step (module docstring)."""
         k = min(self.k, self.n_ctrl - 1)
-        b = self.ref[:, cl.R_BLEND]
-        trend = float(b[min(self.n_ctrl - 1, k + TREND_STEPS)] - b[max(0, k - TREND_STEPS)])
-        return regime_of_blend(float(b[k]), trend)
+        rows = self._rows_of(np.array([k, k - TREND_STEPS, k + TREND_STEPS]))[0]
+        b = rows[:, cl.R_BLEND]
+        return regime_of_blend(float(b[0]), float(b[2] - b[1]))
 
     def result(self) -> FlightResult:
         rows = self.rows(0)
@@ -200,19 +242,72 @@ class DeltaSession:
     # ------------------------------------------------------------------ reference
     def reference_sample(self, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, int]:
         """(p_W_m, v_W_mps, a_W_mps2, psi_rad, phase) of the reference at step ``k`` (ENU)."""
-        k = max(0, min(k, self.n_ctrl - 1))
-        r = self.ref[k]
+        rows, acc, phase = self._rows_of(np.array([k]))
+        r = rows[0]
 
         def enu(a: np.ndarray) -> np.ndarray:
             return np.array([a[1], a[0], -a[2]])
 
-        return (enu(r[cl.R_P : cl.R_P + 3]), enu(r[cl.R_V : cl.R_V + 3]),
-                enu(self.plan.a_ref_I[k]), 0.0, int(self.plan.phase[k]))  # fmt: skip
+        return (enu(r[cl.R_P : cl.R_P + 3]), enu(r[cl.R_V : cl.R_V + 3]), enu(acc[0]), 0.0,
+                int(phase[0]))  # fmt: skip
 
-    def replace_reference_from_now(self, ref: ReferenceTrajectory) -> None:
-        """Not available: a delta plan carries its feedforward and scheduled gains, which a
-        re-planned position reference does not give (raises NotImplementedError)."""
-        raise NotImplementedError(
-            "the delta wing flies its plan to its own landing; in-flight re-planning "
-            "(land now, divert) is not implemented for it"
-        )
+    def reference_row(self, k: int) -> np.ndarray:
+        """The controller's reference row of step ``k`` (layout ``R_*`` of
+        :mod:`sim.delta.closed_loop`; re-planned rows from their splice on), a copy."""
+        return self._rows_of(np.array([k]))[0][0]
+
+    def replan_step(self, action: str = "re-plan") -> int:
+        """First step a re-plan may change: :func:`sim.delta.replan.lead_steps` ahead, on a
+        record row. Raises :class:`~sim.airframes.base.ReplanRefusedError` if the reference
+        there is not on the hover branch (the message says until when it is wing-borne)."""
+        from sim.delta.replan import hover_until_s, is_hover_row, lead_steps
+
+        k_s = self.k + lead_steps(self.rec_every)
+        k_s = min(self.n_ctrl - 1, -(-k_s // self.rec_every) * self.rec_every)
+        row = self._rows_of(np.array([k_s]))[0][0]
+        if not is_hover_row(row):
+            blend = self._rows_of(np.arange(k_s, self.n_ctrl))[0][:, cl.R_BLEND]
+            t = hover_until_s(np.concatenate([np.zeros(k_s), blend]), k_s, self._dt)
+            until = "to its end" if t is None else f"until t = {t:.1f} s"
+            raise ReplanRefusedError(
+                f"the delta can {action} only from hover; it is wing-borne {until}"
+            )
+        return k_s
+
+    def replace_reference_from_now(
+        self, ref: ReferenceTrajectory, k_start: int | None = None
+    ) -> None:
+        """Fly ``ref`` (ENU, sample 0 at step ``k_start``, default :meth:`replan_step`)
+        from ``k_start`` on: hover rows of :func:`sim.delta.replan.hover_tail_rows`, the
+        last one held to the session's end. Raises ReplanRefusedError outside hover or if
+        ``k_start`` has been flown already."""
+        from sim.delta.replan import hover_tail_rows, is_hover_row
+        from sim.trajectory.reference import PHASE_GROUND
+
+        k_s = self.replan_step() if k_start is None else int(k_start)
+        if k_s < self.k or k_s >= self.n_ctrl:
+            raise ReplanRefusedError(f"step {k_s} is not ahead of the flight (now {self.k})")
+        k_a = (k_s // self.rec_every) * self.rec_every  # the part starts on a record row
+        old_rows, old_acc, old_phase = self._rows_of(np.arange(k_a, k_s + 1))
+        if int(old_phase[-1]) == PHASE_GROUND:
+            return  # standing before take-off: the run ends with the shorter reference
+        if not is_hover_row(old_rows[-1]):
+            self.replan_step()  # raises with the regime's message
+        m = min(len(ref), self.n_ctrl - k_s)
+
+        def ned(a: np.ndarray) -> np.ndarray:
+            return np.stack([a[:m, 1], a[:m, 0], -a[:m, 2]], 1)
+
+        d = np.stack([ned(ref.p_W_m), ned(ref.v_W_mps), ned(ref.a_W_mps2), ned(ref.j_W_mps3),
+                      ned(ref.snap_W_mps4)])  # fmt: skip
+        new = hover_tail_rows(self.params, old_rows[-1], d, self.wind_mean)
+        n_tail = self.n_ctrl - k_a
+        hold = np.minimum(np.arange(n_tail - (k_s - k_a)), m - 1)
+        rows = np.concatenate([old_rows[:-1], new[hold]])
+        acc = np.concatenate([old_acc[:-1], d[2][hold]])
+        phase = np.concatenate([old_phase[:-1], np.asarray(ref.phase[:m], np.int64)[hold]])
+        tail = DeltaPlan(
+            np.arange(k_a, self.n_ctrl) * self._dt, np.ascontiguousarray(rows),
+            self.x.copy(), acc, phase, self.plan.kind,
+        )  # fmt: skip
+        self._parts = [pp for pp in self._parts if pp[0] < k_a] + [(k_a, tail)]

@@ -1,0 +1,123 @@
+"""In-flight re-planning of the delta wing (land now, divert) from the hover regime.
+
+A re-plan replaces the rows of a :class:`~sim.delta.plan.DeltaPlan` from a splice step
+``k_s`` on. The new position reference (a smooth stop that matches p, v and a of the old
+reference at ``k_s``, then hover moves and a vertical landing:
+:func:`server.service.land_now.land_now_reference`, :mod:`server.mavlink.divert`) is turned
+into controller rows by the hover flatness of Sec. 3.4 (:func:`sim.delta.plan.hover_rows`,
+flat outputs x, y, z and the vertical-Euler roll phi of (3.52), held at its value at the
+splice). The scheduled feedback (SVD decoupler and PID gains of Sec. 5.1.2, with the
+plan's pitch scaling) is copied from the old row at the splice, and the columns that the
+hover flatness recomputes per sample (outer-loop pitch sensitivity ``R_INVN``, blend weight,
+position/airspeed error weights) are cross-faded from the old row to the new ones over
+:data:`sim.delta.mission.SCHEDULE_BLEND_SAMPLES`, so no gain steps.
+
+No manoeuvre design (``design_leg``, ``optimise_flare``, ``trim_family``) is called: a
+re-plan is one hover trim (:func:`sim.delta.trim.solve_hover`), one hover design and the
+flatness of a few thousand samples (the measured time: ``benchmarks/delta_replan.py``).
+
+Wing-borne and transition rows cannot be re-planned here (a position stop is not a delta
+manoeuvre at 10 m/s): :func:`hover_until_s` gives the time the plan is next in hover, for
+the refusal. Pure numpy: no clock, no I/O.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+from sim.delta import closed_loop as cl
+from sim.delta.attitude import vertical_euler
+from sim.delta.mission import SCHEDULE_BLEND_SAMPLES
+from sim.delta.params import DeltaParams
+from sim.delta.plan import CONTROL_RATE_HZ, hover_rows
+from sim.delta.turbine import wind_NED
+
+A = NDArray[np.float64]
+
+LEAD_S = 0.02
+"""Time between the re-plan request and the splice, s (10 control periods: the splice is
+built from the old rows at a step the loop has not flown yet, so nothing jumps)."""
+HOVER_BLEND = 0.99
+"""Blend weight (``R_BLEND``) at or above which a row is on the hover branch."""
+FADE_COLUMNS = slice(cl.R_CPOS, cl.R_BLEND + 1)
+"""Columns cross-faded from the old row to the new rows (error weights, outer-loop gains,
+pitch sensitivity, blend weight)."""
+GAIN_COLUMNS = slice(cl.R_KRAW, cl.R_TL + 1)
+"""Scheduled SVD decoupler and PID gains, copied from the old row at the splice."""
+
+
+def lead_steps(rec_every: int) -> int:
+    """Control periods from now to the splice (:data:`LEAD_S`), at least one record row."""
+    return max(rec_every, math.ceil(LEAD_S * CONTROL_RATE_HZ))
+
+
+def is_hover_row(row: A) -> bool:
+    """Whether a reference row is on the hover branch (blend weight >= HOVER_BLEND)."""
+    return bool(row[cl.R_BLEND] >= HOVER_BLEND)
+
+
+def hover_until_s(blend: A, k_s: int, dt_s: float) -> float | None:
+    """Time of the first step at or after ``k_s`` whose blend weight is on the hover branch,
+    s (None: the plan does not return to hover)."""
+    later = np.flatnonzero(blend[k_s:] >= HOVER_BLEND)
+    return None if later.size == 0 else (k_s + int(later[0])) * dt_s
+
+
+def smoothstep(n: int) -> A:
+    """Weights 3 s^2 - 2 s^3 at s = i / (n - 1), i = 0 .. n-1 (0 at the splice, 1 at n-1)."""
+    s = np.linspace(0.0, 1.0, max(n, 2))[:n]
+    return np.asarray(s * s * (3.0 - 2.0 * s))
+
+
+def crossfade(old_row: A, new_rows: A, cols: slice, n_fade: int) -> None:
+    """Blend ``new_rows[:, cols]`` from ``old_row[cols]`` (first row) to their own values
+    (row ``n_fade - 1`` on), in place."""
+    n = min(n_fade, new_rows.shape[0])
+    if n <= 0:
+        return
+    w = smoothstep(n_fade)[:n, None]
+    new_rows[:n, cols] = (1.0 - w) * old_row[cols] + w * new_rows[:n, cols]
+
+
+def hover_tail_rows(
+    p: DeltaParams,
+    old_row: A,
+    d_NED: A,
+    wind_mean: A | None,
+    n_fade: int = SCHEDULE_BLEND_SAMPLES,
+) -> A:
+    """Controller rows of a hover re-plan.
+
+    Parameters
+    ----------
+    p : DeltaParams
+        The airframe.
+    old_row : ndarray, shape (N_REF,)
+        The old plan's row at the splice (a hover row).
+    d_NED : ndarray, shape (5, n, 3)
+        New reference position (NED, m) and its derivatives up to snap (m/s .. m/s^4);
+        sample 0 is the splice step.
+    wind_mean : ndarray or None
+        Forecast mean wind (layout ``MEAN_*`` of :mod:`sim.wind.kernel`); None: still air.
+    n_fade : int
+        Samples of the cross-fade of :data:`FADE_COLUMNS`.
+
+    Returns
+    -------
+    ndarray, shape (n, N_REF)
+    """
+    n = d_NED.shape[1]
+    R_bo = tuple(float(v) for v in old_row[cl.R_RBO : cl.R_RBO + 9])
+    phi0 = float(vertical_euler(R_bo)[0])
+    phi = np.zeros((3, n))
+    phi[0] = phi0
+    wind = wind_NED(wind_mean, d_NED[0])
+    rows, _ff = hover_rows(p, d_NED, phi, bool(old_row[cl.R_FB] > 0.5), wind)
+    rows[:, GAIN_COLUMNS] = old_row[GAIN_COLUMNS]
+    rows[:, cl.R_FB] = old_row[cl.R_FB]
+    rows[:, cl.R_PHASE] = old_row[cl.R_PHASE]
+    crossfade(old_row, rows, FADE_COLUMNS, n_fade)
+    return rows

@@ -1,0 +1,161 @@
+"""Land now for the delta wing (issue 21): from hover, the session splices a smooth stop and a
+vertical landing into the plan a few control periods ahead; from wing-borne flight it
+refuses with the time the plan is next in hover.
+
+Expected values are derived independently of the re-plan code: the splice is compared with
+the old plan's own row, the stop point is the land-now reference's last sample (a quintic
+from the reference state, :mod:`server.service.land_now`), the rest height is the airframe
+parameter, the original landing time is the first LANDED row of the original plan.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from missions.schema import LineMission, load_any_mission
+from server.service.land_now import land_now_reference
+from sim.airframes import get_airframe
+from sim.airframes.base import ReplanRefusedError
+from sim.annular.simulate import FlightOptions
+from sim.delta import closed_loop as cl
+from sim.delta.params import DeltaParams
+from sim.delta.plan import hover_plan
+from sim.delta.session import DeltaSession
+from sim.trajectory.reference import PHASE_LANDED, ReferenceTrajectory
+
+REPO = Path(__file__).resolve().parents[3]
+P = DeltaParams()
+REST_H = P.rest_height_m
+LINE = load_any_mission(REPO / "missions" / "line.json")
+assert isinstance(LINE, LineMission)
+PADDING_S = 40.0
+
+
+@pytest.fixture(scope="module")
+def line_plan():
+    """The paper's line planned once for the module (~25 s), with land-now padding."""
+    af = get_airframe("delta")
+    return af, af.plan(LINE, None, padding_s=PADDING_S)
+
+
+def _climb_plan():  # 4 -> 8 m over [2, 12] s, 20 s long, plus 20 s of spare hover
+    from sim.airframes.delta import padded_plan
+
+    wp = np.array([[0.0, 0.0, -4.0, 0.0], [0.0, 0.0, -8.0, 0.0]])
+    return padded_plan(hover_plan(P, wp, np.array([2.0, 12.0]), 20.0, True, "hover"), 20.0)
+
+
+def _land_now(s: DeltaSession) -> tuple[int, ReferenceTrajectory, np.ndarray]:
+    """Land now from the session's current step (what TwinService.land_now does); returns
+    (splice step, the ENU reference from the splice, the old row at the splice)."""
+    k_s = s.replan_step("land now")
+    p0, v0, a0, psi, _ph = s.reference_sample(k_s)
+    ref = land_now_reference(
+        p0, v0, a0, psi, rest_height_m=REST_H, descent_rate_mps=LINE.descent_rate_mps,
+        max_accel_mps2=LINE.max_accel_mps2, jerk_pulse_s=LINE.jerk_pulse_s, rate_hz=500.0,
+    )  # fmt: skip
+    old = s.reference_row(k_s)
+    s.replace_reference_from_now(ref, k_s)
+    return k_s, ref, old
+
+
+def _check_splice(s: DeltaSession, k_s: int, old: np.ndarray) -> None:
+    new = s.reference_row(k_s)
+    assert np.max(np.abs(new[cl.R_P : cl.R_P + 3] - old[cl.R_P : cl.R_P + 3])) < 1e-6
+    assert np.max(np.abs(new[cl.R_V : cl.R_V + 3] - old[cl.R_V : cl.R_V + 3])) < 1e-6
+    # the attitude and the feedforward inputs join too (the hover flatness of the same
+    # p, v, a; the stop's jerk only changes the rates by a little)
+    assert np.max(np.abs(new[cl.R_RBO : cl.R_RBO + 9] - old[cl.R_RBO : cl.R_RBO + 9])) < 1e-3
+    assert np.max(np.abs(new[cl.R_UFF : cl.R_UFF + 4] - old[cl.R_UFF : cl.R_UFF + 4])) < 1e-2
+    # the scheduled gains are the old row's: nothing steps
+    np.testing.assert_array_equal(new[cl.R_KRAW : cl.R_TL + 1], old[cl.R_KRAW : cl.R_TL + 1])
+
+
+def _check_landed(s: DeltaSession, ref: ReferenceTrajectory) -> None:
+    assert not s.crashed, s.crash_reason
+    rows = s.rows(0)
+    col = {n: rows[:, j] for j, n in enumerate(s.column_names)}
+    stop_xy = ref.p_W_m[-1, 0:2]
+    end_xy = np.array([col["p_W_m_x"][-1], col["p_W_m_y"][-1]])
+    assert np.hypot(*(end_xy - stop_xy)) < 0.5
+    assert col["p_W_m_z"][-1] == pytest.approx(REST_H, abs=0.05)
+    # the recorded reference is continuous across the splice (no row-to-row jump beyond
+    # what a 2 m/s reference moves in a 10 ms row)
+    pref = np.stack([col[f"p_ref_W_m_{a}"] for a in "xyz"], 1)
+    assert np.max(np.linalg.norm(np.diff(pref, axis=0), axis=1)) < 0.05
+
+
+def test_land_now_mid_climb_stops_smoothly_and_lands_below() -> None:
+    # GIVEN a hover climb, 6 s in (climbing at about 0.4 m/s); WHEN land now
+    plan = _climb_plan()
+    s = DeltaSession(P, plan)
+    s.step(round(6.0 / s.dt_s))
+    k_s, ref, old = _land_now(s)
+    # THEN the splice is a few control periods ahead, on a record row, and continuous
+    assert s.k < k_s <= s.k + 20 and k_s % s.rec_every == 0
+    _check_splice(s, k_s, old)
+    assert np.linalg.norm(ref.v_W_mps[0]) > 0.1  # it was moving: a real stop
+    s.step(k_s - s.k + len(ref))
+    # THEN it lands vertically below the stop point, on its tail, not crashed
+    _check_landed(s, ref)
+    assert int(s.reference_sample(s.k - 1)[4]) == PHASE_LANDED
+
+
+def test_session_steps_bit_for_bit_across_a_splice() -> None:
+    # GIVEN the same land-now at the same step in two sessions; WHEN one is stepped in
+    # uneven pieces across the splice and the other in one go; THEN the recordings are equal
+    a, b = DeltaSession(P, _climb_plan()), DeltaSession(P, _climb_plan())
+    for s in (a, b):
+        s.step(1000)
+        k_s, ref, _old = _land_now(s)
+    end = k_s + len(ref)  # where a server ends the run (FlightRun.end_k)
+    a.step(end - a.k)
+    for n in (3, 7, 1, 500, end):
+        b.step(min(n, end - b.k))
+    assert a.k == b.k == end
+    np.testing.assert_array_equal(a.rows(0), b.rows(0))
+
+
+def _hover_spans(blend: np.ndarray) -> list[tuple[int, int]]:
+    hov = np.concatenate([[False], blend >= 0.99, [False]])
+    edges = np.flatnonzero(np.diff(hov.astype(int)))
+    return list(zip(edges[0::2], edges[1::2], strict=True))
+
+
+@pytest.mark.parametrize("where", ["take-off hover", "far-end hover"])
+def test_land_now_from_a_hover_of_the_line(line_plan, where: str) -> None:
+    af, fp = line_plan
+    plan = fp.native
+    n_orig = len(fp.reference)
+    landed_orig = int(np.flatnonzero(plan.phase[:n_orig] == PHASE_LANDED)[0])
+    spans = _hover_spans(plan.ref[:n_orig, cl.R_BLEND])
+    assert len(spans) >= 3  # take-off hover, far-end hover, landing hover
+    k0, k1 = spans[0] if where == "take-off hover" else spans[1]
+    k_cmd = (k0 + k1) // 2 if where == "far-end hover" else k0 + (k1 - k0) * 3 // 4
+    # GIVEN the line flown to a hover instant; WHEN land now
+    s = af.session(fp, af.flight_options(FlightOptions()), np.random.default_rng(0))
+    s.step(k_cmd)
+    k_s, ref, old = _land_now(s)
+    _check_splice(s, k_s, old)
+    s.step(k_s - s.k + len(ref))
+    # THEN it lands below the stop point, not crashed, before the plan would have landed
+    _check_landed(s, ref)
+    assert k_s + int(np.flatnonzero(ref.phase == PHASE_LANDED)[0]) < landed_orig
+
+
+def test_land_now_refused_while_wingborne_with_the_time_of_the_next_hover(line_plan) -> None:
+    af, fp = line_plan
+    blend = fp.native.ref[:, cl.R_BLEND]
+    k_wing = int(np.flatnonzero(blend <= 0.01)[0]) + 100  # 0.2 s into the first cruise
+    next_hover = k_wing + int(np.flatnonzero(blend[k_wing:] >= 0.99)[0])
+    s = af.session(fp, af.flight_options(FlightOptions()), np.random.default_rng(0))
+    s.step(k_wing)
+    with pytest.raises(ReplanRefusedError) as e:
+        s.replan_step("land now")
+    assert str(e.value) == (
+        f"the delta can land now only from hover; it is wing-borne until t = "
+        f"{next_hover * s.dt_s:.1f} s"
+    )
