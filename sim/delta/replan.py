@@ -5,10 +5,10 @@ A re-plan replaces the rows of a :class:`~sim.delta.plan.DeltaPlan` from a splic
 reference at ``k_s``, then hover moves and a vertical landing:
 :func:`server.service.land_now.land_now_reference`, :mod:`server.mavlink.divert`) is turned
 into controller rows by the hover flatness of Sec. 3.4 (:func:`sim.delta.plan.hover_rows`,
-flat outputs x, y, z and the vertical-Euler roll phi of (3.52), held at its value at the
-splice). The scheduled feedback (SVD decoupler and PID gains of Sec. 5.1.2, with the
-plan's pitch scaling) is copied from the old row at the splice, and the columns that the
-hover flatness recomputes per sample (outer-loop pitch sensitivity ``R_INVN``, blend weight,
+flat outputs x, y, z and the vertical-Euler roll phi of (3.52), brought to rest from its
+value and rate at the splice by a quintic, :func:`phi_stop`). The scheduled feedback (SVD
+decoupler and PID gains of Sec. 5.1.2, with the plan's pitch scaling) is copied from the
+old row at the splice, and the columns that the hover flatness recomputes per sample (outer-loop pitch sensitivity ``R_INVN``, blend weight,
 position/airspeed error weights) are cross-faded from the old row to the new ones over
 :data:`sim.delta.mission.SCHEDULE_BLEND_SAMPLES`, so no gain steps.
 
@@ -82,9 +82,47 @@ def crossfade(old_row: A, new_rows: A, cols: slice, n_fade: int) -> None:
     new_rows[:n, cols] = (1.0 - w) * old_row[cols] + w * new_rows[:n, cols]
 
 
+PHI_ACCEL_RADPS2 = 0.5
+"""Angular acceleration of the roll-about-the-nose stop (phi of (3.52)), rad/s^2: the old
+plan may be turning (the line's far-end turn, 0.45 rad/s), so phi comes to rest smoothly
+instead of stopping at once (a 0.45 rad/s step saturated the elevons and diverged)."""
+
+
+def phi_of_rows(rows: A) -> A:
+    """Vertical-Euler roll phi (3.52) of reference rows, unwrapped, rad."""
+    phi = [float(vertical_euler(tuple(float(v) for v in r[cl.R_RBO : cl.R_RBO + 9]))[0])
+           for r in rows]  # fmt: skip
+    return np.unwrap(np.array(phi))
+
+
+def phi_stop(phi_old: A, n: int, rate_hz: float = CONTROL_RATE_HZ) -> A:
+    """(3, n) phi, its rate and acceleration from the splice: a quintic in time that starts
+    with the old plan's phi, rate and acceleration (central differences of ``phi_old``, five
+    rows centred on the splice) and ends at rest (rate, acceleration and jerk zero) after
+    ``T = max(1 s, 2 |rate| / PHI_ACCEL_RADPS2)``; then held.
+
+    With x(t) = x0 + w0 t + a0 t^2 / 2 + c3 t^3 + c4 t^4 + c5 t^5, the end conditions
+    dx/dt = d2x/dt2 = d3x/dt3 = 0 at T give a 3 x 3 linear system for (c3, c4, c5)."""
+    h = 1.0 / rate_hz
+    x0 = float(phi_old[2])
+    w0 = float(phi_old[3] - phi_old[1]) / (2.0 * h)
+    a0 = float(phi_old[3] - 2.0 * phi_old[2] + phi_old[1]) / h**2
+    T = math.ceil(max(1.0, 2.0 * abs(w0) / PHI_ACCEL_RADPS2) * rate_hz) / rate_hz
+    M = np.array([[3 * T**2, 4 * T**3, 5 * T**4], [6 * T, 12 * T**2, 20 * T**3],
+                  [6.0, 24 * T, 60 * T**2]])  # fmt: skip
+    c3, c4, c5 = np.linalg.solve(M, np.array([-w0 - a0 * T, -a0, 0.0]))
+    t = np.minimum(np.arange(n) * h, T)
+    out = np.empty((3, n))
+    out[0] = x0 + w0 * t + a0 * t**2 / 2 + c3 * t**3 + c4 * t**4 + c5 * t**5
+    out[1] = w0 + a0 * t + 3 * c3 * t**2 + 4 * c4 * t**3 + 5 * c5 * t**4
+    out[2] = a0 + 6 * c3 * t + 12 * c4 * t**2 + 20 * c5 * t**3
+    out[1:, t >= T] = 0.0
+    return out
+
+
 def hover_tail_rows(
     p: DeltaParams,
-    old_row: A,
+    old_rows: A,
     d_NED: A,
     wind_mean: A | None,
     n_fade: int = SCHEDULE_BLEND_SAMPLES,
@@ -95,8 +133,9 @@ def hover_tail_rows(
     ----------
     p : DeltaParams
         The airframe.
-    old_row : ndarray, shape (N_REF,)
-        The old plan's row at the splice (a hover row).
+    old_rows : ndarray, shape (5, N_REF)
+        The old plan's rows at the splice step - 2 .. + 2 (hover rows; the middle one is
+        the splice).
     d_NED : ndarray, shape (5, n, 3)
         New reference position (NED, m) and its derivatives up to snap (m/s .. m/s^4);
         sample 0 is the splice step.
@@ -110,10 +149,8 @@ def hover_tail_rows(
     ndarray, shape (n, N_REF)
     """
     n = d_NED.shape[1]
-    R_bo = tuple(float(v) for v in old_row[cl.R_RBO : cl.R_RBO + 9])
-    phi0 = float(vertical_euler(R_bo)[0])
-    phi = np.zeros((3, n))
-    phi[0] = phi0
+    old_row = old_rows[2]
+    phi = phi_stop(phi_of_rows(old_rows), n)
     wind = wind_NED(wind_mean, d_NED[0])
     rows, _ff = hover_rows(p, d_NED, phi, bool(old_row[cl.R_FB] > 0.5), wind)
     rows[:, GAIN_COLUMNS] = old_row[GAIN_COLUMNS]

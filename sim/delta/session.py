@@ -300,7 +300,8 @@ class DeltaSession:
 
         d = np.stack([ned(ref.p_W_m), ned(ref.v_W_mps), ned(ref.a_W_mps2), ned(ref.j_W_mps3),
                       ned(ref.snap_W_mps4)])  # fmt: skip
-        new = hover_tail_rows(self.params, old_rows[-1], d, self.wind_mean)
+        around = self._rows_of(np.arange(k_s - 2, k_s + 3))[0]
+        new = hover_tail_rows(self.params, around, d, self.wind_mean)
         n_tail = self.n_ctrl - k_a
         hold = np.minimum(np.arange(n_tail - (k_s - k_a)), m - 1)
         rows = np.concatenate([old_rows[:-1], new[hold]])

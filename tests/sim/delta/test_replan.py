@@ -70,11 +70,14 @@ def _check_splice(s: DeltaSession, k_s: int, old: np.ndarray) -> None:
     # p, v, a; the stop's jerk only changes the rates by a little)
     assert np.max(np.abs(new[cl.R_RBO : cl.R_RBO + 9] - old[cl.R_RBO : cl.R_RBO + 9])) < 1e-3
     assert np.max(np.abs(new[cl.R_UFF : cl.R_UFF + 4] - old[cl.R_UFF : cl.R_UFF + 4])) < 1e-2
+    # the body rates join (phi's rate is kept and brought to rest; the line's far-end
+    # hover turns at 0.45 rad/s)
+    assert np.max(np.abs(new[cl.R_W : cl.R_W + 3] - old[cl.R_W : cl.R_W + 3])) < 0.05
     # the scheduled gains are the old row's: nothing steps
     np.testing.assert_array_equal(new[cl.R_KRAW : cl.R_TL + 1], old[cl.R_KRAW : cl.R_TL + 1])
 
 
-def _check_landed(s: DeltaSession, ref: ReferenceTrajectory) -> None:
+def _check_landed(s: DeltaSession, ref: ReferenceTrajectory, k_s: int) -> None:
     assert not s.crashed, s.crash_reason
     rows = s.rows(0)
     col = {n: rows[:, j] for j, n in enumerate(s.column_names)}
@@ -82,9 +85,9 @@ def _check_landed(s: DeltaSession, ref: ReferenceTrajectory) -> None:
     end_xy = np.array([col["p_W_m_x"][-1], col["p_W_m_y"][-1]])
     assert np.hypot(*(end_xy - stop_xy)) < 0.5
     assert col["p_W_m_z"][-1] == pytest.approx(REST_H, abs=0.05)
-    # the recorded reference is continuous across the splice (no row-to-row jump beyond
-    # what a 2 m/s reference moves in a 10 ms row)
-    pref = np.stack([col[f"p_ref_W_m_{a}"] for a in "xyz"], 1)
+    # the recorded reference is continuous from the row before the splice on (no
+    # row-to-row jump beyond what a 2 m/s reference moves in a 10 ms row)
+    pref = np.stack([col[f"p_ref_W_m_{a}"] for a in "xyz"], 1)[k_s // s.rec_every - 1 :]
     assert np.max(np.linalg.norm(np.diff(pref, axis=0), axis=1)) < 0.05
 
 
@@ -100,7 +103,7 @@ def test_land_now_mid_climb_stops_smoothly_and_lands_below() -> None:
     assert np.linalg.norm(ref.v_W_mps[0]) > 0.1  # it was moving: a real stop
     s.step(k_s - s.k + len(ref))
     # THEN it lands vertically below the stop point, on its tail, not crashed
-    _check_landed(s, ref)
+    _check_landed(s, ref, k_s)
     assert int(s.reference_sample(s.k - 1)[4]) == PHASE_LANDED
 
 
@@ -142,7 +145,7 @@ def test_land_now_from_a_hover_of_the_line(line_plan, where: str) -> None:
     _check_splice(s, k_s, old)
     s.step(k_s - s.k + len(ref))
     # THEN it lands below the stop point, not crashed, before the plan would have landed
-    _check_landed(s, ref)
+    _check_landed(s, ref, k_s)
     assert k_s + int(np.flatnonzero(ref.phase == PHASE_LANDED)[0]) < landed_orig
 
 
