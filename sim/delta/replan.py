@@ -8,9 +8,9 @@ into controller rows by the hover flatness of Sec. 3.4 (:func:`sim.delta.plan.ho
 flat outputs x, y, z and the vertical-Euler roll phi of (3.52), brought to rest from its
 value and rate at the splice by a quintic, :func:`phi_stop`). The scheduled feedback (SVD
 decoupler and PID gains of Sec. 5.1.2, with the plan's pitch scaling) is copied from the
-old row at the splice, and the columns that the hover flatness recomputes per sample (outer-loop pitch sensitivity ``R_INVN``, blend weight,
-position/airspeed error weights) are cross-faded from the old row to the new ones over
-:data:`sim.delta.mission.SCHEDULE_BLEND_SAMPLES`, so no gain steps.
+old row at the splice; the columns the hover flatness recomputes per sample (outer-loop
+pitch sensitivity ``R_INVN``, blend weight, error weights) are cross-faded from the old
+row to the new ones over :data:`sim.delta.mission.SCHEDULE_BLEND_SAMPLES`: no gain steps.
 
 No manoeuvre design (``design_leg``, ``optimise_flare``, ``trim_family``) is called: a
 re-plan is one hover trim (:func:`sim.delta.trim.solve_hover`), one hover design and the

@@ -308,7 +308,7 @@ class DeltaSession:
         acc = np.concatenate([old_acc[:-1], d[2][hold]])
         phase = np.concatenate([old_phase[:-1], np.asarray(ref.phase[:m], np.int64)[hold]])
         tail = DeltaPlan(
-            np.arange(k_a, self.n_ctrl) * self._dt, np.ascontiguousarray(rows),
+            np.arange(k_a, self.n_ctrl, dtype=np.float64) * self._dt, np.ascontiguousarray(rows),
             self.x.copy(), acc, phase, self.plan.kind,
         )  # fmt: skip
         self._parts = [pp for pp in self._parts if pp[0] < k_a] + [(k_a, tail)]
