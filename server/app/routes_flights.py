@@ -23,9 +23,12 @@ MAX_STREAM_RATE_HZ = 100.0
     status_code=201,
     responses={**ERRORS, 429: {"description": "Too many concurrent flights"}},
     summary="Start a live flight",
+    description="Returns at once: a flight whose plan is still being computed (the delta "
+    "wing plans for tens of seconds) is in state `planning` and starts flying when its "
+    "plan is ready.",
 )
 def start_flight(req: FlightStart, svc: Service) -> dict[str, Any]:
-    return svc.start_flight(**req.model_dump())
+    return svc.start_flight(**req.model_dump(), wait_for_plan=False)
 
 
 @router.get("", response_model=list[FlightStatus], summary="List flights and replays")

@@ -75,8 +75,8 @@ class FlightStatus(BaseModel):
     id: str
     kind: Literal["flight", "replay"]
     state: str = Field(
-        description="flying | paused | landing | landed | crashed | aborted | interrupted | "
-        "replaying | replayed"
+        description="planning | flying | paused | landing | landed | crashed | aborted | "
+        "interrupted | replaying | replayed"
     )
     mission_id: str | None
     mission_name: str

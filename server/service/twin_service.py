@@ -40,6 +40,7 @@ from server.service.errors import (
     ConflictError,
     LimitError,
     NotFoundError,
+    ServiceError,
     TemporaryConflictError,
 )
 from server.service.estimator_health import run_estimator_health
@@ -49,6 +50,7 @@ from server.service.flight_factory import (
     build_flight_run,
     check_spec,
     compile_for,
+    plan_for,
     plan_ready,
     wind_scenarios,
 )
@@ -116,6 +118,7 @@ class TwinService:
             clock=clock,
         )
         self._runs: dict[str, Run] = {}
+        self._planning: dict[str, FlightSpec] = {}  # flights in state "planning"
         self._lock = threading.RLock()
         self.started_unix_s = time.time()
         self.ready = False
@@ -326,8 +329,14 @@ class TwinService:
         allocation: str = "algorithm1",
         aeroelastic_noise: bool = True,
         speed_factor: float | None = 1.0,
+        wait_for_plan: bool = True,
     ) -> dict[str, Any]:
-        """Start a live flight of a stored mission; returns its status."""
+        """Start a live flight of a stored mission; returns its status.
+
+        ``wait_for_plan=False`` (REST): if the plan is not ready (a slow planner, the delta
+        wing: tens of seconds), the flight is listed at once in state ``planning`` and
+        starts flying when its plan is ready (a background thread); a plan that fails
+        leaves it ``aborted`` with the reason in ``crash_reason``."""
         mission_id = mission_id or self.default_mission_id
         if mission_id is None:
             raise BadInputError("field 'mission_id': missing (required)", field="mission_id")
@@ -353,23 +362,64 @@ class TwinService:
             WARM_UP_WAIT_S
         ):
             raise ConflictError("the simulator kernel is still being compiled; retry shortly")
+        if not wait_for_plan and not plan_ready(spec):
+            with self._lock:
+                self._check_flight_limit()
+                fid = self.flights.add(
+                    id=new_id("f"), mission_id=mission_id, mission_name=spec.mission.name,
+                    airframe=spec.airframe, wind_scenario=spec.wind_scenario, seed=spec.seed,
+                    estimator=spec.estimator, allocation=spec.allocation, state="planning",
+                    recording_id=None, duration_s=0.0,
+                )  # fmt: skip
+                self._planning[fid] = spec
+            threading.Thread(
+                target=self._start_when_planned, args=(fid, spec, mission_id), daemon=True,
+                name=f"plan-{fid}",
+            ).start()  # fmt: skip
+            return self.flight_status(fid)
         with self._lock:
-            if self._active_flights() >= self.settings.max_concurrent_flights:
-                raise LimitError(
-                    f"{self.settings.max_concurrent_flights} flights are flying already "
-                    "(max_concurrent_flights)",
-                    status=429,
-                )
-            fid = new_id("f")
-            rid = fid
-            run = build_flight_run(
-                spec,
-                fid,
-                self.data.recording_path(rid),
-                wall_s=self.loop.now(),
-                flush_period_s=self.settings.recording_flush_period_s,
-                extra_meta={"mission_id": mission_id},
+            self._check_flight_limit()
+            return self._launch(new_id("f"), spec, mission_id, new_row=True)
+
+    def _check_flight_limit(self) -> None:
+        n = self._active_flights() + len(self._planning)
+        if n >= self.settings.max_concurrent_flights:
+            raise LimitError(
+                f"{self.settings.max_concurrent_flights} flights are flying already "
+                "(max_concurrent_flights)",
+                status=429,
             )
+
+    def _start_when_planned(self, fid: str, spec: FlightSpec, mission_id: str) -> None:
+        """Planning thread of a ``planning`` flight: plan (or wait for the plan), then fly."""
+        try:
+            plan_for(spec)
+            with self._lock:
+                self._planning.pop(fid, None)
+                self._launch(fid, spec, mission_id, new_row=False)
+        except Exception as e:  # the flight row says why; the thread must not die silently
+            self._planning.pop(fid, None)
+            reason = e.message if isinstance(e, ServiceError) else str(e)
+            log.warning("flight %s: planning failed: %s", fid, reason)
+            self.flights.update(
+                fid, state="aborted", crash_reason=f"planning failed: {reason}",
+                ended_unix_s=time.time(),
+            )  # fmt: skip
+
+    def _launch(
+        self, fid: str, spec: FlightSpec, mission_id: str, *, new_row: bool
+    ) -> dict[str, Any]:
+        """Build the run of flight ``fid`` and add it to the loop (the caller holds _lock)."""
+        rid = fid
+        run = build_flight_run(
+            spec,
+            fid,
+            self.data.recording_path(rid),
+            wall_s=self.loop.now(),
+            flush_period_s=self.settings.recording_flush_period_s,
+            extra_meta={"mission_id": mission_id},
+        )
+        if new_row:
             self.flights.add(
                 id=fid,
                 mission_id=mission_id,
@@ -383,9 +433,11 @@ class TwinService:
                 recording_id=rid,
                 duration_s=run.duration_s,
             )
-            self.recordings.add(rid, fid, spec.airframe, spec.mission.name)
-            self._keep(run)
-            self.loop.add(run)
+        else:
+            self.flights.update(fid, state="flying", recording_id=rid, duration_s=run.duration_s)
+        self.recordings.add(rid, fid, spec.airframe, spec.mission.name)
+        self._keep(run)
+        self.loop.add(run)
         return self.flight_status(fid)
 
     def _keep(self, run: Run) -> None:
@@ -411,8 +463,14 @@ class TwinService:
     def _run(self, flight_id: str) -> Run:
         run = self._runs.get(flight_id)
         if run is None:
-            if self.flights.get(flight_id) is None:
+            row = self.flights.get(flight_id)
+            if row is None:
                 raise NotFoundError(f"no flight with id {flight_id!r}", field="flight_id")
+            if row["state"] == "planning":
+                raise TemporaryConflictError(
+                    f"flight {flight_id!r} is still being planned; retry shortly",
+                    field="flight_id",
+                )
             raise ConflictError(
                 f"flight {flight_id!r} is not running in this server (it has ended)",
                 field="flight_id",

@@ -20,7 +20,7 @@ from fastapi.testclient import TestClient
 
 from server.app import create_app
 from server.realtime.clock import ManualClock
-from server.service import BadInputError, ConflictError, TwinService
+from server.service import BadInputError, ConflictError, TemporaryConflictError, TwinService
 from server.settings import TwinSettings
 from sim.delta.params import DeltaParams
 from sim.recording import read_recording
@@ -92,6 +92,36 @@ def test_rest_delta_flies_the_default_line_wingborne_and_lands(fast_client: Test
     assert np.ptp(e) > np.radians(1.0)
 
 
+def test_rest_planning_state_then_land_now_lands(fast_client: TestClient) -> None:
+    # GIVEN a delta mission not planned yet in this server; WHEN POSTed; THEN 201 at once
+    # in state "planning" (GET says so too), then it flies; WHEN land now in hover (the
+    # roll scenario hovers at 4 m throughout); THEN 200 "landing", and it ends "landed" on
+    # its tail long before the 60 s scenario's end
+    c = fast_client
+    svc: TwinService = c.app.state.service  # type: ignore[attr-defined]
+    mid = svc.ensure_example_mission("thesis/hover_roll_45deg.json")
+    r = c.post("/api/v1/flights", json={"airframe": "delta", "mission_id": mid})
+    assert r.status_code == 201, r.text
+    fid = r.json()["id"]
+    assert r.json()["state"] == "planning"
+    st = c.get(f"/api/v1/flights/{fid}").json()
+    assert st["state"] in ("planning", "flying"), st
+    if st["state"] == "planning":
+        assert c.post(f"/api/v1/flights/{fid}/land").status_code == 409  # nothing to land yet
+    wait_until(
+        lambda: (c.get(f"/api/v1/flights/{fid}").json().get("t_s") or 0.0) > 2.0,
+        600, "flying",
+    )  # fmt: skip
+    r = c.post(f"/api/v1/flights/{fid}/land")
+    assert r.status_code == 200, r.text
+    assert r.json()["state"] == "landing"
+    end = _ended(c, fid)
+    assert end["state"] == "landed" and not end["crashed"], end
+    assert end["t_s"] < 40.0
+    rec = read_recording(svc.data.recording_path(fid))
+    assert rec.column("p_W_m_z")[-1] == pytest.approx(REST_H, abs=0.05)
+
+
 def test_rest_delta_flies_a_thesis_scenario_and_white_refuses_it(fast_client: TestClient) -> None:
     c = fast_client
     svc: TwinService = c.app.state.service  # type: ignore[attr-defined]
@@ -142,14 +172,32 @@ def test_pause_resume_speed_refused_land_and_abort(ticked) -> None:
     svc.set_flight_speed(fid, 2.0)
     _run(svc, clock, 1.0)
     assert svc.telemetry(fid)["t_s"] == pytest.approx(t1 + 2.0, abs=0.02)  # 2x for 1 s
-    with pytest.raises(ConflictError) as e:
-        svc.land_now(fid)  # a delta plan carries its own landing: no re-planning
-    assert "delta" in str(e.value)
     st = svc.abort_flight(fid)
     assert st["state"] == "aborted"
     rec = read_recording(svc.data.recording_path(fid))
     assert rec.t_s[-1] == pytest.approx(t1 + 2.0, abs=0.02)
     assert "elevon_rad_1" in rec.columns
+
+
+def test_land_now_in_hover_lands_below_the_stop_point(ticked) -> None:
+    # GIVEN the thesis climb (hover, 4 -> 8 m over [10, 40] s) flown 12 s at 5x; WHEN land
+    # now; THEN it is "landing", and it ends "landed" on its tail below where it stopped,
+    # long before the 60 s scenario's end
+    svc, clock = ticked
+    mid = svc.ensure_example_mission("thesis/climb_4_to_8m.json")
+    fid = svc.start_flight(airframe="delta", mission_id=mid, speed_factor=5.0)["id"]
+    _run(svc, clock, 12.0 / 5.0)
+    x0, y0 = svc.telemetry(fid)["p_W_m"][0:2]
+    st = svc.land_now(fid)
+    assert st["state"] == "landing"
+    _run(svc, clock, 40.0 / 5.0)
+    st = svc.flight_status(fid)
+    assert st["state"] == "landed" and not st["crashed"], st
+    assert st["t_s"] < 0.9 * CLIMB["duration_s"]
+    rec = read_recording(svc.data.recording_path(fid))
+    x, y, z = (rec.column(f"p_W_m_{a}") for a in "xyz")
+    assert z[-1] == pytest.approx(REST_H, abs=0.05)
+    assert np.hypot(x[-1] - x0, y[-1] - y0) < 0.5
 
 
 def test_white_mission_kinds_the_delta_cannot_fly_are_refused(ticked) -> None:
@@ -158,3 +206,25 @@ def test_white_mission_kinds_the_delta_cannot_fly_are_refused(ticked) -> None:
     with pytest.raises(BadInputError) as e:
         svc.start_flight(airframe="delta", mission_id=mid)
     assert e.value.field == "airframe" and "circle" in str(e.value)
+
+
+def test_land_now_while_wingborne_is_refused_with_the_time_of_the_next_hover(ticked) -> None:
+    # GIVEN the default line flown at 10x until the telemetry says wing-borne; WHEN land
+    # now; THEN a temporary 409 that says until when, and the flight flies on
+    svc, clock = ticked
+    fid = svc.start_flight(airframe="delta", speed_factor=10.0)["id"]
+    for _ in range(3000):
+        _run(svc, clock, 0.01)
+        if svc.telemetry(fid)["regime"] == "wing-borne":
+            break
+    assert svc.telemetry(fid)["regime"] == "wing-borne"
+    t_now = svc.telemetry(fid)["t_s"]
+    with pytest.raises(TemporaryConflictError) as e:
+        svc.land_now(fid)
+    assert isinstance(e.value, ConflictError)  # HTTP 409
+    msg = str(e.value)
+    assert msg.startswith("the delta can land now only from hover; it is wing-borne until t = ")
+    t_hover = float(msg.rsplit("t = ", 1)[1].split(" s")[0])
+    assert t_hover > t_now
+    assert svc.flight_status(fid)["state"] == "flying"
+    svc.abort_flight(fid)
