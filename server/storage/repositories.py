@@ -74,10 +74,10 @@ class FlightStore:
         return self.db.query("SELECT * FROM flights ORDER BY created_unix_s, id")
 
     def mark_interrupted(self) -> int:
-        """Flights a killed server left flying, paused or landing become ``interrupted``."""
+        """Flights a killed server left planning, flying, paused or landing: ``interrupted``."""
         n = self.db.execute(
             "UPDATE flights SET state = 'interrupted', ended_unix_s = ? "
-            "WHERE state IN ('starting', 'flying', 'paused', 'landing')",
+            "WHERE state IN ('starting', 'planning', 'flying', 'paused', 'landing')",
             (_now(),),
         )
         return n
