@@ -66,6 +66,22 @@ def hover_until_s(blend: A, k_s: int, dt_s: float) -> float | None:
     return None if later.size == 0 else (k_s + int(later[0])) * dt_s
 
 
+def check_hover_speed(v_W_mps: A) -> None:
+    """Raise ReplanRefusedError if a hover re-plan moves faster than
+    :data:`sim.delta.turbine.DELTA_REPOSITION_MPS` (2 m/s: the hover pitch loop diverged at
+    3 m/s) after its first second (the stop from the old plan's speed)."""
+    from sim.airframes.base import ReplanRefusedError
+    from sim.delta.turbine import DELTA_REPOSITION_MPS
+
+    later = v_W_mps[round(CONTROL_RATE_HZ) :]
+    top = float(np.max(np.linalg.norm(later, axis=1), initial=0.0))
+    if top > DELTA_REPOSITION_MPS + 1e-6:
+        raise ReplanRefusedError(
+            f"the delta moves at most {DELTA_REPOSITION_MPS:g} m/s in hover; the new plan "
+            f"needs {top:.1f} m/s (set MIS_CRUISE_MPS to {DELTA_REPOSITION_MPS:g} or less)"
+        )
+
+
 def smoothstep(n: int) -> A:
     """Weights 3 s^2 - 2 s^3 at s = i / (n - 1), i = 0 .. n-1 (0 at the splice, 1 at n-1)."""
     s = np.linspace(0.0, 1.0, max(n, 2))[:n]

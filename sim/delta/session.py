@@ -294,6 +294,9 @@ class DeltaSession:
         if not is_hover_row(old_rows[-1]):
             self.replan_step()  # raises with the regime's message
         m = min(len(ref), self.n_ctrl - k_s)
+        from sim.delta.replan import check_hover_speed
+
+        check_hover_speed(ref.v_W_mps[:m])
 
         def ned(a: np.ndarray) -> np.ndarray:
             return np.stack([a[:m, 1], a[:m, 0], -a[:m, 2]], 1)

@@ -162,3 +162,19 @@ def test_land_now_refused_while_wingborne_with_the_time_of_the_next_hover(line_p
         f"the delta can land now only from hover; it is wing-borne until t = "
         f"{next_hover * s.dt_s:.1f} s"
     )
+
+
+def test_hover_replan_speed_cap() -> None:
+    # GIVEN references that move at 2 m/s and at 3 m/s after their first second; THEN the
+    # first is accepted, the second refused with the cap (2 m/s, the delta's hover
+    # reposition speed) and the speed it needed
+    from sim.delta.replan import check_hover_speed
+
+    v = np.zeros((2000, 3))
+    v[:, 0] = 2.0
+    check_hover_speed(v)
+    v[:500, 0] = 5.0  # the stop from the old plan's speed (first second) is not capped
+    check_hover_speed(v)
+    v[1500, 1] = np.sqrt(3.0**2 - 2.0**2)
+    with pytest.raises(ReplanRefusedError, match=r"at most 2 m/s in hover; .* needs 3\.0"):
+        check_hover_speed(v)
