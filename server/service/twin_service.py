@@ -612,9 +612,8 @@ class TwinService:
         stored = self.missions.get(self.flights.get(flight_id)["mission_id"])  # type: ignore[index]
         content = stored["content"] if stored else {}
         # the Chapter 5 scenarios of the delta wing have no landing parameters: the line's
-        m = validate_mission_data(content) if content else LineMission()
-        if not hasattr(m, "descent_rate_mps"):
-            m = LineMission()
+        stored_m = validate_stored_mission(content) if content else LineMission()
+        m = stored_m if isinstance(stored_m, FlightMission) else LineMission()
         rest = s.params.envelope.rest_height_m
         if phase == PHASE_GROUND:
             from sim.trajectory.reference import hold
