@@ -40,6 +40,8 @@ from server.service.errors import (
     ConflictError,
     LimitError,
     NotFoundError,
+    ServiceError,
+    TemporaryConflictError,
 )
 from server.service.estimator_health import run_estimator_health
 from server.service.flight_factory import (
@@ -48,6 +50,7 @@ from server.service.flight_factory import (
     build_flight_run,
     check_spec,
     compile_for,
+    plan_for,
     plan_ready,
     wind_scenarios,
 )
@@ -69,6 +72,7 @@ from server.storage.repositories import (
     new_id,
 )
 from sim import airframes
+from sim.airframes.base import ReplanRefusedError
 from sim.recording import RecordingFormatError, read_recording
 from sim.recording.format import MAGIC
 from sim.trajectory.reference import (
@@ -114,6 +118,7 @@ class TwinService:
             clock=clock,
         )
         self._runs: dict[str, Run] = {}
+        self._planning: dict[str, FlightSpec] = {}  # flights in state "planning"
         self._lock = threading.RLock()
         self.started_unix_s = time.time()
         self.ready = False
@@ -324,8 +329,14 @@ class TwinService:
         allocation: str = "algorithm1",
         aeroelastic_noise: bool = True,
         speed_factor: float | None = 1.0,
+        wait_for_plan: bool = True,
     ) -> dict[str, Any]:
-        """Start a live flight of a stored mission; returns its status."""
+        """Start a live flight of a stored mission; returns its status.
+
+        ``wait_for_plan=False`` (REST): if the plan is not ready (a slow planner, the delta
+        wing: tens of seconds), the flight is listed at once in state ``planning`` and
+        starts flying when its plan is ready (a background thread); a plan that fails
+        leaves it ``aborted`` with the reason in ``crash_reason``."""
         mission_id = mission_id or self.default_mission_id
         if mission_id is None:
             raise BadInputError("field 'mission_id': missing (required)", field="mission_id")
@@ -351,23 +362,64 @@ class TwinService:
             WARM_UP_WAIT_S
         ):
             raise ConflictError("the simulator kernel is still being compiled; retry shortly")
+        if not wait_for_plan and not plan_ready(spec):
+            with self._lock:
+                self._check_flight_limit()
+                fid = self.flights.add(
+                    id=new_id("f"), mission_id=mission_id, mission_name=spec.mission.name,
+                    airframe=spec.airframe, wind_scenario=spec.wind_scenario, seed=spec.seed,
+                    estimator=spec.estimator, allocation=spec.allocation, state="planning",
+                    recording_id=None, duration_s=0.0,
+                )  # fmt: skip
+                self._planning[fid] = spec
+            threading.Thread(
+                target=self._start_when_planned, args=(fid, spec, mission_id), daemon=True,
+                name=f"plan-{fid}",
+            ).start()  # fmt: skip
+            return self.flight_status(fid)
         with self._lock:
-            if self._active_flights() >= self.settings.max_concurrent_flights:
-                raise LimitError(
-                    f"{self.settings.max_concurrent_flights} flights are flying already "
-                    "(max_concurrent_flights)",
-                    status=429,
-                )
-            fid = new_id("f")
-            rid = fid
-            run = build_flight_run(
-                spec,
-                fid,
-                self.data.recording_path(rid),
-                wall_s=self.loop.now(),
-                flush_period_s=self.settings.recording_flush_period_s,
-                extra_meta={"mission_id": mission_id},
+            self._check_flight_limit()
+            return self._launch(new_id("f"), spec, mission_id, new_row=True)
+
+    def _check_flight_limit(self) -> None:
+        n = self._active_flights() + len(self._planning)
+        if n >= self.settings.max_concurrent_flights:
+            raise LimitError(
+                f"{self.settings.max_concurrent_flights} flights are flying already "
+                "(max_concurrent_flights)",
+                status=429,
             )
+
+    def _start_when_planned(self, fid: str, spec: FlightSpec, mission_id: str) -> None:
+        """Planning thread of a ``planning`` flight: plan (or wait for the plan), then fly."""
+        try:
+            plan_for(spec)
+            with self._lock:
+                self._planning.pop(fid, None)
+                self._launch(fid, spec, mission_id, new_row=False)
+        except Exception as e:  # the flight row says why; the thread must not die silently
+            self._planning.pop(fid, None)
+            reason = e.message if isinstance(e, ServiceError) else str(e)
+            log.warning("flight %s: planning failed: %s", fid, reason)
+            self.flights.update(
+                fid, state="aborted", crash_reason=f"planning failed: {reason}",
+                ended_unix_s=time.time(),
+            )  # fmt: skip
+
+    def _launch(
+        self, fid: str, spec: FlightSpec, mission_id: str, *, new_row: bool
+    ) -> dict[str, Any]:
+        """Build the run of flight ``fid`` and add it to the loop (the caller holds _lock)."""
+        rid = fid
+        run = build_flight_run(
+            spec,
+            fid,
+            self.data.recording_path(rid),
+            wall_s=self.loop.now(),
+            flush_period_s=self.settings.recording_flush_period_s,
+            extra_meta={"mission_id": mission_id},
+        )
+        if new_row:
             self.flights.add(
                 id=fid,
                 mission_id=mission_id,
@@ -381,9 +433,11 @@ class TwinService:
                 recording_id=rid,
                 duration_s=run.duration_s,
             )
-            self.recordings.add(rid, fid, spec.airframe, spec.mission.name)
-            self._keep(run)
-            self.loop.add(run)
+        else:
+            self.flights.update(fid, state="flying", recording_id=rid, duration_s=run.duration_s)
+        self.recordings.add(rid, fid, spec.airframe, spec.mission.name)
+        self._keep(run)
+        self.loop.add(run)
         return self.flight_status(fid)
 
     def _keep(self, run: Run) -> None:
@@ -409,8 +463,14 @@ class TwinService:
     def _run(self, flight_id: str) -> Run:
         run = self._runs.get(flight_id)
         if run is None:
-            if self.flights.get(flight_id) is None:
+            row = self.flights.get(flight_id)
+            if row is None:
                 raise NotFoundError(f"no flight with id {flight_id!r}", field="flight_id")
+            if row["state"] == "planning":
+                raise TemporaryConflictError(
+                    f"flight {flight_id!r} is still being planned; retry shortly",
+                    field="flight_id",
+                )
             raise ConflictError(
                 f"flight {flight_id!r} is not running in this server (it has ended)",
                 field="flight_id",
@@ -506,10 +566,12 @@ class TwinService:
         return self.flight_status(flight_id)
 
     def _reference_now(
-        self, flight_id: str, refusal: str
+        self, flight_id: str, refusal: str, action: str = "re-plan"
     ) -> tuple[FlightRun, int, Any, Any, Any, float, int]:
-        """(run, k0, p, v, a, psi, phase) of the reference at the flight's current step;
-        ``refusal`` is the message for a replay, which cannot be re-planned."""
+        """(run, k0, p, v, a, psi, phase) of the reference at the step a re-plan starts
+        (:meth:`~sim.airframes.base.Session.replan_step`: now, or a few control periods
+        ahead); ``refusal`` is the message for a replay, which cannot be re-planned. A
+        session that cannot re-plan now is a 409 (TemporaryConflictError) with its reason."""
         run = self._live(flight_id)
         if not isinstance(run, FlightRun):
             raise ConflictError(refusal, field="flight_id")
@@ -521,19 +583,37 @@ class TwinService:
             )
         s = run.session
         with self.loop.lock:
-            k0 = min(s.k, s.n_ctrl - 1)
+            try:
+                k0 = min(s.replan_step(action), s.n_ctrl - 1)
+            except ReplanRefusedError as e:
+                run.refusal = str(e)
+                raise TemporaryConflictError(str(e), field="flight_id") from None
             p0, v0, a0, psi, phase = s.reference_sample(k0)
         return run, k0, p0, v0, a0, psi, phase
 
+    def _replace(self, run: FlightRun, ref: ReferenceTrajectory, k0: int) -> None:
+        """Install ``ref`` from step ``k0`` (the caller holds the loop lock); a session that
+        refuses (the loop flew past a wing-borne boundary meanwhile) is a 409."""
+        try:
+            run.replace_reference(ref, k0)
+        except ReplanRefusedError as e:
+            run.refusal = str(e)
+            raise TemporaryConflictError(str(e), field="flight_id") from None
+        run.refusal = None
+
     def land_now(self, flight_id: str) -> dict[str, Any]:
         """Replace the rest of the flight by a smooth stop and a vertical landing."""
-        run, k0, p0, v0, a0, psi, phase = self._reference_now(flight_id, "a replay cannot land")
+        run, k0, p0, v0, a0, psi, phase = self._reference_now(
+            flight_id, "a replay cannot land", "land now"
+        )
         s = run.session
         if phase in (PHASE_LANDING, PHASE_LANDED) or run.landing_now:
             return self.flight_status(flight_id)  # already on its way down
         stored = self.missions.get(self.flights.get(flight_id)["mission_id"])  # type: ignore[index]
         content = stored["content"] if stored else {}
-        m = validate_mission_data(content) if content else LineMission()
+        # the Chapter 5 scenarios of the delta wing have no landing parameters: the line's
+        stored_m = validate_stored_mission(content) if content else LineMission()
+        m = stored_m if isinstance(stored_m, FlightMission) else LineMission()
         rest = s.params.envelope.rest_height_m
         if phase == PHASE_GROUND:
             from sim.trajectory.reference import hold
@@ -549,7 +629,7 @@ class TwinService:
                 rate_hz=1.0 / s.dt_s,
             )  # fmt: skip
         with self.loop.lock:
-            run.replace_reference(ref, k0)
+            self._replace(run, ref, k0)
             run.landing_now = True
         self.flights.update(flight_id, state="landing", duration_s=run.duration_s)
         return self.flight_status(flight_id)
@@ -562,7 +642,7 @@ class TwinService:
         MAVLink return/reposition/orbit of server/mavlink/divert.py). Refused on the ground,
         while landing, or if it does not fit in the steps the flight has left."""
         run, k0, p0, v0, a0, psi, phase = self._reference_now(
-            flight_id, "a replay cannot be re-planned"
+            flight_id, "a replay cannot be re-planned", "divert"
         )
         s = run.session
         if phase in (PHASE_GROUND, PHASE_LANDING, PHASE_LANDED) or run.landing_now:
@@ -578,7 +658,7 @@ class TwinService:
                     f"{(s.n_ctrl - s.k) * s.dt_s:.0f} s this flight has left",
                     field="command",
                 )
-            run.replace_reference(ref, k0)
+            self._replace(run, ref, k0)
         self.flights.update(flight_id, duration_s=run.duration_s)
         return self.flight_status(flight_id)
 
