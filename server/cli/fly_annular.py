@@ -7,7 +7,13 @@ from pathlib import Path
 from typing import Any, cast
 
 from missions.schema import TurbineInspectionMission
-from server.cli.fly_common import FlyRequest, default_out_dir, finish_fly, write_fly_recording
+from server.cli.fly_common import (
+    FlyRequest,
+    crash_verdict,
+    default_out_dir,
+    finish_fly,
+    write_fly_recording,
+)
 from server.cli.fly_turbine import TurbineVehicle, turbine_report
 from server.cli.output import human_console
 from sim.annular.params import AnnularParams
@@ -95,6 +101,7 @@ def run_fly_annular(r: FlyRequest) -> dict[str, Any]:
         "wind_observer": r.wind_observer,
         "controller": r.controller,
         **primary.metrics,
+        **crash_verdict(r.airframe, primary),
     }
     params = cast(AnnularParams, primary.airframe)  # fly_path: the delta wing flies fly_delta
     t1 = table1_check(params)

@@ -93,6 +93,36 @@ def write_fly_recording(
     return write_recording(path, meta, res.columns)
 
 
+def crash_verdict(airframe: str, flight: Flight) -> dict[str, Any]:
+    """The wind-envelope verdict of ``flight``, the keys ``twin campaign --json`` gives each
+    crashed run (docs/envelope.md, :func:`sim.envelope.verdict.classify`): ``envelope_verdict``
+    (``inside_envelope``: the controller's crash; ``outside_envelope``: the air exceeded the
+    envelope within 5 s before it), when and by what, the actuator limit saturated most in
+    the last 2 s, the peak wind and gust (m/s) with their times (s). A flight that did not
+    crash: ``envelope_verdict`` None and nothing else."""
+    from server.campaign.worker import envelope_verdict
+
+    return envelope_verdict(airframe, flight)
+
+
+def crash_line(s: dict[str, Any]) -> str | None:
+    """One line on why a flight crashed, from the keys of :func:`crash_verdict`; None if
+    it did not crash (or the summary has no verdict)."""
+    v = s.get("envelope_verdict")
+    if not s.get("crashed") or v is None:
+        return None
+    why = "the air exceeded the envelope" if v == "outside_envelope" else "a controller failure"
+    at = s.get("envelope_exceeded_at_s")
+    exceeded = f" at {at:.2f} s ({s.get('envelope_exceeded_by')})" if at is not None else ""
+    nan = float("nan")
+    return (
+        f"crash at {s.get('crash_t_s', nan):.2f} s in phase {s.get('crash_phase')}: "
+        f"{v} ({why}{exceeded}); saturated most in the last 2 s: {s.get('saturated_limit')} "
+        f"{100.0 * float(s.get('saturated_fraction') or 0.0):.0f} %; peak wind "
+        f"{s.get('peak_wind_mps', nan):.2f} m/s at {s.get('peak_wind_t_s', nan):.2f} s"
+    )
+
+
 def finish_fly(
     console: Console, out: Path, summary: dict[str, Any], recording: Path, report: Path
 ) -> dict[str, Any]:
@@ -120,4 +150,7 @@ def print_fly_summary(console: Console, s: dict[str, Any]) -> None:
     if "comparison" in s:
         for k, v in s["comparison"].items():
             console.print(f"comparison {k}: {v}")
+    line = crash_line(s)
+    if line is not None:
+        console.print(line, markup=False, highlight=False)
     console.print(f"report: {s['report']}")

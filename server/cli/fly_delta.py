@@ -6,7 +6,13 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any, cast
 
-from server.cli.fly_common import FlyRequest, default_out_dir, finish_fly, write_fly_recording
+from server.cli.fly_common import (
+    FlyRequest,
+    crash_verdict,
+    default_out_dir,
+    finish_fly,
+    write_fly_recording,
+)
 from server.cli.fly_turbine import TurbineVehicle, turbine_report
 from server.cli.output import human_console
 from sim.delta.params import DeltaParams
@@ -90,6 +96,7 @@ def run_fly_delta(r: FlyRequest) -> dict[str, Any]:
         "wind": wind.name if wind is not None else "calm",
         "body_frame": "FLU (x nose, y left, z top), W = ENU",
         **primary.metrics,
+        **crash_verdict("delta", primary),
     }
     if r.feedback:
         o = flights[1].metrics

@@ -67,6 +67,7 @@ def test_fly_json_summary_and_outputs(tmp_path: Path, mission):
     ):  # fmt: skip
         assert key in summary
     assert summary["crashed"] is False
+    assert summary["envelope_verdict"] is None  # a flight that did not crash has no verdict
     assert (tmp_path / "recording.csv").read_text().startswith("# twin-recording ")
     assert "<img" in (tmp_path / "report.html").read_text()
 
