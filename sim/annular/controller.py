@@ -24,6 +24,8 @@ from sim.annular.gust import (
     hover_accel_limits,
     landing_descent_floor,
     landing_vertical_reference,
+    takeoff_tilt_limit,
+    takeoff_vertical_reference,
 )
 from sim.annular.model import CONTROLLER_TWIN
 from sim.annular.motor import motor_control
@@ -59,6 +61,7 @@ CL_OMCMD = 12  # 12:12+n
 N_CL_BASE = 12
 
 PHASE_GROUND = 0
+PHASE_TAKEOFF = 1
 PHASE_LANDING = 5
 PHASE_LANDED = 6
 
@@ -119,6 +122,9 @@ def control_step(
     if G.ctrl == CONTROLLER_TWIN and phase == PHASE_LANDING:  # wait out gusts (gust.py)
         wh = math.hypot(cs[CS_WIND], cs[CS_WIND + 1])
         rz, rvz = landing_vertical_reference(M, G, xhat[2], rz, rvz, wh)
+    takeoff = G.ctrl == CONTROLLER_TWIN and phase == PHASE_TAKEOFF
+    if takeoff:  # no descent toward the ground while taking off (gust.py)
+        rz, rvz = takeoff_vertical_reference(xhat[2], rz, rvz)
     # (36) position PID
     ax = _pid_axis(G, cs, 0, ref_p[0] - xhat[0], ref_v[0] - xhat[3], dt)
     ay = _pid_axis(G, cs, 1, ref_p[1] - xhat[1], ref_v[1] - xhat[4], dt)
@@ -144,6 +150,8 @@ def control_step(
     if G.ctrl == CONTROLLER_TWIN:  # vertical before horizontal in hover (sim.annular.gust)
         wh = math.hypot(cs[CS_WIND], cs[CS_WIND + 1])
         ax, ay, az = hover_accel_limits(M, G, ax, ay, az, sp, wh)
+    if takeoff:  # the ring clear of the ground before any sideways correction (gust.py)
+        ax, ay, az = takeoff_tilt_limit(M, xhat[2], ax, ay, az)
     # air velocity of the reference: v_ref in still air (Sec. 3.3), v_ref - w_hat otherwise,
     # blended in with the reference speed (in hover the paper's no-wing solution is kept)
     sw = min(max((sp - G.wo_v0) / (G.wo_v1 - G.wo_v0), 0.0), 1.0)

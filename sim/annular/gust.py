@@ -157,3 +157,85 @@ def hover_accel_limits(
         ax *= s
         ay *= s
     return ax, ay, az
+
+
+TAKEOFF_GROUND_MARGIN_M = 0.05
+"""Take-off: the wing's lowest point stays at least this far above the ground (m)."""
+TAKEOFF_CLIMB_ACCEL_G = 0.3
+"""Take-off: while the ground-clearance tilt bound cuts the command, the commanded vertical
+acceleration is at least this many g (climb out of the ground layer)."""
+TAKEOFF_MIN_TILT_RAD = math.radians(3.0)
+"""Take-off: the ground-clearance tilt bound never goes below this (rad), so the small
+corrections of a calm take-off are not cut."""
+
+
+@nb.njit(cache=True)
+def ground_clearance_tilt_rad(M, z_m: float) -> float:
+    """Largest tilt (rad) at which every wing contact point of ``M.contact_pts`` stays
+    ``TAKEOFF_GROUND_MARGIN_M`` above flat ground with the c.o.m. at height ``z_m`` (m).
+
+    A point ``r_B`` at radial distance ``rho`` and axial offset ``r_z`` is, tilted by
+    ``theta`` about the worst horizontal axis, at ``z + r_z cos(theta) - rho sin(theta)``;
+    the bound is searched on a 1 deg grid from 0 to 85 deg (at least
+    ``TAKEOFF_MIN_TILT_RAD``). Found on `moderate` seeds 34, 50, 99: a take-off in 7-9 m/s of
+    wind tilted 35 deg at 0.3 m height and touched the ground with the ring (hard impact).
+    """
+    best = TAKEOFF_MIN_TILT_RAD
+    for k in range(86):
+        th = math.radians(float(k))
+        c = math.cos(th)
+        s = math.sin(th)
+        low = 1e9
+        for j in range(M.contact_pts.shape[0]):
+            rho = math.hypot(M.contact_pts[j, 0], M.contact_pts[j, 1])
+            zj = M.contact_pts[j, 2] * c - rho * s
+            if zj < low:
+                low = zj
+        if z_m + low < TAKEOFF_GROUND_MARGIN_M:
+            break
+        best = max(best, th)
+    return best
+
+
+@nb.njit(cache=True)
+def takeoff_vertical_reference(
+    z_m: float, ref_z_m: float, ref_vz_mps: float
+) -> tuple[float, float]:
+    """Gust-aware take-off: the vertical reference (m, m/s) the position PID (36) tracks.
+
+    The vehicle never descends toward the ground while it takes off: one that the rotors'
+    spin-up lifted above its reference holds its height (``ref_z`` raised to ``z``, the
+    reference's climb rate not below 0) until the reference catches up. `moderate` seed 34
+    descended at 0.36 m/s from 0.3 m, tilted 35 deg, into the ground.
+    """
+    if ref_z_m < z_m:
+        return z_m, max(ref_vz_mps, 0.0)
+    return ref_z_m, ref_vz_mps
+
+
+@nb.njit(cache=True)
+def takeoff_tilt_limit(
+    M, z_m: float, ax: float, ay: float, az: float
+) -> tuple[float, float, float]:
+    """Gust-aware take-off: climb clear of the ground before correcting sideways.
+
+    The commanded horizontal acceleration (m/s^2, W) is scaled so that the thrust
+    direction ``a + g e_z`` tilts at most :func:`ground_clearance_tilt_rad` at the height
+    ``z_m``: the ring cannot touch the ground; the wind may blow the vehicle downwind until
+    it is clear, and the position PID (36) brings it back from there. While that bound cuts
+    the command, the vertical acceleration is at least ``TAKEOFF_CLIMB_ACCEL_G`` g, so the
+    vehicle climbs out of the ground layer instead of skimming it (`moderate` seed 34,
+    bounded alone: 3.3 m/s of drift at 0.12 m height in a 1.8 m/s downdraft, the trailing
+    edge hit the ground). Returns the limited (ax, ay, az).
+    """
+    tilt_max = ground_clearance_tilt_rad(M, z_m)
+    ah = math.sqrt(ax * ax + ay * ay)
+    ah_max = max(az + M.g, 0.0) * math.tan(tilt_max)
+    if ah > ah_max:
+        az = max(az, TAKEOFF_CLIMB_ACCEL_G * M.g)
+        ah_max = (az + M.g) * math.tan(tilt_max)
+        if ah > ah_max:
+            s = ah_max / ah
+            ax *= s
+            ay *= s
+    return ax, ay, az

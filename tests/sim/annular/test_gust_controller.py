@@ -154,3 +154,76 @@ def test_fly_refuses_a_controller_of_another_airframe() -> None:
     )  # fmt: skip
     assert r.returncode == 2
     assert "field 'controller'" in r.stderr and "Traceback" not in r.stderr
+
+
+def _lowest_point_m(z_m: float, tilt_rad: float, axis_deg: float) -> float:
+    """Height (m) of the lowest wing contact point of white with the c.o.m. at ``z_m``,
+    tilted by ``tilt_rad`` about the horizontal axis at ``axis_deg`` (a rotation matrix,
+    independent of the controller's closed form)."""
+    from scipy.spatial.transform import Rotation
+
+    a = math.radians(axis_deg)
+    R = Rotation.from_rotvec(tilt_rad * np.array([math.cos(a), math.sin(a), 0.0])).as_matrix()
+    pts = white().contact_points_B_m @ R.T
+    return z_m + float(pts[:, 2].min())
+
+
+def test_ground_clearance_tilt_by_hand() -> None:
+    from sim.annular.gust import TAKEOFF_GROUND_MARGIN_M, ground_clearance_tilt_rad
+
+    p = white()
+    r, c = 0.5 * p.wing_diameter_m, p.wing_chord_m
+    # the trailing edge (0.75 c behind the c.o.m.) of a ring of radius r tilted 30 deg in its
+    # own plane is 0.75 c cos 30 + r sin 30 below the c.o.m.: that height plus the margin
+    # allows 30 deg (to the 1 deg grid of the search), 1 cm less does not
+    z30 = TAKEOFF_GROUND_MARGIN_M + 0.75 * c * math.cos(math.radians(30)) + r * 0.5
+    assert math.degrees(ground_clearance_tilt_rad(M, z30 + 1e-9)) == pytest.approx(30.0)
+    assert math.degrees(ground_clearance_tilt_rad(M, z30 - 0.01)) < 30.0
+    # standing on the ground: only the 3 deg floor; high up: the 85 deg end of the grid
+    assert math.degrees(ground_clearance_tilt_rad(M, p.rest_height_m)) == pytest.approx(3.0)
+    assert math.degrees(ground_clearance_tilt_rad(M, 2.0)) == pytest.approx(85.0)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.floats(0.2, 0.8), st.floats(0.0, 360.0))
+def test_ground_clearance_tilt_keeps_the_ring_off_the_ground(z: float, axis: float) -> None:
+    from sim.annular.gust import TAKEOFF_GROUND_MARGIN_M, ground_clearance_tilt_rad
+
+    th = ground_clearance_tilt_rad(M, z)
+    if th > math.radians(3.0):  # above the floor the bound is a real clearance
+        assert _lowest_point_m(z, th, axis) >= TAKEOFF_GROUND_MARGIN_M - 1e-9
+
+
+def test_takeoff_limits_by_hand() -> None:
+    from sim.annular.gust import (
+        TAKEOFF_CLIMB_ACCEL_G,
+        ground_clearance_tilt_rad,
+        takeoff_tilt_limit,
+        takeoff_vertical_reference,
+    )
+
+    # lifted 0.2 m above a reference at 0.1 m that climbs at 0.3 m/s: hold the height
+    assert takeoff_vertical_reference(0.3, 0.1, 0.3) == (0.3, 0.3)
+    assert takeoff_vertical_reference(0.3, 0.1, -0.5) == (0.3, 0.0)
+    assert takeoff_vertical_reference(0.3, 0.5, 1.0) == (0.5, 1.0)  # below it: unchanged
+    # 0.3 m up, 6 m/s^2 sideways asked: a_z is raised to 0.3 g and the thrust direction
+    # tilts exactly the clearance bound, the direction of the command kept
+    th = ground_clearance_tilt_rad(M, 0.3)
+    ax, ay, az = takeoff_tilt_limit(M, 0.3, 6.0, -6.0, 0.0)
+    assert az == pytest.approx(TAKEOFF_CLIMB_ACCEL_G * g)
+    assert math.atan2(math.hypot(ax, ay), az + g) == pytest.approx(th)
+    assert ay / ax == pytest.approx(-1.0)
+    # a command inside the bound is not touched (a calm take-off)
+    assert takeoff_tilt_limit(M, 0.3, 0.01, 0.0, 0.2) == (0.01, 0.0, 0.2)
+
+
+def test_moderate_takeoff_in_a_crosswind_clears_the_ground() -> None:
+    # `moderate` seed 34 (200-seed campaign before the gust-aware take-off): 7-8 m/s of
+    # wind at take-off; the vehicle tilted 35 deg at 0.3 m height and hit the ground at
+    # 1.56 s. With the ground-clearance tilt bound and the climb it must leave the ground
+    # layer (above 1 m within 3 s) and fly the line to its landing
+    f = fly(LINE, "white", seed=34, wind=load_scenario("moderate"))
+    c = f.result.columns
+    t, z = np.asarray(c["t_s"]), np.asarray(c["p_W_m_z"])
+    assert np.nanmax(z[t <= 3.0]) > 1.0
+    assert not f.metrics["crashed"]
