@@ -153,8 +153,18 @@ def control_step(
     if takeoff:  # the ring clear of the ground before any sideways correction (gust.py)
         ax, ay, az = takeoff_tilt_limit(M, xhat[2], ax, ay, az)
     # air velocity of the reference: v_ref in still air (Sec. 3.3), v_ref - w_hat otherwise,
-    # blended in with the reference speed (in hover the paper's no-wing solution is kept)
-    sw = min(max((sp - G.wo_v0) / (G.wo_v1 - G.wo_v0), 0.0), 1.0)
+    # blended in with the reference speed (paper: in hover the no-wing solution is kept);
+    # the twin blends with the estimated airspeed |v_ref - w_hat|, so a hover in a steady
+    # wind allocates the wing's force instead of leaving it to the clamped PID (36)
+    # (docs/controller.md, item 5: the turbine inspection drifted 46 m downwind)
+    sp_blend = sp
+    if G.ctrl == CONTROLLER_TWIN:
+        sp_blend = math.sqrt(
+            (ref_v[0] - cs[CS_WIND]) ** 2
+            + (ref_v[1] - cs[CS_WIND + 1]) ** 2
+            + (ref_v[2] - cs[CS_WIND + 2]) ** 2
+        )
+    sw = min(max((sp_blend - G.wo_v0) / (G.wo_v1 - G.wo_v0), 0.0), 1.0)
     v_ref = (
         ref_v[0] - sw * cs[CS_WIND],
         ref_v[1] - sw * cs[CS_WIND + 1],
