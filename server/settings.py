@@ -46,10 +46,24 @@ class TwinSettings(BaseSettings):
     max_mission_duration_s: float = Field(
         default=3600.0, gt=0.0, description="Longest compiled mission reference, s."
     )
-    max_concurrent_flights: int = Field(default=4, ge=1, description="Flights flying at once.")
+    max_concurrent_flights: int = Field(
+        default=24,
+        ge=1,
+        description="Live flights flying at once (a fleet: each vehicle is one flight).",
+    )
     max_campaign_runs: int = Field(default=1000, ge=1, description="Runs per campaign.")
     tick_period_s: float = Field(
         default=0.004, gt=0.0, le=0.05, description="Wake-up period of the real-time loop, s."
+    )
+    fleet_tick_period_s: float = Field(
+        default=0.008,
+        gt=0.0,
+        le=0.05,
+        description="Wake-up period of the real-time loop while more than "
+        "fleet_threshold_runs runs are active, s (fewer, larger steps per run).",
+    )
+    fleet_threshold_runs: int = Field(
+        default=4, ge=1, description="Active runs above which fleet_tick_period_s applies."
     )
     max_catch_up_s: float = Field(
         default=0.25,
@@ -86,6 +100,13 @@ class TwinSettings(BaseSettings):
         default=None,
         pattern=r"^[0-9a-fA-F]{64}$",
         description="MAVLink 2 signing key, 64 hex digits; when set, unsigned packets are refused.",
+    )
+    mavlink_standing_systems: int = Field(
+        default=0,
+        ge=0,
+        le=249,
+        description="Idle MAVLink systems 2..N+1 beside system 1, each flown from a ground "
+        "station (every live flight is its own system anyway).",
     )
     home_lat_deg: float = Field(default=47.397742, ge=-90.0, le=90.0, description="Home latitude.")
     home_lon_deg: float = Field(

@@ -9,6 +9,10 @@ time minus scaled wall time) right after stepping. If a run ever falls more than
 ``skipped_steps`` rather than replayed in a burst. Runs at ``speed_factor = None`` (as fast
 as possible) get ``afap_chunk_s`` of sim time per tick.
 
+Lag samples go into :class:`~server.realtime.lag_histogram.LagHistogram` (fixed memory,
+exact counts over the whole run: a fleet of 20 flights takes 5000 samples a second), and
+each run's steps, skipped steps and largest lag are kept per run (``per_run``).
+
 Other threads (REST handlers, the viewer, MAVLink) change runs only while holding
 :attr:`RealtimeLoop.lock`, which the thread holds while it steps; they never step runs
 themselves. The thread never touches the network.
@@ -16,18 +20,15 @@ themselves. The thread never touches the network.
 
 from __future__ import annotations
 
-import collections
 import logging
 import threading
 from collections.abc import Callable
 from typing import Any, Protocol
 
-import numpy as np
-
 from server.realtime.clock import WALL_CLOCK, Clock, RunClock
+from server.realtime.lag_histogram import LagHistogram
 
 log = logging.getLogger("twin.realtime")
-_LAG_SAMPLES = 200_000
 
 
 class Run(Protocol):
@@ -62,28 +63,32 @@ class LoopStats:
         self.skipped_steps = 0
         self.late_ticks = 0
         self.max_tick_work_ms = 0.0
-        self.lag_ms: collections.deque[float] = collections.deque(maxlen=_LAG_SAMPLES)
-        self.wake_lag_ms: collections.deque[float] = collections.deque(maxlen=_LAG_SAMPLES)
+        self.lag_ms = LagHistogram()
+        self.wake_lag_ms = LagHistogram()
+        self.per_run: dict[str, dict[str, float]] = {}
+
+    def run_stats(self, run_id: str) -> dict[str, float]:
+        """The counters of one run (created on first use)."""
+        r = self.per_run.get(run_id)
+        if r is None:
+            r = self.per_run[run_id] = {"steps": 0, "skipped_steps": 0, "lag_max_ms": 0.0}
+        return r
 
     def summary(self) -> dict[str, Any]:
-        """Statistics with units in the names (percentiles of |lag|)."""
-        lag = np.abs(np.array(self.lag_ms)) if self.lag_ms else np.zeros(0)
-        wake = np.abs(np.array(self.wake_lag_ms)) if self.wake_lag_ms else np.zeros(0)
-
-        def pct(a: np.ndarray, q: float) -> float | None:
-            return float(np.percentile(a, q)) if a.size else None
-
+        """Statistics with units in the names (percentiles of |lag|, per-run counters)."""
+        lag, wake = self.lag_ms, self.wake_lag_ms
         return {
             "ticks": self.ticks,
             "steps": self.steps,
             "skipped_steps": self.skipped_steps,
             "late_ticks": self.late_ticks,
-            "lag_samples": int(lag.size),
-            "lag_p50_ms": pct(lag, 50),
-            "lag_p99_ms": pct(lag, 99),
-            "lag_max_ms": float(lag.max()) if lag.size else None,
-            "wake_lag_p99_ms": pct(wake, 99),
+            "lag_samples": lag.n,
+            "lag_p50_ms": lag.percentile(50),
+            "lag_p99_ms": lag.percentile(99),
+            "lag_max_ms": lag.max_ms if lag.n else None,
+            "wake_lag_p99_ms": wake.percentile(99),
             "max_tick_work_ms": self.max_tick_work_ms,
+            "runs": {k: dict(v) for k, v in self.per_run.items()},
         }
 
 
@@ -98,6 +103,14 @@ class RealtimeLoop:
         Largest lag, s, the loop catches up on; beyond it steps are dropped and counted.
     afap_chunk_s : float
         Sim time per tick given to as-fast-as-possible runs, s.
+    fleet_tick_period_s : float, optional
+        Wake-up period, s, while more than ``fleet_threshold_runs`` runs are active (a
+        fleet): each run then takes more steps per call, which halves the per-call Python
+        cost (the compiled kernel's dispatch, the bookkeeping) at 8 ms; the lag measured
+        after stepping is unchanged, the wake lag grows by the difference. ``None``: always
+        ``tick_period_s``.
+    fleet_threshold_runs : int
+        Active runs above which ``fleet_tick_period_s`` applies.
     on_finished : callable, optional
         Called (outside the lock, on the loop thread) with each run that finished.
     clock : Clock, optional
@@ -113,9 +126,13 @@ class RealtimeLoop:
         afap_chunk_s: float = 0.5,
         on_finished: Callable[[Any], None] | None = None,
         clock: Clock = WALL_CLOCK,
+        fleet_tick_period_s: float | None = None,
+        fleet_threshold_runs: int = 4,
     ) -> None:
         self.clock = clock
         self.tick_period_s = tick_period_s
+        self.fleet_tick_period_s = fleet_tick_period_s
+        self.fleet_threshold_runs = fleet_threshold_runs
         self.max_catch_up_s = max_catch_up_s
         self.afap_chunk_s = afap_chunk_s
         self.on_finished = on_finished
@@ -159,12 +176,20 @@ class RealtimeLoop:
         """Current time of the loop's clock, s."""
         return self.clock.now()
 
+    def period_s(self) -> float:
+        """The wake-up period for the runs active now, s."""
+        fleet = self.fleet_tick_period_s
+        if fleet is not None and len(self._runs) > self.fleet_threshold_runs:
+            return max(self.tick_period_s, fleet)
+        return self.tick_period_s
+
     # ------------------------------------------------------------------ thread
     def _main(self) -> None:
         period = self.tick_period_s
         next_wake = self.clock.now()
         while not self._stop.is_set():
             woke = self.clock.now()
+            period = self.period_s()
             if woke - next_wake > period:
                 self.stats.late_ticks += 1
             try:
@@ -194,29 +219,40 @@ class RealtimeLoop:
         directly after advancing the clock."""
         finished: list[Run] = []
         st = self.stats
+        now_fn = self.clock.now
         with self.lock:
             st.ticks += 1
             for run in list(self._runs.values()):
                 clk = run.clock
+                rs = st.run_stats(run.run_id)
                 if clk.paused:
                     pass
                 elif clk.speed_factor is None:
-                    st.steps += run.advance(max(1, round(self.afap_chunk_s / clk.dt_s)))
+                    n = run.advance(max(1, round(self.afap_chunk_s / clk.dt_s)))
+                    st.steps += n
+                    rs["steps"] += n
                 else:
-                    now = self.clock.now()
+                    now = now_fn()
                     k = run.k
-                    st.wake_lag_ms.append(clk.lag_s(now, k) * 1e3)
+                    st.wake_lag_ms.add(clk.lag_s(now, k) * 1e3)
                     due = clk.due(now, k)
                     limit = max(1, round(self.max_catch_up_s * clk.speed_factor / clk.dt_s))
                     dropped = max(0, due - limit)
-                    st.steps += run.advance(due - dropped)
-                    after = self.clock.now()
+                    n = run.advance(due - dropped)
+                    st.steps += n
+                    rs["steps"] += n
+                    after = now_fn()
+                    k = run.k
                     if dropped:
                         st.skipped_steps += dropped
-                        clk.drop(after, run.k)
+                        rs["skipped_steps"] += dropped
+                        clk.drop(after, k)
                     if not run.finished:
-                        st.lag_ms.append(clk.lag_s(after, run.k) * 1e3)
-                run.after_tick(self.clock.now())
+                        lag_ms = abs(clk.lag_s(after, k) * 1e3)
+                        st.lag_ms.add(lag_ms)
+                        if lag_ms > rs["lag_max_ms"]:
+                            rs["lag_max_ms"] = lag_ms
+                run.after_tick(now_fn())
                 if run.finished:
                     self._runs.pop(run.run_id, None)
                     finished.append(run)

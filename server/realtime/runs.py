@@ -9,6 +9,11 @@ passed or :data:`MAX_UNFLUSHED_SIM_S` of sim time is pending (and at the end), s
 server loses at most that much of the flight. A
 :class:`ReplayRun` walks the rows of a stored recording on the same clock. Both expose
 :meth:`telemetry`, the snapshot of their latest row (:mod:`server.realtime.snapshot`).
+
+Many consumers read the same flight (the console at 60 Hz, MAVLink, REST, WebSockets) and
+a fleet has many flights, so a :class:`FlightRun` builds the snapshot once per recorded
+row (100 Hz) and hands out copies. Runs started in the same instant would all flush in the
+same tick; ``flush_phase_s`` staggers them over the flush period.
 """
 
 from __future__ import annotations
@@ -50,6 +55,8 @@ class FlightRun:
         Wall time between recording flushes, s.
     airframe : Airframe, optional
         The airframe flown (what can be asked of it: re-planning, MAVLink identity).
+    flush_phase_s : float
+        Offset of this run's flushes within the flush period, s (0 <= phase < period).
     """
 
     kind = "flight"
@@ -64,6 +71,7 @@ class FlightRun:
         phase_names: Mapping[int, str],
         flush_period_s: float = 0.25,
         airframe: Airframe | None = None,
+        flush_phase_s: float = 0.0,
     ) -> None:
         self.run_id = run_id
         self.session = session
@@ -78,7 +86,10 @@ class FlightRun:
         self.closed = False
         self._rows_written = 0
         self._last_flush_s = -np.inf
+        self._flush_phase_s = float(flush_phase_s)
         self._row_period_s = session.rec_every * session.dt_s
+        self._snap_rows = -1
+        self._snap: dict[str, Any] = {}
 
     # ------------------------------------------------------------------ loop side
     @property
@@ -102,6 +113,8 @@ class FlightRun:
 
     def after_tick(self, wall_s: float) -> None:
         pending_s = (self.session.rows_recorded - self._rows_written) * self._row_period_s
+        if self._last_flush_s == -np.inf:  # first tick: flush once the phase has passed
+            self._last_flush_s = wall_s - self.flush_period_s + self._flush_phase_s
         if (
             self.finished
             or wall_s - self._last_flush_s >= self.flush_period_s
@@ -151,9 +164,16 @@ class FlightRun:
         return self._rows_written
 
     def telemetry(self) -> dict[str, Any]:
-        snap = make_snapshot(self.session.latest(), self.session.params.n_rotors, self.phase_names)
-        snap["regime"] = self.session.regime() if snap.get("t_s") is not None else None
-        return snap
+        """Snapshot of the latest recorded row (a fresh top-level dict; built once per row,
+        the regime read when the row is first asked for)."""
+        rows = self.session.rows_recorded
+        if rows != self._snap_rows:
+            snap = make_snapshot(
+                self.session.latest(), self.session.params.n_rotors, self.phase_names
+            )
+            snap["regime"] = self.session.regime() if snap.get("t_s") is not None else None
+            self._snap, self._snap_rows = snap, rows
+        return dict(self._snap)
 
 
 def _slice_reference(ref: ReferenceTrajectory, start: int) -> ReferenceTrajectory:

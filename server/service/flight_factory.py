@@ -221,6 +221,7 @@ def build_flight_run(
     wall_s: float,
     flush_period_s: float,
     extra_meta: dict[str, Any] | None = None,
+    flush_phase_s: float = 0.0,
 ) -> FlightRun:
     """Plan, create the session and the streaming recording, and wrap them in a run."""
     af, plan, scenario = plan_for(spec)
@@ -269,5 +270,5 @@ def build_flight_run(
     clock = RunClock(session.dt_s, wall_s, 0, spec.speed_factor)
     return FlightRun(
         flight_id, session, writer, len(ref), clock, ref.phase_names,
-        flush_period_s=flush_period_s, airframe=af,
+        flush_period_s=flush_period_s, airframe=af, flush_phase_s=flush_phase_s,
     )  # fmt: skip

@@ -83,6 +83,9 @@ log = logging.getLogger("twin.service")
 Run = FlightRun | ReplayRun
 WARM_UP_WAIT_S = 300.0
 _KEEP_FINISHED = 8  # ended runs kept in memory for their last telemetry
+FLUSH_PHASES = 8
+"""Flush offsets flights are spread over (:meth:`TwinService._flush_phase_s`)."""
+_HEALTH_MEMO_SIZE = 256
 
 
 class TwinService:
@@ -112,8 +115,12 @@ class TwinService:
             settings.max_catch_up_s,
             on_finished=self._on_finished,
             clock=clock,
+            fleet_tick_period_s=settings.fleet_tick_period_s,
+            fleet_threshold_runs=settings.fleet_threshold_runs,
         )
         self._runs: dict[str, Run] = {}
+        self._started = 0
+        self._health_memo: dict[str, tuple[int, Any]] = {}
         self._lock = threading.RLock()
         self.started_unix_s = time.time()
         self.ready = False
@@ -367,6 +374,7 @@ class TwinService:
                 wall_s=self.loop.now(),
                 flush_period_s=self.settings.recording_flush_period_s,
                 extra_meta={"mission_id": mission_id},
+                flush_phase_s=self._flush_phase_s(),
             )
             self.flights.add(
                 id=fid,
@@ -385,6 +393,14 @@ class TwinService:
             self._keep(run)
             self.loop.add(run)
         return self.flight_status(fid)
+
+    def _flush_phase_s(self) -> float:
+        """Offset of the next flight's recording flushes: flights started together flush in
+        :data:`FLUSH_PHASES` different ticks, not all in one."""
+        self._started += 1
+        return (
+            (self._started % FLUSH_PHASES) * self.settings.recording_flush_period_s / (FLUSH_PHASES)
+        )
 
     def _keep(self, run: Run) -> None:
         self._runs[run.run_id] = run
@@ -587,8 +603,21 @@ class TwinService:
         is the EKF's health (:mod:`server.service.estimator_health`), null on the true state."""
         run = self._run(flight_id)
         snap = run.telemetry()
-        snap.update(flight_id=flight_id, state=run.state, estimator=run_estimator_health(run))
+        snap.update(flight_id=flight_id, state=run.state, estimator=self._health(run))
         return snap
+
+    def _health(self, run: Run) -> Any:
+        """The estimator health of ``run``'s latest row, computed once per row."""
+        key = getattr(getattr(run, "session", None), "rows_recorded", None)
+        memo = self._health_memo.get(run.run_id)
+        if key is not None and memo is not None and memo[0] == key:
+            return memo[1]
+        h = run_estimator_health(run)
+        if key is not None:
+            if len(self._health_memo) > _HEALTH_MEMO_SIZE:
+                self._health_memo.clear()
+            self._health_memo[run.run_id] = (key, h)
+        return h
 
     # ------------------------------------------------------------------ replay
     def start_replay(self, recording_id: str, speed_factor: float | None = 1.0) -> dict[str, Any]:

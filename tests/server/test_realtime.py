@@ -90,7 +90,10 @@ def test_loop_drops_exactly_the_steps_beyond_the_catch_up_after_a_stall() -> Non
     assert loop.stats.ticks == 200 and loop.stats.steps == run.k
     # after the drop the run is on its (re-anchored) clock again: no lag at all
     assert loop.stats.summary()["lag_samples"] == 200
-    assert list(loop.stats.lag_ms)[-1] == pytest.approx(0.0, abs=1e-9)
+    # every sample from tick 28 on is 0 (172 of 200): the median is in the histogram's bin
+    # below 1 us
+    assert loop.stats.summary()["lag_p50_ms"] <= 1e-3
+    assert loop.stats.per_run["fake"]["skipped_steps"] == 152
 
 
 def test_loop_on_its_clock_skips_nothing_and_tracks_the_clock_to_half_a_step() -> None:
@@ -108,8 +111,8 @@ def test_loop_on_its_clock_skips_nothing_and_tracks_the_clock_to_half_a_step() -
         elapsed = clock.now() - t0
         assert run.k == math.floor(elapsed / 0.002 + 0.5)  # rounding to nearest step
     assert loop.stats.skipped_steps == 0
-    lag = np.array(loop.stats.lag_ms)
-    assert lag.size == 400 and np.max(np.abs(lag)) <= 0.5 * 2.0 + 1e-9  # ms
+    lag = loop.stats.lag_ms
+    assert lag.n == 400 and lag.max_ms <= 0.5 * 2.0 + 1e-9  # ms
     assert run.flushes[-1] == clock.now()  # the run saw the loop clock's time
 
 
