@@ -8,7 +8,9 @@
 - :mod:`server.mavlink.mission_protocol`: upload/download/clear/set-current;
 - :mod:`server.mavlink.commands`: COMMAND_LONG / COMMAND_INT;
 - :mod:`server.mavlink.telemetry`: the streamed messages;
-- :mod:`server.mavlink.vehicle`: one vehicle system over the service layer;
+- :mod:`server.mavlink.vehicle`: one vehicle over the service layer;
+- :mod:`server.mavlink.system`: one MAVLink system (vehicle, protocols, stream);
+- :mod:`server.mavlink.fleet`: systems 2.., one per live flight;
 - :mod:`server.mavlink.tlog`: per-session ``.tlog`` files;
 - :mod:`server.mavlink.endpoint`: the UDP socket and its thread.
 """
@@ -33,6 +35,7 @@ def config_from_settings(settings: TwinSettings) -> EndpointConfig:
         signing_key=bytes.fromhex(key) if key else None,
         tlog_dir=settings.data_dir / "mavlink",
         airframe=settings.default_airframe,
+        standing_systems=settings.mavlink_standing_systems,
     )
 
 

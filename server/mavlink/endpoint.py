@@ -1,7 +1,10 @@
-"""The MAVLink 2 UDP endpoint: one thread, one socket, one vehicle, many ground stations.
+"""The MAVLink 2 UDP endpoint: one thread, one socket, many systems, many ground stations.
 
-System 1 is the vehicle ground stations fly; every other live flight of the server is
-shown as its own system (2, 3, ...; :mod:`server.mavlink.fleet`). Like PX4 SITL, the
+System 1 is the endpoint's own vehicle; every other live flight of the server is its own
+full system (2, 3, ...; :mod:`server.mavlink.fleet`, :mod:`server.mavlink.system`): its
+own HEARTBEAT, telemetry, mission protocol and commands. A message goes to the system its
+``target_system`` names (0, a broadcast, to system 1 only; an unknown id is counted in
+``unknown_target`` and dropped). Like PX4 SITL, the
 vehicle binds a local UDP port and sends its telemetry to the ground station port (14550)
 and the API-client port (14540) on the target host; any address that sends it a packet
 becomes a peer too and gets the same stream and the answers to its requests (several
@@ -34,13 +37,10 @@ from typing import Any, Final
 
 from pymavlink.dialects.v20 import ardupilotmega as mav
 
-from server.mavlink.commands import CommandHandler
-from server.mavlink.fleet import Fleet, Sink
+from server.mavlink.fleet import SystemRegistry
 from server.mavlink.frames import Home
-from server.mavlink.mission_protocol import MissionProtocol, Peer
-from server.mavlink.protocol_version import MSG_ID as PROTOCOL_VERSION_ID
-from server.mavlink.protocol_version import protocol_version
-from server.mavlink.telemetry import BUILDERS, DEFAULT_RATES_HZ
+from server.mavlink.mission_protocol import Peer
+from server.mavlink.system import FLEET_RATES_HZ, VehicleSystem
 from server.mavlink.tlog import TlogWriter
 from server.mavlink.vehicle import Vehicle
 from server.realtime.clock import WALL_CLOCK, Clock
@@ -51,13 +51,6 @@ TICK_S: Final = 0.01
 """Endpoint loop period (receive, timers, streaming), s."""
 PEER_TIMEOUT_S: Final = 30.0
 """A peer silent this long ends its session (its tlog is closed)."""
-CAPABILITIES: Final = (
-    mav.MAV_PROTOCOL_CAPABILITY_MISSION_INT
-    | mav.MAV_PROTOCOL_CAPABILITY_COMMAND_INT
-    | mav.MAV_PROTOCOL_CAPABILITY_MAVLINK2
-    | mav.MAV_PROTOCOL_CAPABILITY_PARAM_FLOAT
-    | mav.MAV_PROTOCOL_CAPABILITY_SET_ATTITUDE_TARGET
-)
 SIGNING_EPOCH_UNIX_S: Final = 1_420_070_400
 """MAVLink 2 signing timestamps count 10 us units from 2015-01-01."""
 
@@ -76,6 +69,8 @@ class EndpointConfig:
     tlog_dir: Path | None = None
     airframe: str = "white"
     speed_factor: float = 1.0
+    standing_systems: int = 0
+    """Idle systems 2..N+1 that exist from the start (flown from a ground station)."""
 
 
 @dataclass
@@ -109,15 +104,22 @@ class MavlinkEndpoint:
         self.vehicle = Vehicle(
             service, config.home, config.system_id, config.airframe, config.speed_factor, clock
         )
-        self._sink = Sink()
-        self.mav = mav.MAVLink(self._sink, srcSystem=config.system_id, srcComponent=1)
-        if config.signing_key is not None:
-            self._setup_signing(self.mav, sign=True)
-        self.missions = MissionProtocol(self.vehicle, self._send_to, self.note, clock)
-        self.commands = CommandHandler(self.vehicle, self.set_interval, self.send_now, self.note)
-        self.fleet = Fleet(service, config.home, lambda: self.vehicle.flight_id, clock)
-        self.intervals_s: dict[int, float] = {k: 1.0 / hz for k, hz in DEFAULT_RATES_HZ.items()}
-        self._next_s: dict[int, float] = {}
+        signing = (lambda m: self._setup_signing(m, sign=True)) if config.signing_key else None
+        self.system = VehicleSystem(
+            self.vehicle, self._send_raw, self._peers, clock, setup_signing=signing
+        )
+        self.mav = self.system.mav
+        self.missions = self.system.missions
+        self.commands = self.system.commands
+        self.intervals_s = self.system.intervals_s
+
+        def make_system(v: Vehicle) -> VehicleSystem:
+            return VehicleSystem(v, self._send_raw, self._peers, clock, FLEET_RATES_HZ, signing)
+
+        self.fleet = SystemRegistry(
+            service, config.home, lambda: self.vehicle.flight_id, make_system,
+            config.airframe, config.standing_systems, clock,
+        )  # fmt: skip
         self.sessions: dict[Peer, _Session] = {}
         self.targets: list[Peer] = [(config.target_host, p) for p in config.target_ports]
         self.stats = {
@@ -127,6 +129,7 @@ class MavlinkEndpoint:
             "rejected_signature": 0,
             "errors": 0,
             "commands": 0,
+            "unknown_target": 0,
         }
         self._sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self._sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
@@ -168,11 +171,6 @@ class MavlinkEndpoint:
         m.signing.sign_outgoing = sign
 
     # ------------------------------------------------------------------ sending
-    def _encode(self, msg: Any) -> bytes:
-        self._sink.buf = b""
-        self.mav.send(msg)
-        return self._sink.buf
-
     def _send_raw(self, data: bytes, peers: Iterable[Peer]) -> None:
         for peer in peers:
             try:
@@ -183,63 +181,28 @@ class MavlinkEndpoint:
             if s is not None and s.tlog is not None:
                 s.tlog.write(data)
 
-    def _send_to(self, msg: Any, peer: Peer) -> None:
-        self._send_raw(self._encode(msg), [peer])
-
     def _peers(self) -> list[Peer]:
         return list(dict.fromkeys([*self.targets, *self.sessions]))
 
     def broadcast(self, msg: Any) -> None:
-        self._send_raw(self._encode(msg), self._peers())
+        """A message from system 1 to every peer."""
+        self.system.broadcast(msg)
 
     def note(self, text: str, severity: int = mav.MAV_SEVERITY_INFO) -> None:
-        """STATUSTEXT to every peer."""
-        self.broadcast(mav.MAVLink_statustext_message(severity, text[:50].encode(), 0, 0))
+        """STATUSTEXT from system 1 to every peer."""
+        self.system.note(text, severity)
 
     def set_interval(self, msg_id: int, interval_us: float) -> bool:
-        if msg_id not in BUILDERS:
-            return False
-        if interval_us == -1:
-            self.intervals_s.pop(msg_id, None)
-        elif interval_us == 0:
-            hz = DEFAULT_RATES_HZ.get(msg_id)
-            if hz is None:
-                self.intervals_s.pop(msg_id, None)
-            else:
-                self.intervals_s[msg_id] = 1.0 / hz
-        elif interval_us > 0:
-            self.intervals_s[msg_id] = max(0.01, interval_us * 1e-6)
-        else:
-            return False
-        self._next_s.pop(msg_id, None)
-        return True
+        """SET_MESSAGE_INTERVAL of system 1."""
+        return self.system.set_interval(msg_id, interval_us)
 
     def send_now(self, msg_id: int, peer: Peer) -> bool:
-        if msg_id == mav.MAVLINK_MSG_ID_AUTOPILOT_VERSION:
-            self._send_to(self._autopilot_version(), peer)
-        elif msg_id == PROTOCOL_VERSION_ID:
-            self._send_to(protocol_version(), peer)
-        elif msg_id in BUILDERS:
-            self._send_to(BUILDERS[msg_id](self.vehicle.view()), peer)
-        else:
-            return False
-        return True
+        """REQUEST_MESSAGE to system 1."""
+        return self.system.send_now(msg_id, peer)
 
-    def _autopilot_version(self) -> Any:
-        return mav.MAVLink_autopilot_version_message(
-            CAPABILITIES,
-            0x01000000,
-            0,
-            0,
-            0,
-            [0] * 8,
-            [0] * 8,
-            [0] * 8,
-            0,
-            0,
-            self.config.system_id,
-            [0] * 18,
-        )
+    def systems(self) -> dict[int, VehicleSystem]:
+        """Every system on the socket by id (1 first)."""
+        return {self.config.system_id: self.system, **self.fleet.systems}
 
     # ------------------------------------------------------------------ thread
     def _main(self) -> None:
@@ -319,87 +282,43 @@ class MavlinkEndpoint:
                 self.stats["errors"] += 1
                 log.exception("handling %s failed", m.get_type())
 
-    def _for_us(self, m: Any) -> bool:
+    def _target(self, m: Any) -> VehicleSystem | None:
+        """The system a message is for (component 0 or 1); ``None`` if not ours."""
         ts = getattr(m, "target_system", 0)
         tc = getattr(m, "target_component", 0)
-        return ts in (0, self.config.system_id) and tc in (0, 1)
+        if tc not in (0, 1):
+            return None
+        if ts in (0, self.config.system_id):
+            return self.system
+        s = self.fleet.get(int(ts))
+        if s is None:
+            self.stats["unknown_target"] += 1
+        return s
 
     def _dispatch(self, m: Any, peer: Peer) -> None:
         t = m.get_type()
         if t in ("HEARTBEAT", "RADIO_STATUS", "SYSTEM_TIME", "TIMESYNC"):
             return
-        if not self._for_us(m):
+        system = self._target(m)
+        if system is None:
             return
         if t in ("COMMAND_LONG", "COMMAND_INT"):
             self.stats["commands"] += 1
             try:
-                result = self.commands.handle(m, peer)
-            except Exception:  # still one ACK per command
+                system.handle(m, peer)
+            except Exception:  # the ACK went out (FAILED)
                 self.stats["errors"] += 1
                 log.exception("command %s failed", m.command)
-                result = mav.MAV_RESULT_FAILED
-            self._send_to(
-                mav.MAVLink_command_ack_message(
-                    m.command, result, 0, 0, m.get_srcSystem(), m.get_srcComponent()
-                ),
-                peer,
-            )
-        elif self.missions.handle(m, peer):
-            return
-        elif t == "PARAM_REQUEST_LIST":
-            p = self.vehicle.params
-            for i in range(len(p)):
-                self._send_param(i, peer)
-        elif t == "PARAM_REQUEST_READ":
-            self._param_read(m, peer)
-        elif t == "PARAM_SET":
-            name = _param_name(m.param_id)
-            p = self.vehicle.params
-            if p.get(name) is None or (self.vehicle.flying and name.startswith("TWIN_AIRFRAME")):
-                return  # unknown parameter: no PARAM_VALUE (the protocol's "no such id")
-            if not p.set(name, float(m.param_value)):
-                self.note(f"param {name}: value refused", mav.MAV_SEVERITY_WARNING)
-            self._send_param_all(p.index(name))
         elif t == "REQUEST_DATA_STREAM":
             pass  # superseded by SET_MESSAGE_INTERVAL; the default stream is always on
-
-    def _param_read(self, m: Any, peer: Peer) -> None:
-        p = self.vehicle.params
-        if m.param_index >= 0:
-            if p.by_index(int(m.param_index)) is not None:
-                self._send_param(int(m.param_index), peer)
-            return
-        name = _param_name(m.param_id)
-        if p.get(name) is not None:
-            self._send_param(p.index(name), peer)
-
-    def _param_msg(self, i: int) -> Any:
-        p = self.vehicle.params
-        row = p.by_index(i)
-        assert row is not None
-        return mav.MAVLink_param_value_message(
-            row.name.encode(), row.value, mav.MAV_PARAM_TYPE_REAL32, len(p), i
-        )
-
-    def _send_param(self, i: int, peer: Peer) -> None:
-        self._send_to(self._param_msg(i), peer)
-
-    def _send_param_all(self, i: int) -> None:
-        self.broadcast(self._param_msg(i))
+        else:
+            system.handle(m, peer)
 
     def _timers(self) -> None:
         now = self.clock.now()
-        self.missions.poll()
-        for seq in self.vehicle.update():
-            self.broadcast(mav.MAVLink_mission_item_reached_message(seq))
-        view = self.vehicle.view()
-        for msg_id, period in self.intervals_s.items():
-            due = self._next_s.get(msg_id, 0.0)
-            if now >= due:
-                self.broadcast(BUILDERS[msg_id](view))
-                self._next_s[msg_id] = max(due + period, now) if due else now + period
-        for pkt in self.fleet.packets():  # the other live flights, systems 2, 3, ...
-            self._send_raw(pkt, self._peers())
+        self.system.stream(now)
+        self.fleet.sync()
+        self.fleet.stream(now)  # the other live flights, systems 2, 3, ...
         for peer, s in list(self.sessions.items()):
             if now - s.last_s > PEER_TIMEOUT_S:
                 if s.tlog is not None:
@@ -412,9 +331,3 @@ class MavlinkEndpoint:
 def _unusable(m: Any) -> bool:
     t = str(m.get_type())
     return t == "BAD_DATA" or t.startswith("UNKNOWN_")
-
-
-def _param_name(raw: Any) -> str:
-    if isinstance(raw, bytes):
-        raw = raw.decode("ascii", errors="replace")
-    return str(raw).split("\0", 1)[0]

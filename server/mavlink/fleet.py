@@ -1,57 +1,40 @@
-"""Every other live flight of the server as its own MAVLink system (ids 2, 3, ...).
+"""Every live flight of the server as its own full MAVLink system (ids 2, 3, ...).
 
-The endpoint's own vehicle (system 1) is the one ground stations fly. Flights started
-elsewhere (REST, the browser console) are shown too, one system per live flight, so a
-ground station sees everything that flies: HEARTBEAT (1 Hz) and the position and attitude
-stream (:data:`RATES_HZ`), built from the flight's telemetry snapshot with the same
-builders as system 1. They take no commands (a ground station flies them through the REST
-API). A system id is kept for its flight while it lives, then freed.
+System 1 is the endpoint's own vehicle. Any other live flight (started by REST, the
+console, or by a system of this registry) is *adopted* by a
+:class:`~server.mavlink.system.VehicleSystem` with the lowest free id
+(:meth:`SystemRegistry.sync`, every :data:`SYNC_PERIOD_S`): it streams HEARTBEAT and its
+telemetry (:data:`~server.mavlink.system.FLEET_RATES_HZ`), takes the commands of system 1
+(land, pause/continue, return, reposition, orbit, arm/disarm, message intervals) on its own
+flight only, and has its own mission protocol: once its flight has ended, a plan uploaded
+to it and started flies a new flight of that system alone. ``mavlink_systems`` (setting)
+systems 2..N also exist from the start, idle, to be flown from a ground station. An
+adopted system whose flight has ended streams "landed" for :data:`RELEASE_S`, then its id
+is freed (unless it is one of the standing systems, or it flies again).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
-from typing import Any, Final
-
-from pymavlink.dialects.v20 import ardupilotmega as mav
+from typing import Final
 
 from server.mavlink.frames import Home
-from server.mavlink.params import airframe_of
-from server.mavlink.telemetry import BUILDERS, VehicleView
+from server.mavlink.system import FLEET_RATES_HZ, VehicleSystem
+from server.mavlink.vehicle import Vehicle
 from server.realtime.clock import WALL_CLOCK, Clock
 from server.service import ServiceError, TwinService
 
-RATES_HZ: Final = {
-    mav.MAVLINK_MSG_ID_HEARTBEAT: 1.0,
-    mav.MAVLINK_MSG_ID_GLOBAL_POSITION_INT: 4.0,
-    mav.MAVLINK_MSG_ID_ATTITUDE: 4.0,
-    mav.MAVLINK_MSG_ID_EXTENDED_SYS_STATE: 1.0,
-}
 MAX_SYSTEMS: Final = 250
+SYNC_PERIOD_S: Final = 0.5
+"""How often the registry looks for new and ended flights, s."""
+RELEASE_S: Final = 10.0
+"""An adopted system stays this long after its flight ended, s."""
+
+MakeSystem = Callable[[Vehicle], VehicleSystem]
 
 
-class Sink:
-    """File-like object that collects what pymavlink's ``send`` writes."""
-
-    def __init__(self) -> None:
-        self.buf = b""
-
-    def write(self, data: bytes) -> None:
-        self.buf += bytes(data)
-
-
-@dataclass
-class _Member:
-    system_id: int
-    airframe: str
-    encoder: Any
-    sink: Sink
-    next_s: dict[int, float] = field(default_factory=dict)
-
-
-class Fleet:
-    """Streams of the live flights that are not system 1's.
+class SystemRegistry:
+    """Systems 2.. of the endpoint, one per live flight (plus the standing ones).
 
     Parameters
     ----------
@@ -60,9 +43,15 @@ class Fleet:
     home : Home
         Geodetic origin.
     own_flight : callable
-        Returns the flight id flown by system 1 (excluded), or ``None``.
+        The flight id system 1 flies (not adopted), or ``None``.
+    make_system : callable
+        Wraps a :class:`Vehicle` into a :class:`VehicleSystem` on the endpoint's socket.
+    airframe : str
+        Airframe of the standing systems.
+    standing : int
+        Systems 2..``standing`` + 1 that exist from the start, idle.
     clock : Clock, optional
-        Time source of the stream schedule (the endpoint's).
+        The endpoint's clock.
     """
 
     def __init__(
@@ -70,74 +59,73 @@ class Fleet:
         service: TwinService,
         home: Home,
         own_flight: Callable[[], str | None],
+        make_system: MakeSystem,
+        airframe: str = "white",
+        standing: int = 0,
         clock: Clock = WALL_CLOCK,
     ) -> None:
         self.service = service
-        self.clock = clock
         self.home = home
+        self.clock = clock
         self.own_flight = own_flight
-        self.members: dict[str, _Member] = {}
-        self._boot = clock.now()
+        self.make_system = make_system
+        self.systems: dict[int, VehicleSystem] = {}
+        self.standing = frozenset(range(2, 2 + max(0, min(standing, MAX_SYSTEMS))))
+        self._ended_s: dict[int, float] = {}
+        self._next_sync_s = -1.0
+        for sid in sorted(self.standing):
+            self.systems[sid] = make_system(Vehicle(service, home, sid, airframe, clock=clock))
 
-    def _live_flights(self) -> list[str]:
-        own = self.own_flight()
-        runs = self.service.loop.active()
-        return [r.run_id for r in runs if getattr(r, "kind", "") == "flight" and r.run_id != own]
+    @property
+    def members(self) -> dict[str, VehicleSystem]:
+        """Flight id -> the system flying it (adopted or started from a ground station)."""
+        return {
+            s.vehicle.flight_id: s
+            for s in self.systems.values()
+            if s.vehicle.flight_id is not None and s.vehicle.flying
+        }
 
-    def _system_id(self) -> int | None:
-        used = {m.system_id for m in self.members.values()}
-        return next((i for i in range(2, 2 + MAX_SYSTEMS) if i not in used), None)
+    def _free_id(self) -> int | None:
+        return next((i for i in range(2, 2 + MAX_SYSTEMS) if i not in self.systems), None)
 
-    def packets(self) -> list[bytes]:
-        """Packets due now for every other live flight (and membership bookkeeping)."""
-        live = self._live_flights()
-        for fid in list(self.members):
-            if fid not in live:
-                del self.members[fid]
-        out: list[bytes] = []
+    def sync(self, force: bool = False) -> None:
+        """Adopt new live flights, release systems whose flight ended long enough ago."""
         now = self.clock.now()
-        for fid in live:
-            m = self.members.get(fid)
-            if m is None:
-                sid = self._system_id()
-                if sid is None:
-                    continue
-                try:
-                    airframe = str(self.service.flight_status(fid)["airframe"])
-                except ServiceError:
-                    continue
-                sink = Sink()
-                m = _Member(sid, airframe, mav.MAVLink(sink, srcSystem=sid, srcComponent=1), sink)
-                self.members[fid] = m
-            due = [k for k, hz in RATES_HZ.items() if now >= m.next_s.get(k, 0.0)]
-            if not due:
+        if not force and now < self._next_sync_s:
+            return
+        self._next_sync_s = now + SYNC_PERIOD_S
+        own = self.own_flight()
+        owned = {s.vehicle.flight_id for s in self.systems.values()}
+        for run in self.service.loop.active():
+            fid = run.run_id
+            if getattr(run, "kind", "") != "flight" or fid == own or fid in owned:
                 continue
+            sid = self._free_id()
+            if sid is None:
+                break
             try:
-                snap = self.service.telemetry(fid)
+                st = self.service.flight_status(fid)
             except ServiceError:
                 continue
-            view = self._view(m, snap)
-            for k in due:
-                m.next_s[k] = now + 1.0 / RATES_HZ[k]
-                m.sink.buf = b""
-                m.encoder.send(BUILDERS[k](view))
-                out.append(m.sink.buf)
-        return out
+            v = Vehicle(self.service, self.home, sid, str(st["airframe"]), clock=self.clock)
+            v.adopt(fid, st.get("mission_id"))
+            self.systems[sid] = self.make_system(v)
+        for sid, s in list(self.systems.items()):
+            if s.vehicle.flying or s.missions.upload is not None:
+                self._ended_s.pop(sid, None)
+                continue
+            t_end = self._ended_s.setdefault(sid, now)
+            if sid not in self.standing and now - t_end >= RELEASE_S:
+                del self.systems[sid]
+                del self._ended_s[sid]
 
-    def _view(self, m: _Member, snap: dict[str, Any]) -> VehicleView:
-        af = airframe_of(m.airframe)
-        return VehicleView(
-            time_boot_ms=int((self.clock.now() - self._boot) * 1e3) & 0xFFFFFFFF,
-            snap=snap,
-            home=self.home,
-            mav_type=af.mavlink().mav_type,
-            armed=True,
-            flying_mission=True,
-            n_rotors=af.n_rotors,
-            battery_V=af.battery_V,
-            battery_remaining=1.0,
-            consumed_mAh=0.0,
-            mission_seq=0,
-            mission_total=0,
-            rest_height_m=float(af.envelope.rest_height_m),
-        )
+    def get(self, system_id: int) -> VehicleSystem | None:
+        return self.systems.get(system_id)
+
+    def stream(self, now: float) -> None:
+        """Every system's due messages."""
+        for s in list(self.systems.values()):
+            s.stream(now)
+
+
+__all__ = ["FLEET_RATES_HZ", "MAX_SYSTEMS", "RELEASE_S", "SystemRegistry"]

@@ -154,6 +154,15 @@ class Vehicle:
         self._started(str(st["id"]), self.converted)
         return mav.MAV_RESULT_ACCEPTED, f"flight {self.flight_id} started"
 
+    def adopt(self, flight_id: str, mission_id: str | None) -> None:
+        """Take over a live flight started elsewhere (REST, the console): this system
+        reports and commands it from now on. Its plan is the stored mission; the MAVLink
+        item list stays empty (a download gives 0 items)."""
+        self.mission_id = mission_id
+        self.armed = True
+        self._started(flight_id, None)
+        self.update()
+
     def _started(self, flight_id: str, plan: Converted | None) -> None:
         self.flight_id = flight_id
         self._flown = plan
