@@ -3,8 +3,10 @@
 :class:`Console` owns the :class:`viser.ViserServer` (its own thread and event loop, on
 its own port; see ``shared/notes/field-notes.md``), the world, the vehicle model and the
 GUI, and one publisher thread. The publisher polls the service at :data:`FRAME_HZ`
-(``TwinService.telemetry`` of the displayed run: the newest active run, so a flight
-started by REST or from any browser shows in every browser), poses the vehicle inside
+(``TwinService.telemetry`` of the displayed run: the one picked in the Fleet tab's Follow,
+by default the newest active run, so a flight started by REST or from any browser shows in
+every browser), draws every other live flight (:mod:`web.fleet_view`, at
+:data:`FLEET_HZ`), poses the vehicle inside
 ``server.atomic()`` (viser keeps the latest pose per node and sends about 60 frames a
 second), grows the trail, and at lower rates redraws plots, status and camera targets.
 It never steps the simulation: the real-time loop does.
@@ -25,6 +27,7 @@ import viser
 from server.service.errors import ServiceError
 from sim.recording import read_recording
 from web import cameras, derived, runinfo, turbines
+from web.fleet_view import FleetView, fleet_markdown
 from web.gui import ConsolePanel
 from web.history import RunHistory
 from web.vehicles import AnnularModel, DeltaModel, make_vehicle
@@ -34,6 +37,8 @@ log = logging.getLogger("twin.web")
 FRAME_HZ = 60.0
 SLOW_PERIOD_S = 0.25
 LIST_PERIOD_S = 2.0
+FLEET_HZ = 20.0
+FLEET_LIST_PERIOD_S = 0.5
 LIVE_STATES = ("flying", "paused", "landing", "replaying")
 
 
@@ -69,9 +74,12 @@ class Console:
         self._scrub_cache: tuple[str, list[dict[str, Any]]] | None = None
         self._stop = threading.Event()
         self.frames_published = 0
+        self.follow_id: str | None = None  # the flight picked to follow (None: the newest)
+        self.fleet = FleetView(self.server)
+        self.members: list[dict[str, Any]] = []
         export_dir = Path(svc.data.root)
         self.panel = ConsolePanel(self.server, svc, export_dir / "exports", lambda: self.run_id,
-                                  self._on_scrub)  # fmt: skip
+                                  self._on_scrub, self.set_follow)  # fmt: skip
         self._thread = threading.Thread(target=self._main, name="twin-console", daemon=True)
         self._thread.start()
 
@@ -85,6 +93,28 @@ class Console:
     def _newest_active(self) -> str | None:
         runs = self.svc.loop.active()
         return runs[-1].run_id if runs else None
+
+    def set_follow(self, flight_id: str | None) -> None:
+        """Follow ``flight_id`` (``None``: the newest active run); server-wide, like the
+        scene. Pause, Land now and Abort act on the followed run."""
+        self.follow_id = flight_id
+
+    def _wanted(self) -> str | None:
+        """The run to show: the followed flight while it is active, else the newest."""
+        if self.follow_id is not None and any(
+            r.run_id == self.follow_id for r in self.svc.loop.active()
+        ):
+            return self.follow_id
+        return self._newest_active()
+
+    def _fleet(self, lists: bool) -> None:
+        """Draw every live flight; refresh the Fleet tab when ``lists``."""
+        self.members = self.svc.fleet_members()
+        with self.server.atomic():
+            self.fleet.update(self.members, self.run_id)
+        if lists:
+            self.panel.set_fleet(self.members, self.run_id,
+                                 fleet_markdown(self.members, self.run_id))  # fmt: skip
 
     def _follow(self, run_id: str) -> None:
         """Switch the scene to ``run_id``: vehicle model, reference path, fresh trail."""
@@ -112,15 +142,21 @@ class Console:
     # ------------------------------------------------------------------ publisher thread
     def _main(self) -> None:
         period = 1.0 / FRAME_HZ
-        next_slow = next_list = next_active = 0.0
+        next_slow = next_list = next_active = next_fleet = next_fleet_list = 0.0
         while not self._stop.is_set():
             t0 = time.perf_counter()
             try:
                 if t0 >= next_active:
                     next_active = t0 + 0.1
-                    newest = self._newest_active()
-                    if newest is not None and newest != self.run_id:
-                        self._follow(newest)
+                    wanted = self._wanted()
+                    if wanted is not None and wanted != self.run_id:
+                        self._follow(wanted)
+                if t0 >= next_fleet:
+                    next_fleet = t0 + 1.0 / FLEET_HZ
+                    lists = t0 >= next_fleet_list
+                    if lists:
+                        next_fleet_list = t0 + FLEET_LIST_PERIOD_S
+                    self._fleet(lists)
                 snap = self._frame()
                 if t0 >= next_slow:
                     next_slow = t0 + SLOW_PERIOD_S
@@ -236,8 +272,14 @@ class Console:
             out.append(f"rotor saturation ({max(w):.0f} of {hi:.0f} rad/s)")
         p = snap.get("p_W_m")
         phase = snap.get("phase") or ""
-        if p is not None and None not in p and p[2] < 1.0 and "land" not in phase \
-                and "ground" not in phase and snap.get("contact") is not True:
+        if (
+            p is not None
+            and None not in p
+            and p[2] < 1.0
+            and "land" not in phase
+            and "ground" not in phase
+            and snap.get("contact") is not True
+        ):
             out.append(f"low clearance: {p[2]:.1f} m above ground")  # fmt: skip
         if self.run_status.get("crashed"):
             out.append(f"crashed: {self.run_status.get('crash_reason') or 'unknown'}")

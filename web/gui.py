@@ -32,6 +32,8 @@ from web.results import ResultsPanel
 log = logging.getLogger("twin.web")
 TRAIL_COLOURS = ("tracking error", "speed")
 DEFAULT_CHOICE = "(default)"
+FOLLOW_AUTO = "auto (newest)"
+"""Follow choice: the newest live flight (the console's behaviour before the fleet)."""
 Choice = tuple[str, str | None]  # ("default", None), ("example", file), ("stored", id)
 
 
@@ -107,6 +109,9 @@ class ConsolePanel:
         Returns the id of the run the scene shows (or ``None``).
     on_scrub : callable
         Called with ``(recording_id, fraction)`` when the time scrubber moves.
+    on_follow : callable, optional
+        Called with the flight id picked in the Fleet tab's Follow dropdown (``None``:
+        auto, the newest).
     """
 
     def __init__(
@@ -116,12 +121,15 @@ class ConsolePanel:
         export_dir: Path,
         current_run: Callable[[], str | None],
         on_scrub: Callable[[str, float], None],
+        on_follow: Callable[[str | None], None] | None = None,
     ) -> None:
         self.server = server
         self.svc = svc
         self.export_dir = export_dir
         self.current_run = current_run
         self.on_scrub = on_scrub
+        self.on_follow = on_follow
+        self._follow_ids: dict[str, str | None] = {FOLLOW_AUTO: None}
         self._missions: dict[str, Choice] = {}
         self._examples = svc.example_missions()  # shipped files: read once
         self._recording_ids: dict[str, str] = {}
@@ -151,6 +159,9 @@ class ConsolePanel:
             self.resume = gui.add_button("Resume")
             self.land = gui.add_button("Land now", color="yellow")
             self.abort = gui.add_button("Abort", color="red")
+        with tabs.add_tab("Fleet"):
+            self.follow = gui.add_dropdown("Follow", (FOLLOW_AUTO,))
+            self.fleet_list = gui.add_markdown("**Fleet**: no live flight")
         with tabs.add_tab("View") as self.view_tab:
             self.trail_colour = gui.add_dropdown("Trail colour", TRAIL_COLOURS)
         self._cameras: dict[int, viser.GuiDropdownHandle[str]] = {}
@@ -212,8 +223,26 @@ class ConsolePanel:
     def _run_id(self) -> str | None:
         return self.current_run()
 
+    def set_fleet(self, members: list[dict[str, Any]], followed: str | None, text: str) -> None:
+        """The Fleet tab: the list (markdown ``text``) and the Follow choices (``V<n> <id>``
+        per live flight, after auto)."""
+        ids: dict[str, str | None] = {FOLLOW_AUTO: None}
+        for m in members:
+            ids[f"V{m['index']} {m['flight_id']}"] = m["flight_id"]
+        with self._lock:
+            if tuple(ids) != tuple(self._follow_ids):
+                self._follow_ids = ids
+                self.follow.options = tuple(ids)
+            if self.fleet_list.content != text:
+                self.fleet_list.content = text
+
     def _wire(self) -> None:
         svc = self.svc
+
+        @self.follow.on_update
+        def _(event: viser.GuiEvent) -> None:
+            if self.on_follow is not None and event.client is not None:
+                self.on_follow(self._follow_ids.get(str(self.follow.value)))
 
         def start() -> Any:
             mid, af, wind = self.chosen_mission_id(), self.airframe.value, self.wind.value

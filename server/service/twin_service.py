@@ -606,6 +606,32 @@ class TwinService:
         snap.update(flight_id=flight_id, state=run.state, estimator=self._health(run))
         return snap
 
+    def fleet_members(self) -> list[dict[str, Any]]:
+        """Every live flight in start order, in one pass under the loop's lock: ``index``
+        (1-based, its row in the console's fleet list), ``flight_id``, ``airframe``,
+        ``state``, ``t_s``, ``duration_s``, ``p_W_m``, ``q_WB_wxyz`` (null before the first
+        row). The console draws and lists these; replays are not members."""
+        out: list[dict[str, Any]] = []
+        with self.loop.lock:
+            for run in self.loop.active():
+                if not isinstance(run, FlightRun):
+                    continue
+                snap = run.telemetry()
+                af = run.airframe
+                out.append(
+                    {
+                        "index": len(out) + 1,
+                        "flight_id": run.run_id,
+                        "airframe": af.name if af is not None else None,
+                        "state": run.state,
+                        "t_s": run.t_s,
+                        "duration_s": run.duration_s,
+                        "p_W_m": snap.get("p_W_m"),
+                        "q_WB_wxyz": snap.get("q_WB_wxyz"),
+                    }
+                )
+        return out
+
     def _health(self, run: Run) -> Any:
         """The estimator health of ``run``'s latest row, computed once per row."""
         key = getattr(getattr(run, "session", None), "rows_recorded", None)

@@ -51,3 +51,40 @@ def test_publisher_draws_a_windy_flight_then_scrubs_and_exports(console: Console
     text = html.read_text()
     assert "window.__VISER_EMBED_DATA__" in text
     assert html.with_suffix(".viser").stat().st_size > 1000
+
+
+def _line(x_m: float) -> bytes:
+    return b'{"version": 1, "kind": "line", "length_m": 40, "start_W_m": [%d, 0]}' % x_m
+
+
+def test_fleet_every_live_flight_drawn_listed_and_followable(console: Console) -> None:
+    """Three flights from pads 30 m apart: three beacons, the two not followed drawn as
+    bodies, three rows in the Fleet list; Follow picks one. Early in the flight each
+    vehicle is still over its own pad (ground idle, vertical take-off): where it is drawn
+    is where its mission says it took off."""
+    svc = console.svc
+    pads = {0.0: "", 30.0: "", 60.0: ""}
+    for x in pads:
+        mid = svc.add_mission(_line(int(x)), None)["id"]
+        pads[x] = svc.start_flight(mission_id=mid)["id"]
+    ids = list(pads.values())
+    _wait(lambda: console.fleet.beacons == 3 and console.run_id == ids[-1], 15.0)
+    _wait(lambda: sum(console.fleet.drawn.values()) == 2, 5.0)  # the followed one: its model
+    _wait(lambda: all(f in console.panel.fleet_list.content for f in ids), 5.0)
+    text = console.panel.fleet_list.content
+    assert (
+        "3 live flights" in text and sum(line.startswith("| V") for line in text.split("\n")) == 3
+    )
+    assert set(console.panel.follow.options) >= {f"V{i + 1} {f}" for i, f in enumerate(ids)}
+    by_id = {m["flight_id"]: m for m in console.members}
+    for x, fid in pads.items():
+        p = by_id[fid]["p_W_m"]
+        assert abs(p[0] - x) < 1.0 and abs(p[1]) < 1.0  # over its pad
+    beacons = console.fleet.beacon_points
+    assert sorted(round(float(b[0]) / 30.0) for b in beacons) == [0, 1, 2]
+    console.set_follow(ids[1])
+    _wait(lambda: console.run_id == ids[1], 5.0)
+    _wait(lambda: "(followed)" in console.panel.fleet_list.content
+          and f"{ids[1]} (followed)" in console.panel.fleet_list.content, 5.0)  # fmt: skip
+    svc.reset()
+    _wait(lambda: console.fleet.beacons == 0, 5.0)
