@@ -5,7 +5,7 @@ plots); every *other* live flight is drawn here as its airframe's body mesh (one
 ``add_batched_meshes_simple`` node per model kind, :data:`web.vehicles.MODEL_SCALE` times
 life size, no moving parts) posed from its latest snapshot. Every live flight, followed or
 not, also gets a beacon above it: a point of its fleet colour (:data:`FLEET_COLOURS`,
-unlit, so it reads at any distance and in any light) and a label ``V<n> <id> <state>``;
+unlit, so it reads at any distance and in any light) and a label ``V<n> <id's last 4> <state>``;
 ``n`` is its row in the fleet list (:func:`fleet_markdown`). Poses come from
 :meth:`server.service.TwinService.fleet_members` (one pass over the live flights).
 """
@@ -39,8 +39,9 @@ def colour_of(index: int) -> tuple[int, int, int]:
 
 
 def label_text(m: dict[str, Any]) -> str:
-    """Scene label of a member: ``V<n> <flight id> <state>``."""
-    return f"V{m['index']} {m['flight_id']} {m['state']}"
+    """Scene label of a member: ``V<n> <last 4 characters of its id> <state>`` (short: the
+    labels of vehicles close together must not run into each other; the list has the ids)."""
+    return f"V{m['index']} {m['flight_id'][-4:]} {m['state']}"
 
 
 def fleet_markdown(members: Sequence[dict[str, Any]], followed: str | None) -> str:

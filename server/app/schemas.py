@@ -193,6 +193,10 @@ class SimStatus(BaseModel):
     lag_max_ms: float | None
     wake_lag_p99_ms: float | None
     max_tick_work_ms: float
+    runs: dict[str, dict[str, float]] = Field(
+        default_factory=dict,
+        description="Per run id: steps, skipped_steps, lag_max_ms (since the last reset).",
+    )
 
 
 class CampaignSubmit(_In):

@@ -40,7 +40,7 @@ from pymavlink.dialects.v20 import ardupilotmega as mav
 from server.mavlink.fleet import SystemRegistry
 from server.mavlink.frames import Home
 from server.mavlink.mission_protocol import Peer
-from server.mavlink.system import FLEET_RATES_HZ, VehicleSystem
+from server.mavlink.system import FLEET_RATES_HZ, FLEET_UPDATE_PERIOD_S, VehicleSystem
 from server.mavlink.tlog import TlogWriter
 from server.mavlink.vehicle import Vehicle
 from server.realtime.clock import WALL_CLOCK, Clock
@@ -114,7 +114,10 @@ class MavlinkEndpoint:
         self.intervals_s = self.system.intervals_s
 
         def make_system(v: Vehicle) -> VehicleSystem:
-            return VehicleSystem(v, self._send_raw, self._peers, clock, FLEET_RATES_HZ, signing)
+            return VehicleSystem(
+                v, self._send_raw, self._peers, clock, FLEET_RATES_HZ, signing,
+                FLEET_UPDATE_PERIOD_S,
+            )  # fmt: skip
 
         self.fleet = SystemRegistry(
             service, config.home, lambda: self.vehicle.flight_id, make_system,

@@ -42,6 +42,9 @@ FLEET_RATES_HZ: Final = {
 """Default stream of systems 2.. (13 messages a second; SET_MESSAGE_INTERVAL changes it):
 20 systems at system 1's full rate would be most of the endpoint's time."""
 
+FLEET_UPDATE_PERIOD_S: Final = 0.05
+"""Systems 2.. poll their flight at 20 Hz (faster than any of their streams)."""
+
 SendRaw = Callable[[bytes, Iterable[Peer]], None]
 
 
@@ -73,6 +76,9 @@ class VehicleSystem:
         others: :data:`FLEET_RATES_HZ`).
     setup_signing : callable, optional
         Called with the encoder when the endpoint signs.
+    update_period_s : float
+        Least time between two polls of the flight (progress, state), s: 0 (every endpoint
+        tick) for system 1; systems 2.. poll at :data:`FLEET_UPDATE_PERIOD_S`.
     """
 
     def __init__(
@@ -83,8 +89,11 @@ class VehicleSystem:
         clock: Any,
         rates_hz: dict[int, float] | None = None,
         setup_signing: Callable[[Any], None] | None = None,
+        update_period_s: float = 0.0,
     ) -> None:
         self.vehicle = vehicle
+        self.update_period_s = update_period_s
+        self._next_update_s = -1.0
         self.system_id = vehicle.system_id
         self.clock = clock
         self._send_raw = send_raw
@@ -210,8 +219,10 @@ class VehicleSystem:
     def stream(self, now: float) -> None:
         """Mission-protocol retries, items reached, and the messages due at ``now``."""
         self.missions.poll()
-        for seq in self.vehicle.update():
-            self.broadcast(mav.MAVLink_mission_item_reached_message(seq))
+        if now >= self._next_update_s:
+            self._next_update_s = now + self.update_period_s
+            for seq in self.vehicle.update():
+                self.broadcast(mav.MAVLink_mission_item_reached_message(seq))
         due = [
             (k, p, self._next_s.get(k, 0.0))
             for k, p in self.intervals_s.items()

@@ -167,6 +167,14 @@ def test_three_flights_three_systems_each_its_own(link: Gcs) -> None:
     )
     got = g.run(2.0)
     assert {m.get_srcSystem() for m in got if m.get_type() == "HEARTBEAT"} == {1, 2, 3}
+    # flight C ends: system 3 streams "landed" for RELEASE_S (10 s), then its id is free
+    svc.abort_flight(fc)
+    g.run(5.0)
+    assert ep.fleet.get(3) is not None
+    g.run(6.0)
+    assert ep.fleet.get(3) is None and 3 not in ep.systems()
+    got = g.run(2.0)
+    assert {m.get_srcSystem() for m in got if m.get_type() == "HEARTBEAT"} == {1, 2}
     # a message to a system nobody has is counted and dropped
     n0 = ep.stats["unknown_target"]
     g.send(mav.MAVLink_mission_request_list_message(77, 1, 0))
