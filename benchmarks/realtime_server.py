@@ -15,7 +15,9 @@ polls the flights round-robin (still ``--rest-rate-hz`` in all), the WebSocket f
 flight 0, and every HEARTBEAT is counted per ``srcSystem`` over the measured window. Each
 live flight is its own system (2..N+1; system 1 is the endpoint's idle vehicle), so the
 requirement adds ``heartbeat_hz_min >= 0.9`` over N flight systems. The JSON also gives
-``heartbeat_hz_by_system``, ``per_run_skipped`` and the load average before and after.
+``heartbeat_hz_by_system``, ``per_run_skipped``, the load average before and after, and
+``server_cpu_fraction_of_one_core`` (the server process's CPU time over the window: what
+the fleet costs, whatever else loads the machine).
 
 ``--airframe delta`` flies the delta wing instead: the server's default mission (the paper's
 line, 59.5 s) when ``--duration-s`` is at most 60 s, else the turbine inspection
@@ -129,6 +131,15 @@ def _hold_ws(url: str, stop: threading.Event, count: list[int]) -> None:
 DELTA_LINE_S = 60.0  # the default line flown by the delta wing lasts 59.5 s
 
 
+def _cpu_s(pid: int) -> float | None:
+    """CPU time (user + system) the process ``pid`` has used, s (Linux ``/proc``)."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except (OSError, IndexError):
+        return None
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
 def _circle(duration_s: float, i: int = 0) -> dict[str, Any]:
     lap_s = 2 * math.pi * RADIUS_M / SPEED_MPS
     laps = max(1, math.ceil((duration_s - OVERHEAD_S) / lap_s))
@@ -216,6 +227,7 @@ def run(
                 ids = [str(_start_flight(api, airframe, duration_s)["id"])]
             fid = ids[0]
             t0 = time.perf_counter()
+            cpu0 = _cpu_s(proc.pid)
             stop = threading.Event()
             lat: list[float] = []
             ws_count = [0]
@@ -245,6 +257,7 @@ def run(
             for t in threads:
                 t.join(10)
             wall = time.perf_counter() - t0
+            cpu1 = _cpu_s(proc.pid)
             sim = httpx.get(f"{api}/sim", timeout=10).json()
             sts = [httpx.get(f"{api}/flights/{i}", timeout=10).json() for i in ids]
             st = sts[0]
@@ -273,6 +286,9 @@ def run(
         "per_run_skipped": {i: runs.get(i, {}).get("skipped_steps") for i in ids},
         "load_average_before": load_before,
         "load_average_after": os.getloadavg(),
+        "server_cpu_fraction_of_one_core": (cpu1 - cpu0) / wall
+        if cpu0 is not None and cpu1 is not None and wall > 0
+        else None,
         "flight_crashed": st["crashed"],
         "duration_s": wall,
         "flight_duration_s": st["duration_s"],
@@ -327,7 +343,9 @@ def main(argv: list[str] | None = None) -> int:
         f"{out['flights']} flight(s): lag p99 {out['lag_p99_ms']:.2f} ms (max "
         f"{out['lag_max_ms']:.2f}), skipped steps {out['skipped_steps']}, REST p95 "
         f"{out['rest_p95_ms']:.2f} ms over {out['rest_requests']} requests{hb_text}, "
-        f"WebSocket {out['ws_rate_hz']:.1f} msg/s, {out['duration_s']:.0f} s, load average "
+        f"WebSocket {out['ws_rate_hz']:.1f} msg/s, server CPU "
+        f"{100 * (out['server_cpu_fraction_of_one_core'] or 0):.0f} % of a core, "
+        f"{out['duration_s']:.0f} s, load average "
         f"{la[0]:.2f} {la[1]:.2f} {la[2]:.2f}: "
         f"{'requirement met' if ok else 'REQUIREMENT NOT MET'}",
         file=sys.stderr,
