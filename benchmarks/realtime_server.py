@@ -205,8 +205,7 @@ def run(
         env = {k: v for k, v in os.environ.items() if not k.startswith("TWIN_")}
         if fleet:
             env.update(TWIN_MAVLINK_ENABLED="true", TWIN_MAVLINK_PORT=str(udp.getsockname()[1]),
-                       TWIN_MAVLINK_API_PORT="0", TWIN_MAVLINK_BIND_PORT="0",
-                       TWIN_VIEWER="false")  # fmt: skip
+                       TWIN_MAVLINK_API_PORT="0", TWIN_MAVLINK_BIND_PORT="0")  # fmt: skip
         proc = subprocess.Popen(
             [sys.executable, "-m", "server.cli", "serve", "--port", str(port),
              "--data-dir", str(Path(tmp) / "data")],
