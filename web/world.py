@@ -110,7 +110,9 @@ class World:
         else:
             if self.trail is not None:
                 self.trail.remove()
-            self.trail = self.server.scene.add_line_segments("/trail", seg, cols, thickness=0.12)
+            self.trail = self.server.scene.add_line_segments(
+                "/trail", seg, cols, thickness=0.12
+            )
 
     def set_wind(
         self, p_W_m: Any, current_W_mps: np.ndarray | None, mean_W_mps: np.ndarray | None

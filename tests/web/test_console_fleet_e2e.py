@@ -61,9 +61,7 @@ def _choose(page: Any, label: str, text: str) -> None:
     page.wait_for_timeout(500)
 
 
-def test_three_flights_three_rows_three_vehicles(
-    browser: Any, twin: Twin, artifacts: Path
-) -> None:
+def test_three_flights_three_rows_three_vehicles(browser: Any, twin: Twin, artifacts: Path) -> None:
     twin.post("/sim/reset")
     page = browser.new_page(viewport=VIEWPORT)
     page.set_default_timeout(SHOT_TIMEOUT_MS)
