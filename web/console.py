@@ -38,7 +38,7 @@ FRAME_HZ = 60.0
 SLOW_PERIOD_S = 0.25
 LIST_PERIOD_S = 2.0
 FLEET_HZ = 20.0
-FLEET_LIST_PERIOD_S = 0.5
+FLEET_LIST_PERIOD_S = 1.0
 LIVE_STATES = ("flying", "paused", "landing", "replaying")
 
 

@@ -29,6 +29,8 @@ FLEET_COLOURS: Final = (
 """Beacon colours by list row (cycled): distinct, saturated."""
 BEACON_UP_M: Final = 3.0
 """Height of a beacon above its vehicle, m."""
+MOVE_EPS_M: Final = 0.02
+"""Beacons and labels that moved less than this are not sent again, m."""
 BEACON_SIZE_M: Final = 1.2
 """Point size of a beacon, m."""
 
@@ -140,6 +142,10 @@ class FleetView:
         pts[:, 2] += BEACON_UP_M
         cols = np.array([colour_of(m["index"]) for m in posed], dtype=np.uint8)
         if self._beacons is not None and self._beacons[0] == len(posed):
+            if pts.shape == self.beacon_points.shape and np.allclose(
+                pts, self.beacon_points, atol=MOVE_EPS_M
+            ):
+                return  # nothing moved: send nothing
             self._beacons[1].points = pts
             self._beacons[1].colors = cols
         else:
@@ -162,7 +168,8 @@ class FleetView:
             p = np.asarray(m["p_W_m"], dtype=float) + np.array([0.0, 0.0, BEACON_UP_M + 1.0])
             old = self._labels.get(fid)
             if old is not None and old[0] == text:
-                old[1].position = tuple(p)
+                if np.max(np.abs(np.subtract(old[1].position, p))) > MOVE_EPS_M:
+                    old[1].position = tuple(p)
                 continue
             if old is not None:
                 old[1].remove()
