@@ -114,7 +114,7 @@ def test_rest_planning_state_then_land_now_lands(fast_client: TestClient) -> Non
     )  # fmt: skip
     r = c.post(f"/api/v1/flights/{fid}/land")
     assert r.status_code == 200, r.text
-    assert r.json()["state"] == "landing"
+    assert r.json()["state"] in ("landing", "landed")  # landed: the 10x loop was quicker
     end = _ended(c, fid)
     assert end["state"] == "landed" and not end["crashed"], end
     assert end["t_s"] < 40.0
