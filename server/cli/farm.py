@@ -14,7 +14,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from server.cli.output import bad_input, bad_mission, finish, human_console, json_text
+from server.cli.output import bad_mission, finish, human_console, json_text
 
 
 def register(sub: Any) -> argparse.ArgumentParser:
@@ -35,19 +35,10 @@ def command(args: argparse.Namespace) -> int:
     from missions.errors import MissionError
     from missions.farm_plan import plan_farm_mission
     from missions.farm_schema import load_farm_mission
-    from server.cli.options import checked_airframe
+    from server.cli.options import checked_airframe, checked_seed_and_wind
 
     checked_airframe(args.airframe)
-    if args.seed < 0:
-        bad_input(f"field 'seed': value {args.seed} must be >= 0")
-    wind = None
-    if args.wind is not None:
-        from missions.scenarios import load_scenario
-
-        try:
-            wind = load_scenario(args.wind)
-        except MissionError as e:
-            bad_input(str(e))
+    wind = checked_seed_and_wind(args.seed, args.wind)
     con = human_console(args.json)
     try:
         mission = load_farm_mission(args.mission)

@@ -18,6 +18,7 @@ from server.cli.options import (
     add_controller_option,
     add_mission_options,
     add_wind_observer_option,
+    checked_seed_and_wind,
 )
 from server.cli.output import bad_input, bad_mission, finish
 
@@ -106,16 +107,7 @@ def command(args: argparse.Namespace) -> int:
         bad_mission(e, args.mission)
     except (AirframeError, ValueError) as e:
         bad_input(str(e))
-    if args.seed < 0:
-        bad_input(f"field 'seed': value {args.seed} must be >= 0")
-    wind = None
-    if args.wind is not None:
-        from missions.scenarios import load_scenario
-
-        try:
-            wind = load_scenario(args.wind)
-        except MissionError as e:
-            bad_input(str(e))
+    wind = checked_seed_and_wind(args.seed, args.wind)
     request = FlyRequest(
         mission_path=Path(args.mission),
         mission=mission,

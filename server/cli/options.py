@@ -46,3 +46,19 @@ def checked_airframe(name: str) -> Any:
         return get_airframe(name)
     except AirframeError as e:
         bad_input(str(e))
+
+
+def checked_seed_and_wind(seed: int, wind: str | None) -> Any:
+    """The wind scenario named ``wind`` (None: none) after checking ``seed`` >= 0; a
+    negative seed or an unknown or invalid scenario is bad input (exit 2)."""
+    from missions.errors import MissionError
+    from missions.scenarios import load_scenario
+
+    if seed < 0:
+        bad_input(f"field 'seed': value {seed} must be >= 0")
+    if wind is None:
+        return None
+    try:
+        return load_scenario(wind)
+    except MissionError as e:
+        bad_input(str(e))
