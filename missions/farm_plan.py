@@ -4,7 +4,8 @@ The mission's turbines and inspection fields become the farm and
 :class:`~sim.turbine.planner.InspectionSettings` as for one vehicle
 (:mod:`missions.turbine_plan`); the fleet fields a
 :class:`~sim.turbine.farm_planner.FleetSettings`; the power curve is the airframe's steady
-level-flight trim (:func:`sim.annular.power.solve_trim`, seed 000 §4) at
+level-flight trim power (``Airframe.level_flight_power_W``; the annular wing's
+:func:`sim.annular.power.solve_trim`, seed 000 §4) at
 :data:`POWER_CURVE_SPEEDS_MPS`. Planner refusals become one-line
 :class:`~missions.errors.MissionError` naming the field to change.
 """
@@ -48,20 +49,15 @@ def power_curve(airframe: str) -> PowerCurve:
     MissionError
         ``field="airframe"`` for an airframe without a trim solver (the delta wing).
     """
-    from sim.annular.params import AnnularParams
-    from sim.annular.power import solve_trim
-
-    p = get_airframe(airframe).params
-    if not isinstance(p, AnnularParams):
+    af = get_airframe(airframe)
+    if af.level_flight_power_W(0.0) is None:
         raise MissionError(
             "has no steady power model for the farm planner (use an annular wing: white, blue)",
             field="airframe",
             value=airframe,
         )
-    speeds = tuple(
-        s for s in POWER_CURVE_SPEEDS_MPS if s <= get_airframe(airframe).envelope.max_speed_mps
-    )
-    return PowerCurve(speeds, tuple(float(solve_trim(p, s).power_W) for s in speeds))
+    speeds = tuple(s for s in POWER_CURVE_SPEEDS_MPS if s <= af.envelope.max_speed_mps)
+    return PowerCurve(speeds, tuple(float(af.level_flight_power_W(s) or 0.0) for s in speeds))
 
 
 def plan_farm_mission(

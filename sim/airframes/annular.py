@@ -75,6 +75,13 @@ class AnnularAirframe(ParamsBackedAirframe[AnnularParams]):
         """Random upsets (:mod:`sim.annular.upsets`), loop margins (:mod:`sim.annular.margins`)."""
         return ("upsets", "margins")
 
+    def level_flight_power_W(self, speed_mps: float) -> float | None:
+        """Trim power (:func:`sim.annular.power.solve_trim`: rotor speeds and motor
+        currents that hold the level flight, over the ESC efficiency), W."""
+        from sim.annular.power import solve_trim
+
+        return float(solve_trim(self._params, speed_mps).power_W)
+
     @property
     def controllers(self) -> tuple[str, ...]:
         """The twin's (:mod:`sim.annular.gust`) and seed 000's cascade as published."""

@@ -263,6 +263,11 @@ class Airframe(Protocol):
         """``--controller`` names it flies: ``"twin"`` (the default) and its seed's own."""
         ...
 
+    def level_flight_power_W(self, speed_mps: float) -> float | None:
+        """Electrical power in steady level flight at ``speed_mps`` (0: hover), W, from its
+        trim; None if it has no steady power model (the farm planner's energy budget)."""
+        ...
+
     @property
     def replans_in_flight(self) -> bool:
         """Whether its session accepts :meth:`Session.replace_reference_from_now`."""

@@ -56,6 +56,10 @@ class DeltaAirframe(ParamsBackedAirframe[DeltaParams]):
         """None yet: no upset campaign and no linearised loop model of the delta wing."""
         return ()
 
+    def level_flight_power_W(self, speed_mps: float) -> float | None:
+        """None: the delta's trims give no electrical power (no motor model)."""
+        return None
+
     @property
     def controllers(self) -> tuple[str, ...]:
         """The twin's plan and gains (docs/controller.md) and seed 001's as published."""

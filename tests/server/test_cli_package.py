@@ -64,11 +64,11 @@ def test_every_command_registered_once_in_help_order() -> None:
     sub = next(a for a in build_parser()._actions if a.dest == "command")
     names = list(sub.choices)  # type: ignore[union-attr]
     assert names == ["fly", "trim", "margins", "upsets", "serve", "wind-check", "campaign",
-                     "envelope", "diagnose", "airframe-from-log"]  # fmt: skip
+                     "envelope", "diagnose", "airframe-from-log", "farm"]  # fmt: skip
     assert len(COMMANDS) == len(names)
     for name in names:  # each sub-parser runs its own module's command
-        args = build_parser().parse_args([name, *(["x"] if name in ("fly", "campaign",
-                                          "wind-check", "airframe-from-log") else [])])  # fmt: skip
+        takes_file = name in ("fly", "campaign", "wind-check", "airframe-from-log", "farm")
+        args = build_parser().parse_args([name, *(["x"] if takes_file else [])])
         assert args.func.__module__ == f"server.cli.{name.replace('-', '_')}"
 
 
