@@ -124,14 +124,19 @@ def _trim_z(p: DeltaParams, V: float) -> tuple[float, float, float]:
     return tr.alpha_rad, float(tr.u[0]), float(tr.u[2])
 
 
-@memoized
 def design_leg(p: DeltaParams, cruise_mps: float, dt: float) -> LegDesign:
     """Forward transition to ``cruise_mps`` and a feasible flare (see module docstring).
 
     Memoized (:mod:`sim.memo`): the design is a pure function of its arguments and takes
-    ~20 s at 10 m/s; the manoeuvres' arrays are returned read-only, since every plan of
-    this airframe and speed shares them."""
-    return _read_only(_design_leg(p, cruise_mps, dt))
+    ~20 s at 10 m/s; the manoeuvres' arrays are returned read-only (also when read back
+    from the memo directory, where unpickling makes them writeable again), since every
+    plan of this airframe and speed shares them."""
+    return _read_only(_memoized_leg(p, cruise_mps, dt))
+
+
+@memoized
+def _memoized_leg(p: DeltaParams, cruise_mps: float, dt: float) -> LegDesign:
+    return _design_leg(p, cruise_mps, dt)
 
 
 def _read_only(leg: LegDesign) -> LegDesign:

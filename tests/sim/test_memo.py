@@ -103,3 +103,12 @@ def test_the_delta_leg_design_is_shared_read_only() -> None:
     assert design_leg(DeltaParams(), 20.0, 0.002) is leg
     with pytest.raises(ValueError, match="read-only"):
         leg.forward.theta_rad[0] = 0.0
+    # AND read back from the memo directory (what a new process gets) it is read-only too
+    from sim.delta import wingborne
+
+    wingborne._memoized_leg.memory.clear()  # type: ignore[attr-defined]
+    again = design_leg(DeltaParams(), 20.0, 0.002)
+    assert again is not leg
+    np.testing.assert_array_equal(again.flare.theta_rad, leg.flare.theta_rad)
+    with pytest.raises(ValueError, match="read-only"):
+        again.flare.theta_rad[0] = 0.0
