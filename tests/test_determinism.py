@@ -37,7 +37,8 @@ machines' libm/SIMD paths and is far below anything physical (docs/recording-for
 METRIC_REL_TOL = 1e-9
 """Relative agreement of the summary metrics (RMS and max error, energy, ...)."""
 RMS_PASS_M = 0.2
-"""Tracking pass of a flight: RMS position error below the README's p95 over 100 seeds."""
+"""Tracking pass of a flight (m): an RMS threshold near the p95 of the line in paper-outdoor
+(README); both configurations must give the same verdict."""
 
 FLY = r"""
 import json, sys
