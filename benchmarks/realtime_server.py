@@ -176,9 +176,14 @@ def _start_flight(api: str, airframe: str, duration_s: float) -> dict[str, Any]:
                 "id"
             ]
         httpx.post(f"{api}/sim/reset", timeout=10).raise_for_status()
-        r = httpx.post(f"{api}/flights", json=body, timeout=900)  # plans first
+        r = httpx.post(f"{api}/flights", json=body, timeout=900)
         r.raise_for_status()
-        return dict(r.json())
+        st = dict(r.json())
+        t_end = time.perf_counter() + 900.0  # the first plan of a process: tens of seconds
+        while st.get("state") == "planning" and time.perf_counter() < t_end:
+            time.sleep(0.5)  # POST answers at once with state "planning" (issue 21)
+            st = dict(httpx.get(f"{api}/flights/{st['id']}", timeout=30).json())
+        return st
     m = httpx.post(f"{api}/missions", json=_circle(duration_s), timeout=10).json()
     httpx.post(f"{api}/sim/reset", timeout=10).raise_for_status()
     body = {"mission_id": m["id"], "airframe": airframe}
@@ -304,6 +309,7 @@ def run(
         "max_tick_work_ms": sim["max_tick_work_ms"],
         "rest_requests": int(a.size),
         "rest_rate_hz": a.size / wall if wall > 0 else 0.0,
+        "rest_rate_hz_requested": rest_rate_hz,
         "rest_p50_ms": float(np.percentile(a, 50)) if a.size else None,
         "rest_p95_ms": float(np.percentile(a, 95)) if a.size else None,
         "rest_p99_ms": float(np.percentile(a, 99)) if a.size else None,
@@ -332,6 +338,8 @@ def main(argv: list[str] | None = None) -> int:
         and out["skipped_steps"] == 0
         and out["rest_p95_ms"] is not None
         and out["rest_p95_ms"] <= 20.0
+        # the REST poll ran the whole time (a poll that died early measures nothing)
+        and out["rest_requests"] >= 0.9 * out["rest_rate_hz_requested"] * out["duration_s"]
         and hb_ok
     )
     hb = out["heartbeat_hz_min"]
