@@ -8,15 +8,8 @@ from missions.scenarios.schema import parse_scenario
 from missions.schema import parse_mission
 from server.campaign.runner import run_campaign
 from server.campaign.spec import CampaignSpec, Variant
+from tests.server.envelope_cases import EXTREME, SHORT_LINE
 
-SHORT_LINE = {
-    "version": 1, "kind": "line", "name": "short-line", "altitude_m": 5.0, "length_m": 10.0,
-    "top_speed_mps": 3.0, "max_accel_mps2": 2.0, "hover_s": 1.0, "climb_rate_mps": 2.0,
-    "descent_rate_mps": 1.0,
-}  # fmt: skip
-# 25 m/s of mean wind: above what the white airframe holds in any direction (about 13-15 m/s,
-# docs/envelope.md), so the crash it causes is the air's
-EXTREME = {"version": 1, "name": "extreme", "mean": {"speed_mps": 25.0, "toward_deg": 90.0}}
 CALM = {"version": 1, "name": "calm"}
 
 
