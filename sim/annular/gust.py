@@ -169,6 +169,35 @@ TAKEOFF_MIN_TILT_RAD = math.radians(3.0)
 corrections of a calm take-off are not cut."""
 
 
+GROUND_CLEARANCE_GRID_DEG = 86
+"""Tilts of the ground-clearance search: 0, 1, ... 85 deg."""
+
+
+def ground_clearance_low_table(contact_pts_B_m: np.ndarray) -> np.ndarray:
+    """Lowest contact point relative to the c.o.m. (m) at each tilt of the 1 deg grid.
+
+    Entry ``k`` is ``min_j (r_z,j cos(theta_k) - rho_j sin(theta_k))`` over the wing contact
+    points ``r_B`` (radial distance ``rho``, axial offset ``r_z``), tilted by
+    ``theta_k = k deg`` about the worst horizontal axis. Depends only on the geometry, so it
+    is computed once when the model is packed (:func:`sim.annular.model.pack`) instead of
+    at every take-off control period (16 points x 86 tilts was 40 % of the twin
+    controller's cost per period).
+    """
+    out = np.empty(GROUND_CLEARANCE_GRID_DEG)
+    for k in range(GROUND_CLEARANCE_GRID_DEG):
+        th = math.radians(float(k))
+        c = math.cos(th)
+        s = math.sin(th)
+        low = 1e9
+        for j in range(contact_pts_B_m.shape[0]):
+            rho = math.hypot(contact_pts_B_m[j, 0], contact_pts_B_m[j, 1])
+            zj = contact_pts_B_m[j, 2] * c - rho * s
+            if zj < low:
+                low = zj
+        out[k] = low
+    return out
+
+
 @nb.njit(cache=True)
 def ground_clearance_tilt_rad(M, z_m: float) -> float:
     """Largest tilt (rad) at which every wing contact point of ``M.contact_pts`` stays
@@ -177,23 +206,17 @@ def ground_clearance_tilt_rad(M, z_m: float) -> float:
     A point ``r_B`` at radial distance ``rho`` and axial offset ``r_z`` is, tilted by
     ``theta`` about the worst horizontal axis, at ``z + r_z cos(theta) - rho sin(theta)``;
     the bound is searched on a 1 deg grid from 0 to 85 deg (at least
-    ``TAKEOFF_MIN_TILT_RAD``). Found on `moderate` seeds 34, 50, 99: a take-off in 7-9 m/s of
-    wind tilted 35 deg at 0.3 m height and touched the ground with the ring (hard impact).
+    ``TAKEOFF_MIN_TILT_RAD``), the lowest point per tilt read from ``M.clear_low_tab``
+    (:func:`ground_clearance_low_table`). Found on `moderate` seeds 34, 50, 99: a take-off
+    in 7-9 m/s of wind tilted 35 deg at 0.3 m height and touched the ground with the ring
+    (hard impact).
     """
     best = TAKEOFF_MIN_TILT_RAD
-    for k in range(86):
-        th = math.radians(float(k))
-        c = math.cos(th)
-        s = math.sin(th)
-        low = 1e9
-        for j in range(M.contact_pts.shape[0]):
-            rho = math.hypot(M.contact_pts[j, 0], M.contact_pts[j, 1])
-            zj = M.contact_pts[j, 2] * c - rho * s
-            if zj < low:
-                low = zj
-        if z_m + low < TAKEOFF_GROUND_MARGIN_M:
+    tab = M.clear_low_tab
+    for k in range(tab.shape[0]):
+        if z_m + tab[k] < TAKEOFF_GROUND_MARGIN_M:
             break
-        best = max(best, th)
+        best = max(best, math.radians(float(k)))
     return best
 
 

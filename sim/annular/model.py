@@ -77,6 +77,9 @@ class Model(NamedTuple):
     # steady-hover tilt (rad) in a horizontal wind of i * HOVER_TILT_STEP_MPS, from the
     # outer allocation (42) of this model (sim.annular.gust.hover_trim_tilt_table)
     hov_tilt_tab: np.ndarray = np.zeros(1)
+    # lowest contact point (m, relative to the c.o.m.) at tilts 0, 1, ... 85 deg
+    # (sim.annular.gust.ground_clearance_low_table)
+    clear_low_tab: np.ndarray = np.zeros(1)
 
 
 class Gains(NamedTuple):
@@ -165,9 +168,15 @@ def pack(p: AnnularParams, effects: np.ndarray | None = None) -> Model:
         G_inv=np.ascontiguousarray(np.linalg.inv(G)),
         fx_on=bool(np.any(fx != 0.0)), fx=fx,
     )  # fmt: skip
-    from sim.annular.gust import hover_trim_tilt_table  # local: gust's kernels take a Model
+    from sim.annular.gust import (  # local: gust's kernels take a Model
+        ground_clearance_low_table,
+        hover_trim_tilt_table,
+    )
 
-    return model._replace(hov_tilt_tab=hover_trim_tilt_table(model))
+    return model._replace(
+        hov_tilt_tab=hover_trim_tilt_table(model),
+        clear_low_tab=ground_clearance_low_table(model.contact_pts),
+    )
 
 
 CONTROLLER_PAPER = 0
