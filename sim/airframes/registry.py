@@ -35,12 +35,23 @@ def airframe_names() -> list[str]:
     return sorted(_factories())
 
 
+_INSTANCES: dict[str, Airframe] = {}
+"""One instance per name, built on first use. An airframe is a stateless view of frozen
+parameters, so it is shared; building it again costs the parameter set's construction and
+its memo key (``sim.memo``), which a console drawing 20 flights paid at every frame."""
+
+
 def get_airframe(name: str) -> Airframe:
-    """The airframe registered as ``name`` (raises :class:`AirframeError`)."""
+    """The airframe registered as ``name`` (raises :class:`AirframeError`); the same
+    instance on every call."""
+    af = _INSTANCES.get(name)
+    if af is not None:
+        return af
     f = _factories().get(name)
     if f is None:
         raise AirframeError(
             f"field 'airframe': value {name!r} is not a known airframe "
             f"(known: {', '.join(airframe_names())})"
         )
-    return f()
+    af = f()
+    return _INSTANCES.setdefault(name, af)
