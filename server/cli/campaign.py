@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from server.cli.options import (
+    EVERY_AIRFRAME_HELP,
     add_controller_option,
     add_mission_options,
     add_wind_observer_option,
@@ -27,7 +28,7 @@ EXIT_INTERRUPTED = 130
 def register(sub: Any) -> argparse.ArgumentParser:
     """Add ``campaign`` to the ``twin`` sub-parsers; its parser."""
     c = sub.add_parser("campaign", help="Monte Carlo flights over seeds (local or Dask)")
-    add_mission_options(c, "white | blue")
+    add_mission_options(c, EVERY_AIRFRAME_HELP)
     c.add_argument("--wind", default="calm", help="wind scenario name or file")
     c.add_argument("--seeds", type=int, default=100, help="number of seeds")
     c.add_argument("--first-seed", type=int, default=0, help="seeds first..first+N-1")

@@ -16,6 +16,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from server.cli.options import EVERY_AIRFRAME_HELP
 from server.cli.output import bad_input, json_text, print_json
 
 AIRFRAMES = ("white", "blue", "delta")
@@ -24,7 +25,7 @@ AIRFRAMES = ("white", "blue", "delta")
 def register(sub: Any) -> argparse.ArgumentParser:
     """Add ``envelope`` to the ``twin`` sub-parsers; its parser."""
     e = sub.add_parser("envelope", help="steady-wind and gust envelope of an airframe")
-    e.add_argument("--airframe", default="white", help="white | blue | delta")
+    e.add_argument("--airframe", default="white", help=EVERY_AIRFRAME_HELP)
     e.add_argument("--out", default=None, help="write envelope.json, plots and envelope.html here")
     e.add_argument("--json", action="store_true", help="last stdout line is the envelope JSON")
     return e

@@ -15,6 +15,7 @@ from typing import Any
 
 from server.cli.fly_common import FlyRequest
 from server.cli.options import (
+    EVERY_AIRFRAME_HELP,
     add_controller_option,
     add_mission_options,
     add_wind_observer_option,
@@ -54,7 +55,7 @@ def run_fly(request: FlyRequest) -> dict[str, Any]:
 def register(sub: Any) -> argparse.ArgumentParser:
     """Add ``fly`` to the ``twin`` sub-parsers; its parser."""
     f = sub.add_parser("fly", help="fly a mission file and write recording + report")
-    add_mission_options(f, "white | blue | delta")
+    add_mission_options(f, EVERY_AIRFRAME_HELP)
     f.add_argument("--seed", type=int, default=0, help="seed of the noise and wind RNGs")
     f.add_argument("--wind", default=None, help="wind scenario name or file (default: calm)")
     f.add_argument("--out", default=None, help="output directory (default out/<mission>-...)")

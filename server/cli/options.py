@@ -7,6 +7,11 @@ from typing import Any
 
 from server.cli.output import bad_input
 
+EVERY_AIRFRAME_HELP = "white | blue | delta"
+"""Help text of an ``--airframe`` that takes every registered airframe (a literal: the
+registry's import costs the command line ~0.4 s; tests/server/test_cli_airframe_help.py
+checks it against :func:`sim.airframes.registry.airframe_names`)."""
+
 
 def add_mission_options(parser: argparse.ArgumentParser, airframes: str) -> None:
     """The mission file, ``--airframe`` (help ``airframes``) and ``--allocation`` (twin fly,

@@ -13,6 +13,7 @@ import argparse
 import sys
 from typing import TYPE_CHECKING, Any
 
+from server.cli.options import EVERY_AIRFRAME_HELP
 from server.cli.output import bad_input
 
 if TYPE_CHECKING:
@@ -28,7 +29,7 @@ def register(sub: Any) -> argparse.ArgumentParser:
     s.add_argument("--port", type=int, default=None, help="TCP port (TWIN_PORT; default 8000)")
     s.add_argument("--data-dir", default=None, help="data directory (TWIN_DATA_DIR; ./data)")
     s.add_argument("--mission", default=None, help="default mission file stored at start-up")
-    s.add_argument("--airframe", default=None, help="default airframe (white | blue)")
+    s.add_argument("--airframe", default=None, help=f"default airframe ({EVERY_AIRFRAME_HELP})")
     s.add_argument(
         "--mavlink",
         action="store_true",
