@@ -235,7 +235,10 @@ def run_segment(M: Model, x, cs, ref, feet, k0: int, k1: int, substeps: int, dt:
     """Advance control steps k0..k1-1 in place; returns the next step index.
 
     Row ``k - ref_k0`` of ``ref`` is the reference of step ``k`` (``ref_k0 > 0``: a
-    re-planned remainder that starts at step ``ref_k0``, :mod:`sim.delta.replan`)."""
+    re-planned remainder that starts at step ``ref_k0``, :mod:`sim.delta.replan`). Steps
+    past the last row hold it (and steps before ``ref_k0`` the first): the kernel never
+    reads outside ``ref``, whatever ``k1`` the caller passes. Every use of the reference in
+    a step (control, recorded feedforward, the divergence check) reads that one row."""
     nx = x.shape[0]
     h = dt / substeps
     work = np.empty((5, nx))
@@ -243,8 +246,9 @@ def run_segment(M: Model, x, cs, ref, feet, k0: int, k1: int, substeps: int, dt:
     Rc = np.empty(9)
     v0 = np.empty(4)
     windN = (0.0, 0.0, 0.0)
+    last = ref.shape[0] - 1
     for k in range(k0, k1):
-        r = ref[k - ref_k0]
+        r = ref[max(0, min(last, k - ref_k0))]
         control_step(M, x, r, dt, cs, u, e, Rc, v0)
         ut = (u[0], u[1], u[2], u[3])
         wv, _wr = wind_at(wind_mean, wind_seq, k * substeps, -x[2])
@@ -321,9 +325,9 @@ def run_segment(M: Model, x, cs, ref, feet, k0: int, k1: int, substeps: int, dt:
                 flags[FL_CRASH_T] = t
                 flags[FL_CRASH_CODE] = 3.0
                 return k + 1
-        dxp = x[0] - ref[k, R_P]
-        dyp = x[1] - ref[k, R_P + 1]
-        dzp = x[2] - ref[k, R_P + 2]
+        dxp = x[0] - r[R_P]
+        dyp = x[1] - r[R_P + 1]
+        dzp = x[2] - r[R_P + 2]
         if dxp * dxp + dyp * dyp + dzp * dzp > DIVERGED_M * DIVERGED_M:
             flags[FL_CRASHED] = 1.0
             flags[FL_CRASH_T] = t

@@ -79,3 +79,36 @@ def test_regime_of_blend(blend: float, trend: float) -> None:
         assert r == "wing-borne"
     else:
         assert r == ("transition to hover" if trend > 0 else "transition to wing-borne")
+
+
+def test_kernel_holds_the_last_row_of_a_part_and_never_reads_past_it() -> None:
+    # GIVEN a re-planned part of 200 rows of a steady hover at 4 m that starts at step 1000
+    # (ref_k0), handed to the kernel as the head of a larger array whose next rows say
+    # "be 1e6 m away" (what lies in memory after a part, as far as the kernel can tell);
+    # WHEN the kernel is stepped from 1000 to 1600, 400 steps past the part's end
+    # THEN it flies the part's last row: still hovering where that row says (a read past
+    # the part, in the control law or in the divergence check, would see 1e6 m and
+    # declare the flight diverged at once)
+    from sim.delta import closed_loop as cl
+    from sim.delta.model import pack
+
+    wp = np.array([[0.0, 0.0, -4.0, 0.0], [0.0, 0.0, -4.0, 0.0]])
+    plan = hover_plan(P, wp, np.array([0.0, 0.4]), 0.4, True, "hover")
+    n = 200
+    big = np.repeat(plan.ref[-1:], 2000, axis=0)
+    big[:n] = plan.ref[:n]
+    big[n:, cl.R_P : cl.R_P + 3] = 1e6
+    part = big[:n]
+    assert part.flags.c_contiguous and np.shares_memory(part, big)
+    x = plan.x0.astype(np.float64).copy()
+    cs = np.zeros(cl.N_MEM)
+    u = plan.ref[0, cl.R_UFF : cl.R_UFF + 4].copy()
+    rec = np.full((4, cl.N_REC), np.nan)
+    flags = np.zeros(cl.N_FLAGS)
+    feet = np.ascontiguousarray(np.array(P.feet_B_m, dtype=np.float64))
+    m, s = constant_wind((0.0, 0.0, 0.0))
+    k = cl.run_segment(pack(P), x, cs, part, feet, 1000, 1600, 2, 1.0 / 500.0, m, s, u, rec,
+                       5, flags, 1000)  # fmt: skip
+    assert k == 1600 and flags[cl.FL_CRASHED] == 0.0, flags
+    # NED position of the hover point (4 m up), to a centimetre after 1.2 s of hover
+    np.testing.assert_allclose(x[0:3], [0.0, 0.0, -4.0], atol=0.01)
