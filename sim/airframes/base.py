@@ -201,10 +201,12 @@ class Session(Protocol):
         """(p_W_m, v_W_mps, a_W_mps2, psi_rad, phase) of the reference at step ``k``."""
         ...
 
-    def replan_step(self, action: str = "re-plan") -> int:
+    def replan_step(self, action: str = "re-plan", defer: bool = False) -> int:
         """First step a re-plan may change (the current step, or a few control periods
         ahead so nothing jumps); raises :class:`ReplanRefusedError` if it cannot re-plan now
-        (``action``, e.g. "land now", names the request in the message)."""
+        (``action``, e.g. "land now", names the request in the message). With ``defer``, a
+        session that cannot re-plan now may return a later step where it can (the delta
+        wing-borne: the first settled hover after its next flare)."""
         ...
 
     def replace_reference_from_now(

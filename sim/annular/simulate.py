@@ -278,9 +278,9 @@ class AnnularSession:
         speed = math.hypot(row["v_W_mps_x"], row["v_W_mps_y"])
         return "transition to wing-borne" if speed > TRANSITION_SPEED_MPS else "transition to hover"
 
-    def replan_step(self, action: str = "re-plan") -> int:
+    def replan_step(self, action: str = "re-plan", defer: bool = False) -> int:
         """The current step: the cascade inverts its reference online, so a re-plan may
-        start at once (never refused)."""
+        start at once (never refused, never deferred)."""
         return self.k
 
     def replace_reference_from_now(

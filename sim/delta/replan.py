@@ -17,8 +17,12 @@ re-plan is one hover trim (:func:`sim.delta.trim.solve_hover`), one hover design
 flatness of a few thousand samples (the measured time: ``benchmarks/delta_replan.py``).
 
 Wing-borne and transition rows cannot be re-planned here (a position stop is not a delta
-manoeuvre at 10 m/s): :func:`hover_until_s` gives the time the plan is next in hover, for
-the refusal. Pure numpy: no clock, no I/O.
+manoeuvre at 10 m/s), nor the rows of a flare that already count as hover (their attitude
+is the manoeuvre's, not the hover flatness of the same p, v, a): a re-plan splices only in a
+settled hover (:func:`settled_hover_mask`). Asked while wing-borne, the session defers it to
+the first settled hover after the plan's own next flare
+(:meth:`sim.delta.session.DeltaSession.replan_step` with ``defer``). Pure numpy: no clock,
+no I/O.
 """
 
 from __future__ import annotations
@@ -59,11 +63,46 @@ def is_hover_row(row: A) -> bool:
     return bool(row[cl.R_BLEND] >= HOVER_BLEND)
 
 
-def hover_until_s(blend: A, k_s: int, dt_s: float) -> float | None:
-    """Time of the first step at or after ``k_s`` whose blend weight is on the hover branch,
-    s (None: the plan does not return to hover)."""
-    later = np.flatnonzero(blend[k_s:] >= HOVER_BLEND)
-    return None if later.size == 0 else (k_s + int(later[0])) * dt_s
+REST_SPEED_MPS = 1e-3
+"""Reference speed at or below which a hover row is at rest (a hold after a flare), m/s."""
+SETTLE_STEPS = SCHEDULE_BLEND_SAMPLES
+"""Control steps after the first rest row of a hover run entered from a transition (the end
+of a flare) before a re-plan may splice there (measured in docs/delta-model.md "Land while
+wing-borne"; the scheduled gains are smoothed over this many samples around the flare's
+end, :func:`sim.delta.mission.blend_schedule`)."""
+
+
+def settled_hover_mask(
+    blend: A, speed_mps: A, settle_steps: int = SETTLE_STEPS
+) -> NDArray[np.bool_]:
+    """Rows where a hover re-plan may splice: on the hover branch (blend weight >=
+    :data:`HOVER_BLEND`) and settled. A hover run (consecutive hover rows) that starts the
+    plan is settled throughout (take-off, the hover scenarios); one entered from a
+    transition (the end of a flare: its rows are the manoeuvre's own feedforward, not the
+    hover flatness a re-plan builds) is settled from ``settle_steps`` after its first row at
+    rest (reference speed <= :data:`REST_SPEED_MPS`) to its end; a run never at rest is
+    not settled.
+
+    Parameters
+    ----------
+    blend : ndarray, shape (n,)
+        Blend weight ``R_BLEND`` of the plan's rows.
+    speed_mps : ndarray, shape (n,)
+        Norm of the reference velocity ``R_V`` of the rows, m/s.
+    settle_steps : int
+        Control steps from the first rest row to the first settled one.
+    """
+    hover = np.asarray(blend) >= HOVER_BLEND
+    out = np.zeros(hover.shape, dtype=bool)
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], hover.astype(np.int8), [0]])))
+    for j, e in zip(edges[0::2], edges[1::2], strict=True):
+        if j == 0:
+            out[j:e] = True
+            continue
+        rest = np.flatnonzero(np.asarray(speed_mps[j:e]) <= REST_SPEED_MPS)
+        if rest.size:
+            out[min(e, j + int(rest[0]) + settle_steps) : e] = True
+    return out
 
 
 def check_hover_speed(v_W_mps: A) -> None:

@@ -20,7 +20,6 @@ import time
 
 import numpy as np
 
-from sim.airframes.base import ReplanRefusedError
 from sim.annular.simulate import FlightResult
 from sim.delta import closed_loop as cl
 from sim.delta.model import pack
@@ -256,32 +255,59 @@ class DeltaSession:
         :mod:`sim.delta.closed_loop`; re-planned rows from their splice on), a copy."""
         return self._rows_of(np.array([k]))[0][0]
 
-    def replan_step(self, action: str = "re-plan") -> int:
+    def _blend_and_speed(self) -> tuple[np.ndarray, np.ndarray]:
+        """Blend weight ``R_BLEND`` and reference speed ``|R_V|`` (m/s) of every step's row
+        (two columns of each part: no copy of whole rows)."""
+        blend = np.empty(self.n_ctrl)
+        speed = np.empty(self.n_ctrl)
+        for i, (first, part) in enumerate(self._parts):
+            end = self._parts[i + 1][0] if i + 1 < len(self._parts) else self.n_ctrl
+            rows = part.ref[: end - first]
+            blend[first:end] = rows[:, cl.R_BLEND]
+            speed[first:end] = np.linalg.norm(rows[:, cl.R_V : cl.R_V + 3], axis=1)
+        return blend, speed
+
+    def replan_step(self, action: str = "re-plan", defer: bool = False) -> int:
         """First step a re-plan may change: :func:`sim.delta.replan.lead_steps` ahead, on a
-        record row. Raises :class:`~sim.airframes.base.ReplanRefusedError` if the reference
-        there is not on the hover branch (the message says until when it is wing-borne)."""
-        from sim.delta.replan import hover_until_s, is_hover_row, lead_steps
+        record row, if the plan is in a settled hover there
+        (:func:`sim.delta.replan.settled_hover_mask`). Otherwise (wing-borne, in a
+        transition, or just out of a flare) with ``defer`` the first settled hover step of
+        the plan after that (a record row: the plan flies its own back-transition first);
+        without ``defer``, or if the plan never comes back to a settled hover, raises
+        :class:`~sim.airframes.base.ReplanRefusedError` (the message says until when)."""
+        from sim.airframes.base import ReplanRefusedError  # here: sim.airframes imports us
+        from sim.delta.replan import HOVER_BLEND, lead_steps, settled_hover_mask
 
         k_s = self.k + lead_steps(self.rec_every)
         k_s = min(self.n_ctrl - 1, -(-k_s // self.rec_every) * self.rec_every)
-        row = self._rows_of(np.array([k_s]))[0][0]
-        if not is_hover_row(row):
-            blend = self._rows_of(np.arange(k_s, self.n_ctrl))[0][:, cl.R_BLEND]
-            t = hover_until_s(np.concatenate([np.zeros(k_s), blend]), k_s, self._dt)
-            until = "to its end" if t is None else f"until t = {t:.1f} s"
+        blend, speed = self._blend_and_speed()
+        ok = settled_hover_mask(blend, speed)
+        if ok[k_s]:
+            return k_s
+        later = k_s + np.flatnonzero(ok[k_s:])
+        later = later[later % self.rec_every == 0]
+        if defer and later.size:
+            return int(later[0])
+        if defer:
             raise ReplanRefusedError(
-                f"the delta can {action} only from hover; it is wing-borne {until}"
+                f"the delta can {action} only from hover, and its plan does not come back to "
+                "a settled hover after its next flare"
             )
-        return k_s
+        where = "wing-borne" if blend[k_s] < HOVER_BLEND else "in its back-transition"
+        until = "to its end" if not later.size else f"until t = {later[0] * self._dt:.1f} s"
+        raise ReplanRefusedError(f"the delta can {action} only from hover; it is {where} {until}")
 
     def replace_reference_from_now(
         self, ref: ReferenceTrajectory, k_start: int | None = None
     ) -> None:
         """Fly ``ref`` (ENU, sample 0 at step ``k_start``, default :meth:`replan_step`)
         from ``k_start`` on: hover rows of :func:`sim.delta.replan.hover_tail_rows`, the
-        last one held to the session's end. Raises ReplanRefusedError outside hover or if
-        ``k_start`` has been flown already."""
-        from sim.delta.replan import hover_tail_rows, is_hover_row
+        last one held to the session's end. ``k_start`` may lie far ahead (a deferred re-plan:
+        the plan is flown unchanged up to it). Raises ReplanRefusedError outside a settled
+        hover (:func:`sim.delta.replan.settled_hover_mask`) or if ``k_start`` has been flown
+        already."""
+        from sim.airframes.base import ReplanRefusedError
+        from sim.delta.replan import hover_tail_rows, settled_hover_mask
         from sim.trajectory.reference import PHASE_GROUND
 
         k_s = self.replan_step() if k_start is None else int(k_start)
@@ -291,8 +317,10 @@ class DeltaSession:
         old_rows, old_acc, old_phase = self._rows_of(np.arange(k_a, k_s + 1))
         if int(old_phase[-1]) == PHASE_GROUND:
             return  # standing before take-off: the run ends with the shorter reference
-        if not is_hover_row(old_rows[-1]):
-            self.replan_step()  # raises with the regime's message
+        if not settled_hover_mask(*self._blend_and_speed())[k_s]:
+            raise ReplanRefusedError(
+                f"step {k_s} (t = {k_s * self._dt:.2f} s) is not in a settled hover of the plan"
+            )
         m = min(len(ref), self.n_ctrl - k_s)
         from sim.delta.replan import check_hover_speed
 

@@ -149,19 +149,112 @@ def test_land_now_from_a_hover_of_the_line(line_plan, where: str) -> None:
     assert k_s + int(np.flatnonzero(ref.phase == PHASE_LANDED)[0]) < landed_orig
 
 
+def _after_next_flare(plan, k: int) -> tuple[int, int]:
+    """(first hover row, first row at rest) of the plan after step ``k``, read off its rows:
+    blend weight >= 0.99 (the flare's nose-high end counts as hover) and then reference
+    speed <= 1 mm/s (the hold that follows the flare)."""
+    blend = plan.ref[:, cl.R_BLEND]
+    speed = np.linalg.norm(plan.ref[:, cl.R_V : cl.R_V + 3], axis=1)
+    j = k + int(np.flatnonzero(blend[k:] >= 0.99)[0])
+    r = j + int(np.flatnonzero(speed[j:] <= 1e-3)[0])
+    return j, r
+
+
 def test_land_now_refused_while_wingborne_with_the_time_of_the_next_hover(line_plan) -> None:
+    # GIVEN the line 0.2 s into its first cruise; WHEN asked for the re-plan step without
+    # deferral; THEN refused, naming the time a re-plan would be taken: the first record
+    # row 251 steps (0.5 s, the scheduled gains' smoothing window) after the far-end flare
+    # has come to rest
     af, fp = line_plan
     blend = fp.native.ref[:, cl.R_BLEND]
     k_wing = int(np.flatnonzero(blend <= 0.01)[0]) + 100  # 0.2 s into the first cruise
-    next_hover = k_wing + int(np.flatnonzero(blend[k_wing:] >= 0.99)[0])
+    _j, k_rest = _after_next_flare(fp.native, k_wing)
     s = af.session(fp, af.flight_options(FlightOptions()), np.random.default_rng(0))
+    k_ok = -(-(k_rest + 251) // s.rec_every) * s.rec_every
     s.step(k_wing)
     with pytest.raises(ReplanRefusedError) as e:
         s.replan_step("land now")
     assert str(e.value) == (
-        f"the delta can land now only from hover; it is wing-borne until t = "
-        f"{next_hover * s.dt_s:.1f} s"
+        f"the delta can land now only from hover; it is wing-borne until t = {k_ok * s.dt_s:.1f} s"
     )
+    assert s.replan_step("land now", defer=True) == k_ok
+
+
+def test_land_while_wingborne_flies_the_flare_then_lands_at_the_far_end(line_plan) -> None:
+    # GIVEN the line 0.2 s into its first cruise (wing-borne at 10 m/s); WHEN land now with
+    # deferral; THEN the splice is after the far-end flare, in its hold (at rest), the
+    # plan's own rows are flown up to it unchanged, the spliced reference joins them
+    # (p, v to 1e-6; attitude, feedforward, rates as a hover splice), and the closed loop
+    # lands on its tail below the far-end hover point, not crashed, before the plan would
+    # have landed (it would fly back first)
+    af, fp = line_plan
+    plan = fp.native
+    n_orig = len(fp.reference)
+    landed_orig = int(np.flatnonzero(plan.phase[:n_orig] == PHASE_LANDED)[0])
+    blend = plan.ref[:, cl.R_BLEND]
+    k_wing = int(np.flatnonzero(blend <= 0.01)[0]) + 100
+    j_hover, k_rest = _after_next_flare(plan, k_wing)
+    s = af.session(fp, af.flight_options(FlightOptions()), np.random.default_rng(0))
+    s.step(k_wing)
+    k_s = s.replan_step("land now", defer=True)
+    assert k_rest + 251 <= k_s < k_rest + 251 + s.rec_every
+    p0, v0, a0, psi, _ph = s.reference_sample(k_s)
+    assert np.linalg.norm(v0) <= 1e-3  # the hold after the flare: at rest
+    ref = land_now_reference(
+        p0, v0, a0, psi, rest_height_m=REST_H, descent_rate_mps=LINE.descent_rate_mps,
+        max_accel_mps2=LINE.max_accel_mps2, jerk_pulse_s=LINE.jerk_pulse_s, rate_hz=500.0,
+    )  # fmt: skip
+    old = s.reference_row(k_s)
+    before = s.reference_row(k_s - s.rec_every)
+    s.replace_reference_from_now(ref, k_s)
+    np.testing.assert_array_equal(s.reference_row(k_s - s.rec_every), before)
+    _check_splice(s, k_s, old)
+    s.step(k_s - s.k + len(ref))
+    _check_landed(s, ref, k_s)
+    # far end of the line: the mission's length along its heading (0 deg: east) from start
+    rows = s.rows(0)
+    col = {n: rows[:, j] for j, n in enumerate(s.column_names)}
+    far = np.array(LINE.start_W_m) + LINE.length_m * np.array([1.0, 0.0])
+    assert np.hypot(col["p_W_m_x"][-1] - far[0], col["p_W_m_y"][-1] - far[1]) < 1.0
+    assert k_s + int(np.flatnonzero(ref.phase == PHASE_LANDED)[0]) < landed_orig
+    assert j_hover < k_rest < k_s
+
+
+def test_stepping_far_past_the_end_of_a_land_now_holds_it_on_the_ground() -> None:
+    # GIVEN a land now at 6 s of the 40 s climb session (the re-planned part starts at
+    # step ~3000 and holds its last row to the session's end); WHEN stepped to the very
+    # end of the session (34 s, ~20 s past the end of the land-now reference, the last
+    # 3000 steps beyond where a part indexed by the absolute step would end); THEN it is
+    # not crashed, it has landed, it stands on its tail below the stop point, and the
+    # reference of the last step is the land-now's last sample
+    s = DeltaSession(P, _climb_plan())
+    s.step(round(6.0 / s.dt_s))
+    k_s, ref, _old = _land_now(s)
+    assert s.n_ctrl - k_s > len(ref) + 3000
+    s.step(10**7)
+    assert s.k == s.n_ctrl and s.done and s.landed, s.crash_reason
+    _check_landed(s, ref, k_s)
+    p_end = s.reference_sample(s.n_ctrl - 1)[0]
+    np.testing.assert_allclose(p_end, ref.p_W_m[-1], atol=1e-9)
+
+
+def test_settled_hover_mask_by_hand() -> None:
+    # GIVEN blend weights of a plan: hover from its start (take-off), wing-borne, a flare
+    # whose last 30 rows are nose-high enough to count as hover and still moving, then a
+    # hold at rest; THEN the first hover run is settled throughout, the wing-borne rows and
+    # the moving end of the flare are not, and the hold is settled from 10 rows after its
+    # first rest row on
+    from sim.delta.replan import settled_hover_mask
+
+    blend = np.r_[np.ones(50), np.zeros(100), np.ones(30), np.ones(40)]
+    speed = np.r_[np.zeros(20), np.full(30, 2.0), np.full(100, 10.0), np.linspace(3, 0.01, 30),
+                  np.zeros(40)]  # fmt: skip
+    ok = settled_hover_mask(blend, speed, settle_steps=10)
+    np.testing.assert_array_equal(ok[:50], True)
+    np.testing.assert_array_equal(ok[50:190], False)
+    np.testing.assert_array_equal(ok[190:], True)
+    # a hover run that never comes to rest never settles
+    assert not settled_hover_mask(np.r_[np.zeros(5), np.ones(5)], np.full(10, 1.0), 0).any()
 
 
 def test_hover_replan_speed_cap() -> None:
