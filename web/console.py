@@ -42,6 +42,16 @@ FLEET_LIST_PERIOD_S = 1.0
 LIVE_STATES = ("flying", "paused", "landing", "replaying")
 
 
+def flight_headline(st: dict[str, Any]) -> str:
+    """First line of the status: kind, id, state, mission, airframe, and while it still
+    applies the flight's ``notice`` (an accepted command that acts later, e.g. "landing
+    after the back-transition, at t = 23.4 s")."""
+    line = f"**{st['kind']} {st['id']}**: {st['state']}, {st['mission_name']}, {st['airframe']}"
+    if st.get("notice") and st.get("state") in ("landing", "flying", "paused"):
+        line += f" - {st['notice']}"
+    return line
+
+
 class Console:
     """The browser console of one :class:`~server.service.TwinService`.
 
@@ -244,8 +254,7 @@ class Console:
             return f"**Scrubbing** recording {self._scrub[0]}" + (f" at t = {t:.2f} s" if t else "")
         if not st:
             return "**Twin** - no flight yet: press Start"
-        lines = [f"**{st['kind']} {st['id']}**: {st['state']}, {st['mission_name']}, "
-                 f"{st['airframe']}"]  # fmt: skip
+        lines = [flight_headline(st)]
         if snap is not None and snap.get("t_s") is not None:
             t, dur = snap["t_s"], st.get("duration_s") or 0.0
             sp, err = derived.speed_mps(snap), derived.tracking_error_m(snap)

@@ -266,7 +266,9 @@ class ConsolePanel:
                 if rid is None:
                     self.status_line.say(f"⛔ **{label} refused**: no flight to act on")
                     return
-                self._do(event, label, lambda: method(rid))
+                st = self._do(event, label, lambda: method(rid))
+                if isinstance(st, dict) and st.get("notice"):  # accepted, acts later
+                    self.status_line.say(f"**{label}**: {st['notice']}")
 
             return cb
 

@@ -65,7 +65,8 @@ def abort(flight_id: Id, svc: Service) -> dict[str, Any]:
     "/{flight_id}/land",
     response_model=FlightStatus,
     responses=ERRORS,
-    summary="Land now: smooth stop to hover, then a vertical landing",
+    summary="Land now: smooth stop to hover, then a vertical landing (the delta "
+    "wing-borne: after its plan's next flare, see notice)",
 )
 def land_now(flight_id: Id, svc: Service) -> dict[str, Any]:
     return svc.land_now(flight_id)

@@ -94,6 +94,11 @@ class FlightStatus(BaseModel):
     crash_reason: str
     created_unix_s: float
     ended_unix_s: float | None
+    notice: str | None = Field(
+        default=None,
+        description="What an accepted command does later, e.g. 'landing after the "
+        "back-transition, at t = 23.4 s' (a land asked while the delta is wing-borne)",
+    )
 
 
 class EstimatorHealth(BaseModel):

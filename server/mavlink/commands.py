@@ -168,7 +168,15 @@ class CommandHandler:
         return self._result(v.divert(orbit))
 
     def _result(self, r: tuple[int, str]) -> int:
+        """The result code; its text as STATUSTEXT (a refusal's reason as a warning, an
+        accepted command's deferred action, e.g. "landing after the back-transition, at
+        t = 23.4 s", as info)."""
         code, text = r
-        if text and code != mav.MAV_RESULT_ACCEPTED:
-            self.note(text[:50], mav.MAV_SEVERITY_WARNING)
+        if text:
+            sev = (
+                mav.MAV_SEVERITY_INFO
+                if code == mav.MAV_RESULT_ACCEPTED
+                else mav.MAV_SEVERITY_WARNING
+            )
+            self.note(text[:50], sev)
         return code

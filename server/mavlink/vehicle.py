@@ -220,19 +220,22 @@ class Vehicle:
         self._started(str(st["id"]), None)
         return mav.MAV_RESULT_ACCEPTED, f"take-off to {h:g} m, flight {self.flight_id}"
 
-    def _call(self, fn: Any, *args: Any) -> tuple[int, str]:
+    def _call(self, fn: Any, *args: Any, notice: bool = False) -> tuple[int, str]:
+        """(MAV_RESULT, text) of a service call; ``notice``: an accepted call's text is the
+        flight status ``notice`` (e.g. "landing after the back-transition, at t = 23.4 s")."""
         try:
-            fn(*args)
-        except TemporaryConflictError as e:  # e.g. the delta wing is wing-borne until t
+            st = fn(*args)
+        except TemporaryConflictError as e:  # e.g. the loop flew past the splice meanwhile
             return mav.MAV_RESULT_TEMPORARILY_REJECTED, str(e)
         except ServiceError as e:
             return mav.MAV_RESULT_DENIED, str(e)
-        return mav.MAV_RESULT_ACCEPTED, ""
+        text = st.get("notice") if notice and isinstance(st, dict) else None
+        return mav.MAV_RESULT_ACCEPTED, text or ""
 
     def land(self) -> tuple[int, str]:
         if not self.flying or self.flight_id is None:
             return mav.MAV_RESULT_DENIED, "not flying"
-        return self._call(self.service.land_now, self.flight_id)
+        return self._call(self.service.land_now, self.flight_id, notice=True)
 
     def divert(self, make_tail: Callable[[Limits], Tail]) -> tuple[int, str]:
         """Re-plan the rest of the flight (:mod:`server.mavlink.divert`) through the service."""
@@ -255,7 +258,7 @@ class Vehicle:
         def build(p0: Any, v0: Any, a0: Any, psi: float, rate_hz: float) -> Any:
             return divert_reference(p0, v0, a0, psi, tail, lim, rate_hz)
 
-        return self._call(self.service.divert_flight, self.flight_id, build)
+        return self._call(self.service.divert_flight, self.flight_id, build, notice=True)
 
     def pause(self, pause: bool) -> tuple[int, str]:
         if not self.flying or self.flight_id is None:

@@ -84,6 +84,9 @@ class FlightRun:
         self.aborted = False
         self.landing_now = False
         self.refusal: str | None = None  # the last re-plan refusal (shown in the console)
+        # what an accepted command will do later, e.g. "landing after the back-transition,
+        # at t = 23.4 s" (flight status ``notice``, console status line, MAVLink STATUSTEXT)
+        self.notice: str | None = None
         self.closed = False
         self._rows_written = 0
         self._last_flush_s = -np.inf

@@ -527,6 +527,7 @@ class TwinService:
             "crash_reason": row["crash_reason"],
             "created_unix_s": row["created_unix_s"],
             "ended_unix_s": row["ended_unix_s"],
+            "notice": None,
         }
         if run is not None:
             with self.loop.lock:
@@ -538,6 +539,7 @@ class TwinService:
                 )
                 if isinstance(run, FlightRun):
                     out["crashed"] = run.session.crashed
+                    out["notice"] = run.notice
         return out
 
     def list_flights(self) -> list[dict[str, Any]]:
@@ -583,11 +585,13 @@ class TwinService:
 
     def _reference_now(
         self, flight_id: str, refusal: str, action: str = "re-plan"
-    ) -> tuple[FlightRun, int, Any, Any, Any, float, int]:
-        """(run, k0, p, v, a, psi, phase) of the reference at the step a re-plan starts
-        (:meth:`~sim.airframes.base.Session.replan_step`: now, or a few control periods
-        ahead); ``refusal`` is the message for a replay, which cannot be re-planned. A
-        session that cannot re-plan now is a 409 (TemporaryConflictError) with its reason."""
+    ) -> tuple[FlightRun, int, Any, Any, Any, float, int, bool]:
+        """(run, k0, p, v, a, psi, phase, deferred) of the reference at the step a re-plan
+        starts (:meth:`~sim.airframes.base.Session.replan_step`: now, or a few control
+        periods ahead; ``deferred``: later, where the session can re-plan, e.g. the delta
+        wing-borne after its plan's next flare); ``refusal`` is the message for a replay,
+        which cannot be re-planned. A session that cannot re-plan at all in the rest of its
+        plan is a 409 (ConflictError) with its reason."""
         run = self._live(flight_id)
         if not isinstance(run, FlightRun):
             raise ConflictError(refusal, field="flight_id")
@@ -599,13 +603,18 @@ class TwinService:
             )
         s = run.session
         with self.loop.lock:
+            deferred = False
             try:
                 k0 = min(s.replan_step(action), s.n_ctrl - 1)
-            except ReplanRefusedError as e:
-                run.refusal = str(e)
-                raise TemporaryConflictError(str(e), field="flight_id") from None
+            except ReplanRefusedError:
+                try:
+                    k0 = min(s.replan_step(action, defer=True), s.n_ctrl - 1)
+                except ReplanRefusedError as e:
+                    run.refusal = str(e)
+                    raise ConflictError(str(e), field="flight_id") from None
+                deferred = True
             p0, v0, a0, psi, phase = s.reference_sample(k0)
-        return run, k0, p0, v0, a0, psi, phase
+        return run, k0, p0, v0, a0, psi, phase, deferred
 
     def _replace(self, run: FlightRun, ref: ReferenceTrajectory, k0: int) -> None:
         """Install ``ref`` from step ``k0`` (the caller holds the loop lock); a session that
@@ -619,7 +628,7 @@ class TwinService:
 
     def land_now(self, flight_id: str) -> dict[str, Any]:
         """Replace the rest of the flight by a smooth stop and a vertical landing."""
-        run, k0, p0, v0, a0, psi, phase = self._reference_now(
+        run, k0, p0, v0, a0, psi, phase, deferred = self._reference_now(
             flight_id, "a replay cannot land", "land now"
         )
         s = run.session
@@ -647,6 +656,8 @@ class TwinService:
         with self.loop.lock:
             self._replace(run, ref, k0)
             run.landing_now = True
+            if deferred:
+                run.notice = f"landing after the back-transition, at t = {k0 * s.dt_s:.1f} s"
         self.flights.update(flight_id, state="landing", duration_s=run.duration_s)
         return self.flight_status(flight_id)
 
@@ -657,7 +668,7 @@ class TwinService:
         reference from the current reference state that ends on the ground; e.g. the
         MAVLink return/reposition/orbit of server/mavlink/divert.py). Refused on the ground,
         while landing, or if it does not fit in the steps the flight has left."""
-        run, k0, p0, v0, a0, psi, phase = self._reference_now(
+        run, k0, p0, v0, a0, psi, phase, deferred = self._reference_now(
             flight_id, "a replay cannot be re-planned", "divert"
         )
         s = run.session
@@ -668,13 +679,20 @@ class TwinService:
         except ValueError as e:
             raise BadInputError(str(e), field="command", reason=str(e)) from None
         with self.loop.lock:
-            if s.k + len(ref) > s.n_ctrl:
+            k_from = max(s.k, k0)
+            if k_from + len(ref) > s.n_ctrl:
                 raise ConflictError(
-                    f"the new plan needs {len(ref) * s.dt_s:.0f} s, more than the "
-                    f"{(s.n_ctrl - s.k) * s.dt_s:.0f} s this flight has left",
+                    f"the new plan needs {len(ref) * s.dt_s:.0f} s from t = "
+                    f"{k_from * s.dt_s:.1f} s, more than the "
+                    f"{(s.n_ctrl - k_from) * s.dt_s:.0f} s this flight has left then",
                     field="command",
                 )
             self._replace(run, ref, k0)
+            run.notice = (
+                f"diverting after the back-transition, at t = {k0 * s.dt_s:.1f} s"
+                if deferred
+                else None
+            )
         self.flights.update(flight_id, duration_s=run.duration_s)
         return self.flight_status(flight_id)
 

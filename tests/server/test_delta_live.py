@@ -20,7 +20,7 @@ from fastapi.testclient import TestClient
 
 from server.app import create_app
 from server.realtime.clock import ManualClock
-from server.service import BadInputError, ConflictError, TemporaryConflictError, TwinService
+from server.service import BadInputError, TwinService
 from server.settings import TwinSettings
 from sim.delta.params import DeltaParams
 from sim.recording import read_recording
@@ -208,9 +208,12 @@ def test_white_mission_kinds_the_delta_cannot_fly_are_refused(ticked) -> None:
     assert e.value.field == "airframe" and "circle" in str(e.value)
 
 
-def test_land_now_while_wingborne_is_refused_with_the_time_of_the_next_hover(ticked) -> None:
-    # GIVEN the default line flown at 10x until the telemetry says wing-borne; WHEN land
-    # now; THEN a temporary 409 that says until when, and the flight flies on
+def test_land_while_wingborne_lands_after_the_back_transition(ticked) -> None:
+    # GIVEN the default line flown at 10x until the telemetry says wing-borne (the first
+    # leg, east); WHEN land now; THEN accepted: state "landing" with the notice "landing
+    # after the back-transition, at t = X s", X later than now; the flight flies its own
+    # flare to the far-end hover and lands there on its tail, not crashed, and well before
+    # the line would have ended (it would fly back first)
     svc, clock = ticked
     fid = svc.start_flight(airframe="delta", speed_factor=10.0)["id"]
     for _ in range(3000):
@@ -219,12 +222,24 @@ def test_land_now_while_wingborne_is_refused_with_the_time_of_the_next_hover(tic
             break
     assert svc.telemetry(fid)["regime"] == "wing-borne"
     t_now = svc.telemetry(fid)["t_s"]
-    with pytest.raises(TemporaryConflictError) as e:
-        svc.land_now(fid)
-    assert isinstance(e.value, ConflictError)  # HTTP 409
-    msg = str(e.value)
-    assert msg.startswith("the delta can land now only from hover; it is wing-borne until t = ")
-    t_hover = float(msg.rsplit("t = ", 1)[1].split(" s")[0])
-    assert t_hover > t_now
-    assert svc.flight_status(fid)["state"] == "flying"
-    svc.abort_flight(fid)
+    full_s = svc.flight_status(fid)["duration_s"]
+    st = svc.land_now(fid)
+    assert st["state"] == "landing"
+    note = st["notice"]
+    assert note.startswith("landing after the back-transition, at t = ") and note.endswith(" s")
+    t_splice = float(note.rsplit("t = ", 1)[1].split(" s")[0])
+    assert t_splice > t_now
+    assert svc.flight_status(fid)["notice"] == note  # the REST state carries it
+    assert svc.land_now(fid)["state"] == "landing"  # a second request: already landing
+    _run(svc, clock, 60.0 / 10.0)
+    st = svc.flight_status(fid)
+    assert st["state"] == "landed" and not st["crashed"], st
+    assert st["t_s"] < full_s - 10.0
+    rec = read_recording(svc.data.recording_path(fid))
+    x, y, z = (rec.column(f"p_W_m_{a}") for a in "xyz")
+    assert z[-1] == pytest.approx(REST_H, abs=0.05)
+    far_x = LINE["start_W_m"][0] + LINE["length_m"]  # heading 0 deg: east
+    assert np.hypot(x[-1] - far_x, y[-1] - LINE["start_W_m"][1]) < 1.0
+    # it flew the flare: at the splice it hovered at rest at the far end
+    i = int(np.searchsorted(rec.t_s, t_splice))
+    assert np.hypot(x[i] - far_x, y[i]) < 1.0 and z[i] > LINE["altitude_m"] - 1.0

@@ -130,3 +130,19 @@ def test_a_notice_stays_above_every_refresh_until_cleared() -> None:
     line.say(None)  # the user acts again
     assert handle.content == "**flight f1**: flying, t = 4.0 s"
     assert status_markdown(None, "x") == "x" and status_markdown("n", "x") == "n  \nx"
+
+
+def test_the_headline_carries_a_deferred_landing_until_the_flight_ends() -> None:
+    # GIVEN the status of a delta asked to land while wing-borne (REST "notice"); THEN the
+    # console's first status line says when it will land while the flight is live, and
+    # drops it once the flight has ended (the landing has happened)
+    from web.console import flight_headline
+
+    note = "landing after the back-transition, at t = 23.4 s"
+    st = {"kind": "flight", "id": "f1", "state": "landing", "mission_name": "line",
+          "airframe": "delta", "notice": note}  # fmt: skip
+    assert flight_headline(st) == (
+        "**flight f1**: landing, line, delta - landing after the back-transition, at t = 23.4 s"
+    )
+    assert flight_headline({**st, "state": "landed"}) == "**flight f1**: landed, line, delta"
+    assert flight_headline({**st, "notice": None}) == "**flight f1**: landing, line, delta"
