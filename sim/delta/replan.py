@@ -66,22 +66,26 @@ def is_hover_row(row: A) -> bool:
 REST_SPEED_MPS = 1e-3
 """Reference speed at or below which a hover row is at rest (a hold after a flare), m/s."""
 SETTLE_STEPS = SCHEDULE_BLEND_SAMPLES
-"""Control steps after the first rest row of a hover run entered from a transition (the end
-of a flare) before a re-plan may splice there (measured in docs/delta-model.md "Land while
-wing-borne"; the scheduled gains are smoothed over this many samples around the flare's
-end, :func:`sim.delta.mission.blend_schedule`)."""
+"""Control steps between the rest row next to a transition (the end of a flare, the start
+of a forward transition) and the first (last) row a re-plan may splice at (measured in
+docs/delta-model.md "Land now and divert in flight"; the scheduled gains are smoothed over
+this many samples around a manoeuvre, :func:`sim.delta.mission.blend_schedule`)."""
 
 
 def settled_hover_mask(
     blend: A, speed_mps: A, settle_steps: int = SETTLE_STEPS
 ) -> NDArray[np.bool_]:
     """Rows where a hover re-plan may splice: on the hover branch (blend weight >=
-    :data:`HOVER_BLEND`) and settled. A hover run (consecutive hover rows) that starts the
-    plan is settled throughout (take-off, the hover scenarios); one entered from a
-    transition (the end of a flare: its rows are the manoeuvre's own feedforward, not the
-    hover flatness a re-plan builds) is settled from ``settle_steps`` after its first row at
-    rest (reference speed <= :data:`REST_SPEED_MPS`) to its end; a run never at rest is
-    not settled.
+    :data:`HOVER_BLEND`) and settled, i.e. not in the nose-high part of a manoeuvre that
+    already counts as hover (the end of a flare, the start of a forward transition: their
+    rows carry the manoeuvre's own feedforward, not the hover flatness a re-plan builds).
+
+    Per hover run (consecutive hover rows) with rest rows (reference speed <=
+    :data:`REST_SPEED_MPS`): a run entered from a transition (not the plan's first rows) is
+    settled from ``settle_steps`` after its first rest row on, a run left into a transition
+    (not the plan's last rows) up to ``settle_steps`` before its last rest row; a run that
+    starts the plan is settled from its start (take-off, the hover scenarios), one that ends
+    it to its end (the landing). A run never at rest is not settled.
 
     Parameters
     ----------
@@ -90,18 +94,23 @@ def settled_hover_mask(
     speed_mps : ndarray, shape (n,)
         Norm of the reference velocity ``R_V`` of the rows, m/s.
     settle_steps : int
-        Control steps from the first rest row to the first settled one.
+        Control steps between a transition's rest row and the settled rows.
     """
     hover = np.asarray(blend) >= HOVER_BLEND
-    out = np.zeros(hover.shape, dtype=bool)
+    n = hover.shape[0]
+    out = np.zeros(n, dtype=bool)
     edges = np.flatnonzero(np.diff(np.concatenate([[0], hover.astype(np.int8), [0]])))
     for j, e in zip(edges[0::2], edges[1::2], strict=True):
-        if j == 0:
+        if j == 0 and e == n:
             out[j:e] = True
             continue
-        rest = np.flatnonzero(np.asarray(speed_mps[j:e]) <= REST_SPEED_MPS)
-        if rest.size:
-            out[min(e, j + int(rest[0]) + settle_steps) : e] = True
+        rest = j + np.flatnonzero(np.asarray(speed_mps[j:e]) <= REST_SPEED_MPS)
+        if rest.size == 0:
+            continue
+        lo = j if j == 0 else int(rest[0]) + settle_steps
+        hi = e if e == n else int(rest[-1]) - settle_steps + 1
+        if hi > lo:
+            out[lo:hi] = True
     return out
 
 

@@ -239,22 +239,24 @@ def test_stepping_far_past_the_end_of_a_land_now_holds_it_on_the_ground() -> Non
 
 
 def test_settled_hover_mask_by_hand() -> None:
-    # GIVEN blend weights of a plan: hover from its start (take-off), wing-borne, a flare
-    # whose last 30 rows are nose-high enough to count as hover and still moving, then a
-    # hold at rest; THEN the first hover run is settled throughout, the wing-borne rows and
-    # the moving end of the flare are not, and the hold is settled from 10 rows after its
-    # first rest row on
+    # GIVEN blend weights of a plan: a take-off hover run whose last 20 rows are the start
+    # of a forward transition (nose-high, hover by blend, moving), wing-borne rows, a flare
+    # whose last 30 rows count as hover and still move, then a hold at rest to the plan's
+    # end; THEN the take-off run is settled from its start to 10 rows before its last rest
+    # row, the wing-borne rows and both manoeuvre ends are not, and the hold is settled
+    # from 10 rows after its first rest row to the end
     from sim.delta.replan import settled_hover_mask
 
-    blend = np.r_[np.ones(50), np.zeros(100), np.ones(30), np.ones(40)]
-    speed = np.r_[np.zeros(20), np.full(30, 2.0), np.full(100, 10.0), np.linspace(3, 0.01, 30),
-                  np.zeros(40)]  # fmt: skip
+    blend = np.r_[np.ones(70), np.zeros(100), np.ones(30), np.ones(40)]
+    speed = np.r_[np.zeros(20), np.full(20, 2.0), np.zeros(10), np.linspace(0.01, 3, 20),
+                  np.full(100, 10.0), np.linspace(3, 0.01, 30), np.zeros(40)]  # fmt: skip
     ok = settled_hover_mask(blend, speed, settle_steps=10)
-    np.testing.assert_array_equal(ok[:50], True)
-    np.testing.assert_array_equal(ok[50:190], False)
-    np.testing.assert_array_equal(ok[190:], True)
-    # a hover run that never comes to rest never settles
+    np.testing.assert_array_equal(ok[:40], True)  # last rest row 49, minus 10 (inclusive)
+    np.testing.assert_array_equal(ok[40:210], False)
+    np.testing.assert_array_equal(ok[210:], True)
+    # a hover run that never comes to rest never settles; a plan all in hover is settled
     assert not settled_hover_mask(np.r_[np.zeros(5), np.ones(5)], np.full(10, 1.0), 0).any()
+    assert settled_hover_mask(np.ones(8), np.full(8, 2.0), 10).all()
 
 
 def test_hover_replan_speed_cap() -> None:
