@@ -32,6 +32,13 @@ def sortie_seed(seed: int, vehicle: int, sortie: int) -> int:
     return seed + 1000 * vehicle + sortie
 
 
+def sortie_flight_plan(sortie: SortiePlan) -> FlightPlan:
+    """The airframe-interface plan of one planned sortie: its proved reference flown as
+    is (no padding), the inspection plan for the metrics, feedback on."""
+    ref = sortie.plan.reference
+    return FlightPlan(ref, ref, float(sortie.plan.settings.altitude_m), sortie.plan, True, ref)
+
+
 def fly_sortie(
     sortie: SortiePlan,
     airframe: str,
@@ -42,10 +49,10 @@ def fly_sortie(
 ) -> tuple[dict[str, np.ndarray], bool, str]:
     """Fly one planned sortie; its recorded columns, whether it crashed and why."""
     af = airframes.get_airframe(airframe)
-    ref = sortie.plan.reference
-    alt = float(sortie.plan.settings.altitude_m)
-    plan = FlightPlan(ref, ref, alt, sortie.plan, True, ref)
-    wind_input, _ = flight_wind(wind, ref, alt, af.params, af.physics_rate_hz, seed)
+    plan = sortie_flight_plan(sortie)
+    wind_input, _ = flight_wind(
+        wind, plan.reference, plan.altitude_m, af.params, af.physics_rate_hz, seed
+    )
     opts = af.flight_options(
         FlightOptions(
             record_rate_hz=record_rate_hz, wind=wind_input, sensors=suite_from_scenario(wind)

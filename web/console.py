@@ -40,6 +40,8 @@ LIST_PERIOD_S = 2.0
 FLEET_HZ = 20.0
 FLEET_LIST_PERIOD_S = 1.0
 LIVE_STATES = ("flying", "paused", "landing", "replaying")
+SHOWN_KINDS = ("flight", "replay")
+"""Runs of the loop the scene follows (not a farm's fleet clock)."""
 
 
 class Console:
@@ -91,7 +93,9 @@ class Console:
 
     # ------------------------------------------------------------------ run selection
     def _newest_active(self) -> str | None:
-        runs = self.svc.loop.active()
+        """The newest active flight or replay (a farm's fleet clock is a run of the loop
+        too, but nothing to draw: its sorties are flights)."""
+        runs = [r for r in self.svc.loop.active() if getattr(r, "kind", "") in SHOWN_KINDS]
         return runs[-1].run_id if runs else None
 
     def set_follow(self, flight_id: str | None) -> None:

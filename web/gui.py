@@ -11,6 +11,10 @@ as a notification and in the status line, where they stay (above the live status
 the publisher refreshes a few times a second) until the user acts again. The Mission
 dropdown lists the server's default mission, the examples shipped with the twin
 (:meth:`TwinService.example_missions`: stored on first use) and the uploaded missions.
+Start on a ``farm_inspection`` mission starts the farm (``svc.farms.start``, what
+``POST /api/v1/farms`` calls: one live flight per vehicle and sortie); while the followed
+flight is one of a farm's sorties, Pause, Resume, Abort and the speed factor act on the
+whole farm (its fleet clock and every vehicle), Land now on that vehicle alone.
 """
 
 from __future__ import annotations
@@ -246,6 +250,13 @@ class ConsolePanel:
 
         def start() -> Any:
             mid, af, wind = self.chosen_mission_id(), self.airframe.value, self.wind.value
+            if mid is not None and svc.get_mission(mid)["kind"] == "farm_inspection":
+                farm = svc.farms.start(mission_id=mid, airframe=af, wind_scenario=wind,
+                                       seed=int(self.seed.value),
+                                       speed_factor=float(self.speed.value))  # fmt: skip
+                self.status_line.say(f"⏳ **Planning** farm {farm['id']} ({farm['n_vehicles']} "
+                                     "vehicles); its sorties take off when planned")  # fmt: skip
+                return farm
             if not svc.prepare_flight(mission_id=mid, airframe=af, wind_scenario=wind):
                 # a slow planner (the delta wing): say so; start_flight waits for the plan
                 self.status_line.say(f"⏳ **Planning** the {af} flight (tens of seconds)...")
@@ -257,8 +268,17 @@ class ConsolePanel:
 
         @self.start.on_click
         def _(event: viser.GuiEvent) -> None:
-            if self._do(event, "Start", start) is not None:
+            r = self._do(event, "Start", start)
+            if r is not None and "n_vehicles" not in r:
                 self.status_line.say(None)
+
+        def farm_or(flight_method: Callable[[str], Any],
+                    farm_method: Callable[[str], Any]) -> Callable[[str], Any]:  # fmt: skip
+            def act(rid: str) -> Any:
+                farm = svc.farms.farm_of_flight(rid)
+                return farm_method(farm) if farm is not None else flight_method(rid)
+
+            return act
 
         def on_run(label: str, method: Callable[[str], Any]) -> Callable[[viser.GuiEvent], None]:
             def cb(event: viser.GuiEvent) -> None:
@@ -270,9 +290,9 @@ class ConsolePanel:
 
             return cb
 
-        self.pause.on_click(on_run("Pause", svc.pause_flight))
-        self.resume.on_click(on_run("Resume", svc.resume_flight))
-        self.abort.on_click(on_run("Abort", svc.abort_flight))
+        self.pause.on_click(on_run("Pause", farm_or(svc.pause_flight, svc.farms.pause)))
+        self.resume.on_click(on_run("Resume", farm_or(svc.resume_flight, svc.farms.resume)))
+        self.abort.on_click(on_run("Abort", farm_or(svc.abort_flight, svc.farms.abort)))
         self.land.on_click(on_run("Land now", svc.land_now))
 
         @self.speed.on_update
@@ -280,7 +300,12 @@ class ConsolePanel:
             rid = self._run_id()
             if rid is not None and event.client is not None:
                 try:  # the displayed run may have ended: the factor then applies to Start only
-                    svc.set_flight_speed(rid, float(self.speed.value))
+                    sf = float(self.speed.value)
+                    farm = svc.farms.farm_of_flight(rid)
+                    if farm is not None:
+                        svc.farms.set_speed(farm, sf)
+                    else:
+                        svc.set_flight_speed(rid, sf)
                 except ServiceError:
                     pass
 

@@ -1,7 +1,8 @@
 """What the scene draws around a run, from public service calls and pure sim code.
 
 - the reference path of a live flight: its stored mission compiled for its airframe
-  (the same compiler the service uses); of a replay: the recording's ``p_ref_W_m``;
+  (the same compiler the service uses; a farm's sortie: the sortie's planned reference);
+  of a replay: the recording's ``p_ref_W_m``;
 - the mean wind of its wind scenario (``mean.speed_mps`` toward ``mean.toward_deg``);
 - a recording's rows as telemetry snapshots (scrubber, HTML export).
 """
@@ -27,6 +28,9 @@ def reference_path(svc: Any, status: dict[str, Any]) -> np.ndarray | None:
         mid = status.get("mission_id")
         if not mid:
             return None
+        sortie = svc.farms.sortie_reference_W_m(status["id"])  # a live farm's sortie
+        if sortie is not None:
+            return np.asarray(sortie)
         from server.service.flight_factory import FlightSpec, plan_for
         from server.service.mission_upload import validate_stored_mission
 

@@ -1,6 +1,7 @@
 """Turbines of a turbine-inspection mission, drawn from ``sim.turbine``'s own geometry.
 
-For a mission of kind ``turbine_inspection``, :func:`draw` places the farm with
+For a mission of kind ``turbine_inspection`` or ``farm_inspection`` (a farm flown by a
+live fleet: every sortie draws the whole farm), :func:`draw` places the farm with
 ``missions.turbine_plan.mission_farm`` and draws each :class:`~sim.turbine.geometry.
 PlacedTurbine`: the tapered tower (NREL 5 MW diameters), the nacelle box, the hub sphere
 and the three locked blades along their frames (``blade_frames``), with precone and shaft
@@ -50,12 +51,16 @@ def _wxyz_from_axes(axes: np.ndarray) -> tuple[float, float, float, float]:
     return tuple(float(c) for c in vtf.SO3.from_matrix(np.asarray(axes)).wxyz)  # type: ignore[return-value]
 
 
+DRAWN_KINDS = ("turbine_inspection", "farm_inspection")
+"""Mission kinds whose turbines are drawn (a farm's sorties fly its mission's turbines)."""
+
+
 def _farm(mission: Mapping[str, Any]) -> Any:
     try:
         from missions.turbine_plan import mission_farm
-        from server.service.mission_upload import validate_mission_data
+        from server.service.mission_upload import validate_stored_mission
 
-        return mission_farm(validate_mission_data(dict(mission)))  # type: ignore[arg-type]
+        return mission_farm(validate_stored_mission(dict(mission)))  # type: ignore[arg-type]
     except Exception:  # another issue's modules: never break the console
         return None
 
@@ -172,7 +177,7 @@ def view_cone(c_W_m: np.ndarray, axis_W: np.ndarray, depth_m: float, camera: Any
 def draw(server: viser.ViserServer, mission: Mapping[str, Any] | None) -> int:
     """Draw the mission's turbines under ``/turbines``; returns how many were drawn."""
     server.scene.remove_by_name("/turbines")
-    if not mission or mission.get("kind") != "turbine_inspection":
+    if not mission or mission.get("kind") not in DRAWN_KINDS:
         return 0
     farm = _farm(mission)
     if farm is None:

@@ -19,6 +19,7 @@ from fastapi.openapi.utils import get_openapi
 import sim
 from server.app import (
     routes_diagnoses,
+    routes_farms,
     routes_flights,
     routes_missions,
     routes_recordings,
@@ -81,6 +82,7 @@ def create_app(settings: TwinSettings, service: TwinService | None = None) -> Fa
         routes_system.router,
         routes_missions.router,
         routes_flights.router,
+        routes_farms.router,
         routes_recordings.router,
         routes_diagnoses.router,
     ):

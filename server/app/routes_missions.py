@@ -1,4 +1,5 @@
-"""``/api/v1/missions``: upload (JSON or YAML), list, get, delete."""
+"""``/api/v1/missions``: upload (JSON or YAML), list, get, delete. A ``farm_inspection``
+mission is stored here too and flown with ``POST /api/v1/farms``."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ from fastapi import APIRouter, Request, Response
 from fastapi.concurrency import run_in_threadpool
 from pydantic import TypeAdapter
 
+from missions.farm_schema import FarmInspectionMission
 from missions.schema import Mission
 from server.app.deps import ERRORS, Id, Service
 from server.app.schemas import MissionRecord
@@ -15,8 +17,13 @@ from server.service.errors import LimitError
 
 router = APIRouter(prefix="/missions", tags=["missions"])
 
-MISSION_SCHEMA = TypeAdapter(Mission).json_schema(ref_template="#/components/schemas/{model}")
-MISSION_DEFS = MISSION_SCHEMA.pop("$defs", {})
+_REF = "#/components/schemas/{model}"
+_ONE = TypeAdapter(Mission).json_schema(ref_template=_REF)
+_FARM = TypeAdapter(FarmInspectionMission).json_schema(ref_template=_REF)
+MISSION_DEFS = {**_ONE.pop("$defs", {}), **_FARM.pop("$defs", {}), "FarmInspectionMission": _FARM}
+MISSION_SCHEMA = {"anyOf": [_ONE, {"$ref": _REF.format(model="FarmInspectionMission")}]}
+"""A single-flight mission (``missions/schema.py``) or a farm (``missions/farm_schema.py``,
+flown by ``POST /api/v1/farms``)."""
 
 _UPLOAD_DOC: dict[str, Any] = {
     "requestBody": {

@@ -75,8 +75,8 @@ class FlightStatus(BaseModel):
     id: str
     kind: Literal["flight", "replay"]
     state: str = Field(
-        description="planning | flying | paused | landing | landed | crashed | aborted | "
-        "interrupted | replaying | replayed"
+        description="planning | scheduled (a farm's sortie before take-off) | flying | "
+        "paused | landing | landed | crashed | aborted | interrupted | replaying | replayed"
     )
     mission_id: str | None
     mission_name: str
@@ -224,3 +224,59 @@ class CampaignProgress(BaseModel):
 class CampaignResults(CampaignProgress):
     summary: dict[str, Any]
     runs: list[dict[str, Any]]
+
+
+class FarmStart(_In):
+    """Fly a stored ``farm_inspection`` mission live with a fleet (``mission_id``), or one
+    of the shipped farm examples (``example``: ``farm_inspection.json``, the default, or
+    ``farm_inspection_fast.json``); one vehicle per live flight."""
+
+    mission_id: str | None = Field(default=None, max_length=64)
+    example: str | None = Field(
+        default=None, max_length=200, description="farm_inspection.json | farm_inspection_fast.json"
+    )
+    airframe: str = Field(default="white", max_length=64, description="white | blue")
+    wind_scenario: str = Field(default="calm", max_length=64)
+    seed: int = Field(default=0, ge=0, le=2**62)
+    speed_factor: float = Field(default=1.0, ge=0.1, le=10.0, description="Sim s per wall s.")
+
+
+class FarmVehicle(BaseModel):
+    name: str
+    sortie: int = Field(description="Sortie flying or next, 1-based (n_sorties when done)")
+    n_sorties: int
+    sorties_flown: int
+    state: str = Field(
+        description="waiting | flying | paused | landing | battery swap | done | crashed | "
+        "aborted"
+    )
+    flight_id: str | None = Field(description="Its flight now (flying or scheduled)")
+    flight_ids: list[str] = Field(description="Every sortie's flight (= recording) id so far")
+
+
+class FarmStatus(BaseModel):
+    id: str
+    state: Literal["planning", "flying", "paused", "reporting", "done", "aborted", "failed"]
+    mission_id: str
+    mission_name: str
+    airframe: str
+    wind_scenario: str
+    seed: int
+    speed_factor: float | None
+    n_vehicles: int
+    n_turbines: int
+    fleet_t_s: float = Field(description="Time on the fleet clock of the plan, s")
+    planned_farm_time_s: float | None
+    single_vehicle_time_s: float | None = Field(
+        description="The planner's estimate for one vehicle doing every package, s"
+    )
+    plan_wall_s: float | None
+    fly_wall_s: float | None = Field(description="Wall time from the first take-off to the end")
+    vehicles: list[FarmVehicle]
+    error: dict[str, Any] | None = Field(description="Why a farm failed: {detail, field}")
+    report: dict[str, Any] | None = Field(
+        description="The fleet report once every vehicle is done (the keys of `twin farm "
+        "--json`, built from the live recordings)"
+    )
+    created_unix_s: float
+    ended_unix_s: float | None

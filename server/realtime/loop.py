@@ -159,9 +159,14 @@ class RealtimeLoop:
     def running(self) -> bool:
         return self._thread is not None and self._thread.is_alive()
 
-    def add(self, run: Run) -> None:
+    def add(self, run: Run, *, due_from_now: bool = True) -> None:
+        """Step ``run`` from the next tick on. ``due_from_now=False`` keeps its clock's
+        anchor: the steps it already owes (a farm's sortie launched a fraction of a tick
+        after its start on the fleet clock, :mod:`server.realtime.farm_clock`) are taken
+        on the next tick."""
         with self.lock:
-            run.clock.drop(self.clock.now(), run.k)  # due from now on
+            if due_from_now:
+                run.clock.drop(self.clock.now(), run.k)  # due from now on
             self._runs[run.run_id] = run
 
     def remove(self, run_id: str) -> Run | None:

@@ -2,8 +2,10 @@
 
 The paper's line (``missions/line.json``) is the server's default mission when none is
 configured; the console lists every example beside the uploaded missions from the first
-start: the paper's line and circle, the turbine inspection, the waypoint example, and the
-thesis scenarios of the delta wing (``missions/thesis/*.json``). Files are found next to
+start: the paper's line and circle, the turbine inspection, the waypoint example, the
+thesis scenarios of the delta wing (``missions/thesis/*.json``) and the two farms flown by a
+live fleet (``farm_inspection.json``: 3 vehicles x 6 turbines; ``farm_inspection_fast.json``:
+2 x 2, tower only; :mod:`server.service.farm_runs`). Files are found next to
 the installed ``missions`` package, so the same list works from a work tree, a wheel and
 the Docker image, whatever the working directory.
 """
@@ -17,13 +19,14 @@ import missions
 ROOT = Path(missions.__file__).resolve().parent
 DEFAULT_FILE = "line.json"
 TOP_LEVEL = ("line.json", "circle.json", "turbine_inspection.json", "waypoints_example.json")
+FARMS = ("farm_inspection.json", "farm_inspection_fast.json")
 
 
 def example_files() -> list[str]:
     """Example files, relative to the ``missions`` package (``line.json``, ...,
-    ``thesis/climb_4_to_8m.json``), in display order."""
+    ``thesis/climb_4_to_8m.json``, ..., ``farm_inspection.json``), in display order."""
     thesis = sorted(p.relative_to(ROOT).as_posix() for p in (ROOT / "thesis").glob("*.json"))
-    return [f for f in (*TOP_LEVEL, *thesis) if (ROOT / f).is_file()]
+    return [f for f in (*TOP_LEVEL, *thesis, *FARMS) if (ROOT / f).is_file()]
 
 
 def example_path(file: str) -> Path | None:

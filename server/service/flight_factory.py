@@ -43,6 +43,8 @@ from sim.wind.flight_wind import flight_wind
 
 ESTIMATORS: tuple[str, ...] = tuple(SESSION_ESTIMATORS)
 """``truth``: fly on the true state; ``ekf``: sensors + EKF (sim.estimation)."""
+FARM_KIND = "farm_inspection"
+"""Kind of the fleet missions (:mod:`missions.farm_schema`), flown by the farm runner."""
 PLAN_CACHE_SIZE = 8
 """Plans kept by :class:`PlanCache` (the delta wing's turbine inspection is ~0.6 GB)."""
 
@@ -171,6 +173,12 @@ def check_spec(spec: FlightSpec) -> Airframe:
             field="wind_scenario",
         )
     kind = spec.mission.kind
+    if kind == FARM_KIND:
+        raise BadInputError(
+            "field 'mission_id': a farm_inspection mission is flown by a fleet: start it "
+            "with POST /api/v1/farms (the console's Start does)",
+            field="mission_id",
+        )
     if kind not in af.mission_kinds:
         raise BadInputError(
             f"field 'airframe': {spec.airframe!r} cannot fly a mission of kind {kind!r} "
@@ -230,6 +238,30 @@ def build_flight_run(
 ) -> FlightRun:
     """Plan, create the session and the streaming recording, and wrap them in a run."""
     af, plan, scenario = plan_for(spec)
+    return run_of_plan(
+        spec, af, plan, scenario, flight_id, recording_path, wall_s=wall_s,
+        flush_period_s=flush_period_s, extra_meta=extra_meta, flush_phase_s=flush_phase_s,
+    )  # fmt: skip
+
+
+def run_of_plan(
+    spec: FlightSpec,
+    af: Airframe,
+    plan: FlightPlan,
+    scenario: WindScenario | None,
+    flight_id: str,
+    recording_path: Path,
+    *,
+    wall_s: float,
+    flush_period_s: float,
+    extra_meta: dict[str, Any] | None = None,
+    flush_phase_s: float = 0.0,
+    mission_name: str | None = None,
+) -> FlightRun:
+    """The run of an already planned flight (``plan`` for ``af``; e.g. a farm's sortie,
+    :mod:`server.service.farm_runs`): the session seeded with ``spec.seed``, the wind of
+    ``scenario`` over ``plan.flown``, the recording (``mission_name``: its name, default
+    the mission's)."""
     ref = plan.reference
     wind_info: dict[str, Any] = {}
     wind = None
@@ -252,7 +284,7 @@ def build_flight_run(
         airframe=af.name,
         n_rotors=af.n_rotors,
         software_version=sim.__version__,
-        mission_name=spec.mission.name,
+        mission_name=mission_name or spec.mission.name,
         mission_content=spec.mission.model_dump(mode="json"),
         wind_scenario=spec.wind_scenario,
         wind_seed=spec.seed if wind is not None else None,

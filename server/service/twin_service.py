@@ -27,7 +27,6 @@ from missions.schema import (
     LineMission,
     ThesisScenario,
     TurbineInspectionMission,
-    load_any_mission,
 )
 from server.realtime.clock import WALL_CLOCK, Clock, RunClock, check_speed_factor
 from server.realtime.loop import RealtimeLoop
@@ -44,6 +43,7 @@ from server.service.errors import (
     TemporaryConflictError,
 )
 from server.service.estimator_health import run_estimator_health
+from server.service.farm_runs import FarmRunner
 from server.service.flight_factory import (
     ESTIMATORS,
     FlightSpec,
@@ -56,7 +56,10 @@ from server.service.flight_factory import (
 )
 from server.service.land_now import land_now_reference
 from server.service.mission_upload import (
+    StoredMission,
     decode_mission,
+    is_farm,
+    load_stored,
     mission_error,
     validate_mission_data,
     validate_stored_mission,
@@ -134,6 +137,7 @@ class TwinService:
         self.default_mission_id: str | None = None
         self.interrupted_at_start = self.flights.mark_interrupted()
         self.campaign_store.interrupt_running()
+        self.farms = FarmRunner(self)  # farm_inspection missions flown by a live fleet
 
     # ------------------------------------------------------------------ lifecycle
     def start(self, loop_thread: bool = True) -> None:
@@ -186,6 +190,7 @@ class TwinService:
 
     def close(self) -> None:
         """Abort running flights (their recordings are closed), stop loop and workers."""
+        self.farms.abort_all()
         with self.loop.lock:
             runs = [r for r in self._runs.values() if not r.finished]
             for r in runs:
@@ -200,7 +205,7 @@ class TwinService:
     def _ensure_mission_file(self, path: Path, field: str) -> str:
         """Id of the stored copy of mission file ``path`` (stored if not yet there)."""
         try:
-            m = load_any_mission(path)
+            m = load_stored(path)
         except MissionError as e:
             raise BadInputError(str(e), field=field) from None
         for row in self.missions.list():
@@ -236,7 +241,9 @@ class TwinService:
         assert first is not None
         raise mission_error(first)
 
-    def _store_mission(self, m: FlightMission | ThesisScenario) -> dict[str, Any]:
+    def _store_mission(self, m: StoredMission) -> dict[str, Any]:
+        if is_farm(m.model_dump(mode="json")):  # a fleet: planned (per airframe) when started
+            return self.get_mission(self.missions.add(m.name, m.kind, m.model_dump(mode="json"), None))
         dur = self._mission_duration_s(m)
         limit = self.settings.max_mission_duration_s
         if dur > limit:
@@ -278,7 +285,7 @@ class TwinService:
         (relative to ``missions/``), ``name``, ``kind`` and ``content`` (as stored)."""
         out = []
         for f in example_missions.example_files():
-            m = load_any_mission(example_missions.ROOT / f)
+            m = load_stored(example_missions.ROOT / f)
             out.append({"file": f, "name": m.name, "kind": m.kind,
                         "content": m.model_dump(mode="json")})  # fmt: skip
         return out
@@ -388,8 +395,18 @@ class TwinService:
             self._check_flight_limit()
             return self._launch(new_id("f"), spec, mission_id, new_row=True)
 
+    def flight_slots_used(self) -> int:
+        """Live flights flying or planning, plus the slots farms hold for their vehicles."""
+        return self._active_flights() + len(self._planning) + self.farms.reserved_slots()
+
+    def register_run(self, run: FlightRun) -> None:
+        """Keep a flight run started outside :meth:`start_flight` (a farm's sortie) for its
+        status and telemetry."""
+        with self._lock:
+            self._keep(run)
+
     def _check_flight_limit(self) -> None:
-        n = self._active_flights() + len(self._planning)
+        n = self.flight_slots_used()
         if n >= self.settings.max_concurrent_flights:
             raise LimitError(
                 f"{self.settings.max_concurrent_flights} flights are flying already "
@@ -482,9 +499,9 @@ class TwinService:
             row = self.flights.get(flight_id)
             if row is None:
                 raise NotFoundError(f"no flight with id {flight_id!r}", field="flight_id")
-            if row["state"] == "planning":
+            if row["state"] in ("planning", "scheduled"):  # scheduled: a farm's next sortie
                 raise TemporaryConflictError(
-                    f"flight {flight_id!r} is still being planned; retry shortly",
+                    f"flight {flight_id!r} is {row['state']} (not flying yet); retry shortly",
                     field="flight_id",
                 )
             raise ConflictError(
@@ -868,13 +885,14 @@ class TwinService:
         with self.loop.lock:
             for r in self.loop.active():
                 sf = speed_factor
-                if sf is None and isinstance(r, FlightRun):
-                    continue  # live flights stay on the wall clock
+                if sf is None and not isinstance(r, ReplayRun):
+                    continue  # live flights (and farms) stay on the wall clock
                 r.clock.set_speed(self.loop.now(), r.k, sf)
         return self.sim_status()
 
     def reset(self) -> dict[str, Any]:
-        """Abort every run and clear the loop statistics."""
+        """Abort every farm and run and clear the loop statistics."""
+        self.farms.abort_all()
         for r in self.loop.active():
             try:
                 self.abort_flight(r.run_id)

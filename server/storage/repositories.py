@@ -27,7 +27,7 @@ class MissionStore:
     def __init__(self, db: Database) -> None:
         self.db = db
 
-    def add(self, name: str, kind: str, content: dict[str, Any], duration_s: float) -> str:
+    def add(self, name: str, kind: str, content: dict[str, Any], duration_s: float | None) -> str:
         mid = new_id("m")
         self.db.execute(
             "INSERT INTO missions VALUES (?, ?, ?, ?, ?, ?)",
@@ -74,10 +74,11 @@ class FlightStore:
         return self.db.query("SELECT * FROM flights ORDER BY created_unix_s, id")
 
     def mark_interrupted(self) -> int:
-        """Flights a killed server left planning, flying, paused or landing: ``interrupted``."""
+        """Flights a killed server left planning, scheduled (a farm's next sortie), flying,
+        paused or landing: ``interrupted``."""
         n = self.db.execute(
             "UPDATE flights SET state = 'interrupted', ended_unix_s = ? "
-            "WHERE state IN ('starting', 'planning', 'flying', 'paused', 'landing')",
+            "WHERE state IN ('starting', 'planning', 'scheduled', 'flying', 'paused', 'landing')",
             (_now(),),
         )
         return n

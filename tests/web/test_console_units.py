@@ -114,7 +114,8 @@ def test_shipped_examples_are_the_briefed_files() -> None:
     assert files[:4] == ["line.json", "circle.json", "turbine_inspection.json",
                          "waypoints_example.json"]  # fmt: skip
     thesis = sorted(p.name for p in (REPO / "missions" / "thesis").glob("*.json"))
-    assert files[4:] == [f"thesis/{n}" for n in thesis] and len(thesis) == 3
+    assert files[4:7] == [f"thesis/{n}" for n in thesis] and len(thesis) == 3
+    assert files[7:] == ["farm_inspection.json", "farm_inspection_fast.json"]  # live fleets
     assert example_path("../pyproject.toml") is None and example_path("line_fast.json") is None
 
 
