@@ -28,8 +28,9 @@ def reference_path(svc: Any, status: dict[str, Any]) -> np.ndarray | None:
         mid = status.get("mission_id")
         if not mid:
             return None
-        sortie = svc.farms.sortie_reference_W_m(status["id"])  # a live farm's sortie
-        if sortie is not None:
+        farms = getattr(svc, "farms", None)
+        sortie = farms.sortie_reference_W_m(status["id"]) if farms is not None else None
+        if sortie is not None:  # a live farm's sortie: its planned reference
             return np.asarray(sortie)
         from server.service.flight_factory import FlightSpec, plan_for
         from server.service.mission_upload import validate_stored_mission

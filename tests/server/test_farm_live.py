@@ -155,10 +155,11 @@ def test_pause_holds_the_fleet_clock_and_its_flights_in_lockstep_then_abort(
     again = _farm(c, fid)  # ... and nothing of the farm moves
     assert again["fleet_t_s"] == held["fleet_t_s"]
     assert [c.get(f"/api/v1/flights/{f}").json()["t_s"] for f in flights] == t_fl
-    # first sorties start at fleet time 0 (no delay: the zones are 630 m apart): the fleet
-    # clock and each sortie's clock agree to a control period
-    for t in t_fl:
-        assert abs(held["fleet_t_s"] - t) <= DT_S + 1e-9
+    # each sortie's clock is the fleet clock less the sortie's start on it (its recording
+    # says where), to a control period
+    for f, t in zip(flights, t_fl, strict=True):
+        meta = c.get(f"/api/v1/recordings/{f}").json()["metadata"]
+        assert abs(held["fleet_t_s"] - meta["extra"]["fleet_start_s"] - t) <= DT_S + 1e-9
     assert c.post(f"/api/v1/farms/{fid}/resume").json()["state"] == "flying"
     wait_until(lambda: _farm(c, fid)["fleet_t_s"] > held["fleet_t_s"] + 1.0, 60, "resumed")
     r = c.post(f"/api/v1/farms/{fid}/abort")
