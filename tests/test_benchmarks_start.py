@@ -15,7 +15,14 @@ ROOT = Path(__file__).resolve().parents[1]
 
 @pytest.mark.parametrize(
     "name",
-    ["closed_loop", "closed_loop_profile", "campaign", "realtime_server", "fleet_step", "farm_live"],
+    [
+        "closed_loop",
+        "closed_loop_profile",
+        "campaign",
+        "realtime_server",
+        "fleet_step",
+        "farm_live",
+    ],
 )
 def test_benchmark_starts_as_a_script_and_as_a_module(name: str, tmp_path: Path) -> None:
     script = subprocess.run(

@@ -247,8 +247,7 @@ class FarmVehicle(BaseModel):
     n_sorties: int
     sorties_flown: int
     state: str = Field(
-        description="waiting | flying | paused | landing | battery swap | done | crashed | "
-        "aborted"
+        description="waiting | flying | paused | landing | battery swap | done | crashed | aborted"
     )
     flight_id: str | None = Field(description="Its flight now (flying or scheduled)")
     flight_ids: list[str] = Field(description="Every sortie's flight (= recording) id so far")

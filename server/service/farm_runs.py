@@ -43,7 +43,6 @@ from missions.scenarios import load_scenario
 from missions.turbine_plan import check_turbine_envelope
 from server.realtime.clock import RunClock, check_speed_factor
 from server.realtime.farm_clock import FarmClockRun, Launch
-from server.realtime.runs import FlightRun
 from server.service.errors import (
     BadInputError,
     ConflictError,
@@ -123,9 +122,7 @@ class _PlanCache:
 
     def __init__(self, size: int) -> None:
         self.size = size
-        self._plans: collections.OrderedDict[tuple[str, str], FarmPlan] = (
-            collections.OrderedDict()
-        )
+        self._plans: collections.OrderedDict[tuple[str, str], FarmPlan] = collections.OrderedDict()
         self._lock = threading.Lock()
 
     def get(self, m: FarmInspectionMission, airframe: str) -> FarmPlan:
@@ -238,8 +235,7 @@ class FarmRunner:
             raise BadInputError(str(e), field="speed_factor") from None
         if speed is None:
             raise BadInputError(
-                "field 'speed_factor': a farm flies live, at 0.1x to 10x (null is for "
-                "replays)",
+                "field 'speed_factor': a farm flies live, at 0.1x to 10x (null is for replays)",
                 field="speed_factor",
             )
         with self._lock:
@@ -362,7 +358,8 @@ class FarmRunner:
             loop = self.svc.loop
             with loop.lock:
                 now = loop.now()
-                for r in [cr, *(ln.run for ln in cr.flying.values())]:
+                runs: list[Any] = [cr, *(ln.run for ln in cr.flying.values())]
+                for r in runs:
                     r.clock.set_speed(now, r.k, speed)
         return self.status(farm_id)
 

@@ -1,9 +1,9 @@
 """Decode an uploaded mission (JSON or YAML bytes) into a validated mission model.
 
 A stored mission is a single-flight mission (:data:`missions.schema.FlightMission`), a
-Chapter 5 scenario of the delta wing, or a ``farm_inspection`` mission
-(:class:`missions.farm_schema.FarmInspectionMission`: flown by a fleet,
-:mod:`server.service.farm_runs`). Errors become :class:`~server.service.errors.BadInputError` naming the field and the
+Chapter 5 scenario of the delta wing, or a ``farm_inspection`` mission (flown by a fleet,
+:mod:`server.service.farm_runs`; :class:`missions.farm_schema.FarmInspectionMission`).
+Errors become :class:`~server.service.errors.BadInputError` naming the field and the
 reason, with the message of :class:`missions.errors.MissionError` (one line).
 """
 

@@ -242,8 +242,8 @@ class TwinService:
         raise mission_error(first)
 
     def _store_mission(self, m: StoredMission) -> dict[str, Any]:
-        if is_farm(m.model_dump(mode="json")):  # a fleet: planned (per airframe) when started
-            return self.get_mission(self.missions.add(m.name, m.kind, m.model_dump(mode="json"), None))
+        if is_farm(content := m.model_dump(mode="json")):  # a fleet: planned when started
+            return self.get_mission(self.missions.add(m.name, m.kind, content, None))
         dur = self._mission_duration_s(m)
         limit = self.settings.max_mission_duration_s
         if dur > limit:

@@ -121,7 +121,7 @@ def test_an_ended_sortie_is_handed_back_and_the_farm_ends_when_told() -> None:
     finished = _ticks(clock, loop, 20)
     assert short in finished and short.k == 40
     _ticks(clock, loop, 1)
-    launched, ended = farm.take_events()
+    _, ended = farm.take_events()
     assert [ln.run for ln in ended] == [short] and not farm.flying
     assert farm.changed.is_set()
     farm.complete = True
