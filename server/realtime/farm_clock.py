@@ -105,6 +105,15 @@ class FarmClockRun:
     def finished(self) -> bool:
         return self.aborted or self.complete
 
+    @property
+    def state(self) -> str:
+        """``aborted``, ``done`` (every vehicle done), ``paused`` or ``flying``."""
+        if self.aborted:
+            return "aborted"
+        if self.complete:
+            return "done"
+        return "paused" if self.clock.paused else "flying"
+
     def advance(self, n_steps: int) -> int:
         if self.finished:
             return 0

@@ -4,8 +4,10 @@ sleeps by advancing it), so every step is taken and nothing depends on wall time
 
 ``missions/farm_inspection_fast.json``: 2 vehicles, turbines T1 and T2 630 m apart, tower
 only. Expectations by hand, not from the code under test: the mission's separation
-requirement (``min_separation_m`` default 10 m), the issue's 3 m clearance and 0.95
-coverage; each sortie starts at its planned time on the fleet clock and lasts its
+requirement (``min_separation_m`` default 10 m), the issue's 3 m clearance; coverage and
+the rest of the report against a second method, the same plan flown offline (the
+``twin farm`` path; the tower-only farm has no blade coverage for the issue's 0.95); each
+sortie starts at its planned time on the fleet clock and lasts its
 reference, so the farm lands when the plan says (within a control period); the flown
 separation recomputed here from the two recordings on the fleet clock; the tower
 clearance bounded from the NREL 5 MW tower (87.6 m high, 6.0 m base diameter, Jonkman 2009)
@@ -23,11 +25,15 @@ import numpy as np
 import pytest
 from fastapi.testclient import TestClient
 
+from missions.farm_flight import fly_farm
+from missions.farm_schema import load_farm_mission
 from server.app import create_app
 from server.realtime.clock import ManualClock
 from server.service import TwinService
+from server.service.farm_runs import PLANS
 from server.settings import TwinSettings
 from sim.recording import read_recording
+from sim.turbine.fleet_report import fleet_report
 from tests.waiting import wait_until
 
 pytestmark = pytest.mark.slow
@@ -36,7 +42,6 @@ FAST = json.loads((REPO / "missions" / "farm_inspection_fast.json").read_text())
 LINE = json.loads((REPO / "missions" / "line.json").read_text())
 MIN_SEPARATION_M = 10.0  # FarmInspectionMission.min_separation_m default (the 10 m)
 MIN_CLEARANCE_M = 3.0
-COVERAGE = 0.95
 TOWER_TOP_M, TOWER_BASE_RADIUS_M, HALF_SPAN_M = 87.6, 3.0, 0.35
 DT_S = 0.002  # the white wing's control period (500 Hz)
 
@@ -91,8 +96,21 @@ def test_the_fast_farm_flies_live_to_its_fleet_report(client: TestClient) -> Non
     assert rep["min_separation_flown_m"] >= MIN_SEPARATION_M
     assert rep["min_clearance_m"] >= MIN_CLEARANCE_M
     assert {t["name"] for t in rep["turbines"]} == {"T1", "T2"}
-    for t in rep["turbines"]:  # tower only: the tower's imaged fraction is the metric
-        assert t["inspected_fraction"] >= COVERAGE, t
+    # coverage: this farm asks for the tower only, which the blade requirement
+    # (>= 0.95 of the blade area) does not judge (requirements.coverage is null). The
+    # second method: the same plan flown offline (missions.farm_flight.fly_farm, the
+    # `twin farm` path, one session run to its end per sortie) images the same patches;
+    # live, the loop steps the same seeded sessions in chunks on the fleet clock and the
+    # report reads the recordings back
+    assert rep["coverage_metric"].startswith("tower") and rep["requirements"]["coverage"] is None
+    plan = PLANS.get(load_farm_mission(REPO / "missions" / "farm_inspection_fast.json"), "white")
+    off = fleet_report(plan, fly_farm(plan, "white", seed=0))
+    for t, o in zip(rep["turbines"], off["turbines"], strict=True):
+        assert t["name"] == o["name"] and t["vehicle"] == o["vehicle"]
+        assert abs(t["coverage_tower_fraction"] - o["coverage_tower_fraction"]) <= 1e-6
+    assert abs(rep["min_clearance_m"] - off["min_clearance_m"]) <= 1e-3  # recordings: text
+    assert abs(rep["min_separation_flown_m"] - off["min_separation_flown_m"]) <= 1e-3
+    assert rep["farm_time_s"] == pytest.approx(off["farm_time_s"], abs=0.011)
     for v in rep["vehicles"]:
         assert v["energy_Wh"] > 0 and v["max_sortie_energy_Wh"] <= rep["pack_Wh"]
     # farm time against one vehicle: both present; the fleet lands when the plan says
