@@ -124,6 +124,7 @@ def run(example: str, speed: float, airframe: str, wind: str, seed: int) -> dict
         "speed_up_vs_single_vehicle": rep.get("speed_up_vs_single_vehicle"),
         "requirement_met": rep.get("requirement_met"),
         "requirements": rep.get("requirements"),
+        "lockstep_drift_max_s": rep.get("lockstep_drift_max_s"),
         "loop_skipped_steps": sim.get("skipped_steps"),
         "loop_lag_p99_ms": sim.get("lag_p99_ms"),
         "loop_late_ticks": sim.get("late_ticks"),

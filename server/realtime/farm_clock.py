@@ -11,7 +11,9 @@ start it gives the sortie's :class:`~server.realtime.clock.RunClock` the fleet c
 speed and an anchor that owes the steps since the exact start (fewer than a tick's), and
 adds it to the loop without re-anchoring (``RealtimeLoop.add(..., due_from_now=False)``):
 from then on fleet clock and sortie share one affine map from the wall clock, in lockstep,
-through speed changes and pauses applied to both. A launch prepared too late (later than
+through speed changes and pauses applied to both (to the few steps the loop's clock moves
+between two runs of one tick; :attr:`Launch.max_drift_k` records what was seen, also after a
+stall whose dropped steps differ between them). A launch prepared too late (later than
 the loop's catch-up) starts now instead, and its actual start is what it records.
 
 Everything here runs on the loop thread under the loop's lock, except the queues the farm
@@ -44,6 +46,10 @@ class Launch:
         Planned start on the fleet clock, in fleet-clock steps.
     fleet_start_k : int or None
         Actual start on the fleet clock (set at launch), steps.
+    max_drift_k : int
+        Largest difference seen between the sortie's steps and the fleet clock's since its
+        start, steps (a few: the loop reads the clock once per run within a tick; more if
+        the loop dropped steps of a stalled tick differently for the two).
     """
 
     vehicle: int
@@ -51,6 +57,7 @@ class Launch:
     run: FlightRun
     start_k: int
     fleet_start_k: int | None = None
+    max_drift_k: int = 0
 
 
 class FarmClockRun:
@@ -117,6 +124,10 @@ class FarmClockRun:
     def advance(self, n_steps: int) -> int:
         if self.finished:
             return 0
+        for ln in self.flying.values():  # at the end of the last tick, before this one's
+            if ln.fleet_start_k is not None and ln.run.k > 0 and not ln.run.finished:
+                d = abs(self._k - ln.fleet_start_k - ln.run.k)
+                ln.max_drift_k = max(ln.max_drift_k, d)
         self._k += max(0, n_steps)
         return max(0, n_steps)
 

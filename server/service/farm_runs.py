@@ -82,8 +82,9 @@ class VehicleProgress:
     sortie: int = 0  # index of the sortie flying or next (n_sorties when done)
     state: str = "waiting"  # waiting | flying | paused | landing | battery swap | done | ...
     flight_ids: list[str] = field(default_factory=list)
-    flown: list[tuple[int, str, float, bool, str]] = field(default_factory=list)
-    """(sortie index, flight id, actual start on the fleet clock s, crashed, reason)."""
+    flown: list[tuple[int, str, float, bool, str, float]] = field(default_factory=list)
+    """(sortie index, flight id, actual start on the fleet clock s, crashed, reason,
+    largest drift from the fleet clock s)."""
 
 
 @dataclass
@@ -573,8 +574,11 @@ class FarmRunner:
         assert f.plan is not None and ln.fleet_start_k is not None
         v = f.vehicles[ln.vehicle]
         crashed = bool(run.session.crashed)
-        v.flown.append((ln.sortie, run.run_id, ln.fleet_start_k * run.clock.dt_s, crashed,
-                        str(run.session.crash_reason or "")))  # fmt: skip
+        dt = run.clock.dt_s
+        why = str(run.session.crash_reason or "")
+        v.flown.append(
+            (ln.sortie, run.run_id, ln.fleet_start_k * dt, crashed, why, ln.max_drift_k * dt)
+        )
         n = len(f.plan.vehicles[ln.vehicle].sorties)
         if run.state != "landed" or crashed:
             v.state, v.sortie = ("crashed" if crashed else run.state), n
@@ -597,20 +601,21 @@ class FarmRunner:
         af = airframes.get_airframe(f.airframe)
         cam = CameraModel()
         flown: list[list[SortieFlown]] = []
-        flights: list[list[str]] = []
+        flights: list[list[tuple[str, float]]] = []
         for vp, v in zip(f.plan.vehicles, f.vehicles, strict=True):
             out, ids = [], []
-            for si, fid, start_s, crashed, why in v.flown:
+            for si, fid, start_s, crashed, why, drift_s in v.flown:
                 rec = read_recording(self.svc.data.recording_path(fid))
                 s = dataclasses.replace(vp.sorties[si], start_s=start_s)
                 out.append(sortie_flown(s, rec.columns, crashed, why, af.half_span_m, cam))
-                ids.append(fid)
+                ids.append((fid, drift_s))
             flown.append(out)
             flights.append(ids)
         rep = fleet_report(f.plan, flown)
         for vr, ids in zip(rep["vehicles"], flights, strict=True):
-            for sr, fid in zip(vr["sorties"], ids, strict=True):
+            for sr, (fid, drift_s) in zip(vr["sorties"], ids, strict=True):
                 sr["flight_id"] = sr["recording_id"] = fid
+                sr["lockstep_drift_max_s"] = drift_s
         complete = all(len(v.flown) == v.n_sorties for v in f.vehicles)
         rep.update(
             {
@@ -625,6 +630,9 @@ class FarmRunner:
                 "farm_id": f.id,
                 "speed_factor": f.speed_factor,
                 "all_sorties_flown": complete,
+                "lockstep_drift_max_s": max(
+                    (x[5] for v in f.vehicles for x in v.flown), default=0.0
+                ),
             }
         )
         if not complete:

@@ -896,7 +896,7 @@ class TwinService:
         for r in self.loop.active():
             try:
                 self.abort_flight(r.run_id)
-            except ConflictError:
+            except (ConflictError, NotFoundError):  # ended; a farm's fleet clock ending
                 pass
         with self.loop.lock:
             self.loop.stats.reset()

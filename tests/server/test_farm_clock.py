@@ -100,6 +100,7 @@ def test_sorties_launch_at_their_fleet_step_and_stay_in_lockstep() -> None:
     _ticks(clock, loop, 50)
     assert farm.k == k0[0] + 100 and a.k == farm.k and b.k == farm.k - 1000
     assert loop.stats.skipped_steps == 0
+    assert farm.flying[0].max_drift_k == farm.flying[1].max_drift_k == 0  # one clock reading
 
 
 def test_a_sortie_prepared_late_starts_when_handed_over_and_says_so() -> None:
