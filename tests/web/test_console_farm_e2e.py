@@ -101,7 +101,7 @@ def test_start_in_the_console_flies_the_three_vehicle_farm(
             assert np.min(np.linalg.norm(pts - up, axis=1)) < 25.0  # it moves a little meanwhile
         gaps = [np.linalg.norm(pts[i, :2] - pts[j, :2]) for i in range(3) for j in range(i)]
         assert min(gaps) > 300.0
-        assert console.world.n_turbines == 6
+        wait_pumped(lambda: console.world.n_turbines == 6, page.wait_for_timeout, 60.0)
         # the browser: the Fleet tab lists the farm's three flights
         page.get_by_role("tab", name="Fleet").click()
         wait_pumped(
