@@ -6,8 +6,9 @@ starts ``POST /api/v1/farms {"example": E, "speed_factor": K}`` (default: the 3-
 polls ``GET /api/v1/farms/{id}`` every 2 s until the farm has ended, and prints one JSON
 line: ``wall_s`` (POST to end), the farm's ``plan_wall_s`` and ``fly_wall_s``, the report's
 crashes, minimum flown separation, minimum clearance, coverage per turbine (blade and
-tower), energy per vehicle, farm time against one vehicle, the loop's skipped steps and
-lag (``GET /api/v1/sim``), the machine and its load average before and after.
+tower), energy per vehicle, farm time against one vehicle, the largest drift of a sortie
+from the fleet clock, the loop's skipped steps (all, the fleet clock's, per sortie) and lag
+(``GET /api/v1/sim``), the machine and its load average before and after.
 
 Usage: ``python -m benchmarks.farm_live [--example farm_inspection.json] [--speed 10]
 [--airframe white] [--wind calm] [--seed 0]``.
@@ -126,6 +127,12 @@ def run(example: str, speed: float, airframe: str, wind: str, seed: int) -> dict
         "requirements": rep.get("requirements"),
         "lockstep_drift_max_s": rep.get("lockstep_drift_max_s"),
         "loop_skipped_steps": sim.get("skipped_steps"),
+        "skipped_steps_fleet_clock": (sim.get("runs") or {}).get(fid, {}).get("skipped_steps"),
+        "skipped_steps_by_sortie": {
+            k: v["skipped_steps"]
+            for k, v in (sim.get("runs") or {}).items()
+            if k != fid and v.get("skipped_steps")
+        },
         "loop_lag_p99_ms": sim.get("lag_p99_ms"),
         "loop_late_ticks": sim.get("late_ticks"),
         "load_avg_before": load0,

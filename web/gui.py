@@ -254,8 +254,8 @@ class ConsolePanel:
                 farm = svc.farms.start(mission_id=mid, airframe=af, wind_scenario=wind,
                                        seed=int(self.seed.value),
                                        speed_factor=float(self.speed.value))  # fmt: skip
-                self.status_line.say(f"⏳ **Planning** farm {farm['id']} ({farm['n_vehicles']} "
-                                     "vehicles); its sorties take off when planned")  # fmt: skip
+                self.status_line.say(f"**Farm** {farm['id']} started ({farm['n_vehicles']} "
+                                     "vehicles): planned, then its sorties take off")  # fmt: skip
                 return farm
             if not svc.prepare_flight(mission_id=mid, airframe=af, wind_scenario=wind):
                 # a slow planner (the delta wing): say so; start_flight waits for the plan
