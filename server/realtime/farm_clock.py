@@ -11,9 +11,13 @@ start it gives the sortie's :class:`~server.realtime.clock.RunClock` the fleet c
 speed and an anchor that owes the steps since the exact start (fewer than a tick's), and
 adds it to the loop without re-anchoring (``RealtimeLoop.add(..., due_from_now=False)``):
 from then on fleet clock and sortie share one affine map from the wall clock, in lockstep,
-through speed changes and pauses applied to both (to the few steps the loop's clock moves
-between two runs of one tick; :attr:`Launch.max_drift_k` records what was seen, also after a
-stall whose dropped steps differ between them). A launch prepared too late (later than
+through speed changes and pauses applied to both. The fleet clock is the master: the loop
+re-anchors a run's clock after stepping it when a stalled tick made it drop steps, so a
+sortie that took long to step is set back against the fleet clock by that time (times the
+speed factor); every tick the fleet clock re-anchors each flying sortie's clock to owe
+exactly the steps that bring it to the fleet clock's time (at most the loop's catch-up per
+tick), so sorties never drift apart. :attr:`Launch.max_drift_k` records the largest
+difference left at the end of a tick. A launch prepared too late (later than
 the loop's catch-up) starts now instead, and its actual start is what it records.
 
 Everything here runs on the loop thread under the loop's lock, except the queues the farm
@@ -47,9 +51,9 @@ class Launch:
     fleet_start_k : int or None
         Actual start on the fleet clock (set at launch), steps.
     max_drift_k : int
-        Largest difference seen between the sortie's steps and the fleet clock's since its
-        start, steps (a few: the loop reads the clock once per run within a tick; more if
-        the loop dropped steps of a stalled tick differently for the two).
+        Largest difference seen at the end of a tick between the sortie's steps and the
+        fleet clock's since its start, steps (0 unless a stall set it back by more than the
+        loop's catch-up).
     """
 
     vehicle: int
@@ -142,6 +146,12 @@ class FarmClockRun:
             return
         speed = self.clock.speed_factor or 1.0
         limit = max(1, round(self._max_catch_up_s * speed / self.dt_s))
+        for ln in self.flying.values():  # the fleet clock is the sorties' master clock
+            run = ln.run
+            if ln.fleet_start_k is None or run.finished or run.clock.paused:
+                continue
+            target = self._k - ln.fleet_start_k
+            run.clock.drop(wall_s, min(target, run.k + limit))
         for v, ln in list(self.pending.items()):
             if self._k < ln.start_k:
                 continue

@@ -4,7 +4,8 @@ calculation: 2 ms steps, a 4 ms tick, speed factor 2 -> 4 steps per tick, 1000 p
 second. A sortie due at fleet step ``s`` has, at any later tick, taken exactly
 ``k_fleet - s`` steps (it owes nothing and runs no step ahead), through pauses and speed
 changes applied to the loop's runs; one prepared after its start by more than the loop's
-catch-up starts when it is handed over and says so.
+catch-up starts when it is handed over and says so; one set back by a stall (the loop
+re-anchors a run's clock after stepping it) is brought back to the fleet clock in a tick.
 """
 
 from __future__ import annotations
@@ -127,3 +128,18 @@ def test_an_ended_sortie_is_handed_back_and_the_farm_ends_when_told() -> None:
     assert farm.changed.is_set()
     farm.complete = True
     assert farm in _ticks(clock, loop, 1) and farm not in loop.active()
+
+
+def test_a_sortie_set_back_by_a_stall_is_brought_back_to_the_fleet_clock() -> None:
+    clock, loop, farm = _setup()
+    a = Counter("a", 100_000)
+    farm.pending[0] = Launch(0, 0, a, 0)  # type: ignore[arg-type]
+    _ticks(clock, loop, 10)
+    assert a.k == farm.k == 40
+    # what the loop does to a run whose stepping took 50 ms of a stalled tick: its clock is
+    # re-anchored after the stepping, so it would owe 100 steps (at 2x) less than the fleet
+    a.clock.drop(clock.now() + 0.05, a.k)
+    _ticks(clock, loop, 1)
+    assert a.k == farm.k == 44
+    _ticks(clock, loop, 10)
+    assert a.k == farm.k == 84 and farm.flying[0].max_drift_k == 0
