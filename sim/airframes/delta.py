@@ -96,12 +96,15 @@ class DeltaAirframe(ParamsBackedAirframe[DeltaParams]):
         from sim.delta.fly import build_plan, reference_of
         from sim.delta.weathervane import weathervane_hover
         from sim.wind.build import mean_parameters
+        from sim.wind.forecast import gust_forecast_mps
         from sim.wind.kernel import calm_mean
 
         mean = None if wind_forecast is None else mean_parameters(wind_forecast)
-        plan = build_plan(self._params, mission, feedback, mean, controller)
-        weathervane_hover(plan, calm_mean() if mean is None else mean)
         alt = float(getattr(mission, "altitude_m", getattr(mission, "altitude_start_m", 10.0)))
+        speed = float(getattr(mission, "top_speed_mps", 0.0) or 0.0)
+        gust = gust_forecast_mps(wind_forecast, alt, speed)
+        plan = build_plan(self._params, mission, feedback, mean, controller, gust)
+        weathervane_hover(plan, calm_mean() if mean is None else mean)
         ref = reference_of(plan)
         if padding_s <= 0.0:
             return FlightPlan(ref, plan, alt, plan.info.get("inspection"), feedback)

@@ -53,6 +53,7 @@ def build_plan(
     feedback: bool = True,
     wind_mean: np.ndarray | None = None,
     controller: str = "thesis",
+    gust_mps: float = 0.0,
 ) -> DeltaPlan:
     """The plan of a mission or Chapter 5 scenario (raises MissionError if not flyable).
 
@@ -70,7 +71,11 @@ def build_plan(
     the missions' hovers are flown: the pitch PID scaled by
     :data:`sim.delta.mission.HOVER_PITCH_GAIN_SCALE` (the thesis's design has about 1 dB of
     pitch gain margin, docs/delta-model.md "Wind, part 2") and the hover flatness in the
-    forecast mean wind."""
+    forecast mean wind.
+
+    ``gust_mps``: the forecast gust increment (m/s, :func:`sim.wind.forecast.
+    gust_forecast_mps`). With the twin's controller a wing-borne line whose cruise is not
+    that far above the stall fold is flown in hover mode (:mod:`sim.delta.line_hover`)."""
     twin = controller != "thesis"
     hover_kw: dict[str, Any] = (
         {"pitch_gain_scale": HOVER_PITCH_GAIN_SCALE, "wind_mean": wind_mean} if twin else {}
@@ -92,7 +97,11 @@ def build_plan(
                           m.duration_s, m.altitude_m, feedback)  # fmt: skip
     if isinstance(mission, LineMission) and mission.top_speed_mps >= WINGBORNE_MIN_MPS:
         if twin and wind_mean is not None and float(wind_mean[MEAN_SPEED]) > 0.0:
+            from sim.delta.line_hover import plan_line_in_hover, wingborne_holds_gusts
             from sim.delta.line_wind import plan_line_in_wind
+
+            if not wingborne_holds_gusts(p, float(mission.top_speed_mps), gust_mps):
+                return plan_line_in_hover(p, mission, feedback, wind_mean, gust_mps)
 
             return plan_line_in_wind(p, mission, feedback, wind_mean)
         return wingborne_plan(p, wingborne_reference(p, mission), feedback)

@@ -1,0 +1,124 @@
+"""The delta wing's line in hover mode, and when a gusty forecast asks for it (issue 20).
+
+When. The wing-borne line cruises on the cruise branch at the mission's top speed; a
+tailwind gust of ``dV`` along the track, with the ground track held by the position loop,
+takes ``dV`` off the airspeed. So a wing-borne leg needs its cruise ``dV_gust`` above the
+stall fold (the level-trim family's lowest speed, :func:`sim.delta.trim.stall_speed`):
+
+    V_cruise - V_stall >= dV_gust
+
+with ``dV_gust`` the forecast gust increment (:func:`sim.wind.forecast.gust_forecast_mps`:
+largest 1-cosine gust plus 3 sigma_u of turbulence). ``missions/line.json`` at 10 m/s has
+0.65 m/s above the 9.35 m/s fold; ``paper-outdoor`` forecasts 3 m/s gusts and sigma_u =
+0.39 m/s at 10 m, dV_gust = 4.17 m/s: its wing-borne line crashed in 99 of 100 seeds
+(docs/controller.md), 7 of them on the return leg where only the turbulence is left
+(3 sigma_u = 1.17 m/s > 0.65 m/s). ``line_fast.json`` (20 m/s, margin 10.65 m/s) and the
+turbine's 20 m/s transits stay wing-borne; a steady wind without gusts (dV_gust = 0) keeps
+the air-relative wing-borne line of :mod:`sim.delta.line_wind`.
+
+How. Otherwise the line is flown nose up on the hover flatness (Sec. 3.4, flat outputs x,
+y, z, phi) in the forecast mean wind, as the turbine inspection's hover work
+(:func:`sim.delta.turbine.hover_block`): take-off, hover, a straight move to the far end at
+the delta's hover-mode speed :data:`sim.delta.turbine.DELTA_REPOSITION_MPS` (the mission's
+``top_speed_mps`` is an upper bound) with :data:`sim.delta.turbine.DRIFT_ACCEL_MPS2`, hover,
+the move back, hover, landing; the span kept along the air the vehicle meets, ``w - V``
+(:func:`sim.delta.turbine.edge_on_profile`), the hover's strong direction (a broadside
+wind is what the elevons cannot hold, docs/delta-model.md "Wind" item 1).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+from missions.compile import GROUND_IDLE_S, LANDED_S
+from missions.schema import LineMission
+from sim.delta.params import DeltaParams
+from sim.delta.plan import CONTROL_RATE_HZ, DeltaPlan
+from sim.delta.trim import stall_speed
+from sim.delta.turbine import (
+    DELTA_REPOSITION_MPS,
+    DRIFT_ACCEL_MPS2,
+    at_rest,
+    edge_on_phi,
+    edge_on_profile,
+    hover_block,
+    wind_NED,
+)
+from sim.delta.wingborne import piece_from_reference
+from sim.trajectory.reference import (
+    PHASE_GROUND,
+    PHASE_HOVER,
+    PHASE_LANDED,
+    hold,
+    landing,
+    sample_segments,
+    straight_move,
+    takeoff,
+)
+
+A = NDArray[np.float64]
+
+
+def stall_margin_mps(p: DeltaParams, cruise_mps: float) -> float:
+    """Cruise speed above the stall fold of the level-trim family, m/s."""
+    return cruise_mps - stall_speed(p)
+
+
+def wingborne_holds_gusts(p: DeltaParams, cruise_mps: float, gust_mps: float) -> bool:
+    """True when the cruise at ``cruise_mps`` keeps the forecast gust increment ``gust_mps``
+    (m/s) above the stall fold (module docstring); no gusts forecast: True."""
+    return gust_mps <= 0.0 or stall_margin_mps(p, cruise_mps) >= gust_mps
+
+
+def plan_line_in_hover(
+    p: DeltaParams, m: LineMission, feedback: bool, wind_mean: A, gust_mps: float = 0.0
+) -> DeltaPlan:
+    """The line ``m`` flown in hover mode in the forecast mean wind ``wind_mean`` (layout
+    ``MEAN_*`` of :mod:`sim.wind.kernel`); ``gust_mps`` (the forecast that chose it) only
+    goes to the plan's info. Module docstring."""
+    dt = 1.0 / CONTROL_RATE_HZ
+    env = p.envelope
+    speed = min(float(m.top_speed_mps), DELTA_REPOSITION_MPS)
+    accel = min(float(m.max_accel_mps2), DRIFT_ACCEL_MPS2)
+    psi = math.radians(m.psi_deg)
+    h = math.radians(m.heading_deg)
+    x0, y0 = m.start_W_m
+    ground = (x0, y0, env.rest_height_m)
+    air = (x0, y0, m.altitude_m)
+    far = (x0 + m.length_m * math.cos(h), y0 + m.length_m * math.sin(h), m.altitude_m)
+    a, tj = m.max_accel_mps2, m.jerk_pulse_s
+    ref = sample_segments([
+        hold(ground, GROUND_IDLE_S, PHASE_GROUND, psi),
+        takeoff(ground, m.altitude_m, m.climb_rate_mps, a, tj, psi),
+        hold(air, m.hover_s, PHASE_HOVER, psi),
+        straight_move(air, far, speed, accel, tj, psi),
+        hold(far, m.hover_s, PHASE_HOVER, psi),
+        straight_move(far, air, speed, accel, tj, psi),
+        hold(air, m.hover_s, PHASE_HOVER, psi),
+        landing(air, env.rest_height_m, m.descent_rate_mps, a, tj, psi),
+        hold(ground, LANDED_S, PHASE_LANDED, psi),
+    ], CONTROL_RATE_HZ)  # fmt: skip
+    pc = piece_from_reference(ref)
+    w = wind_NED(wind_mean, pc.P)
+    chi = math.radians(90.0 - m.heading_deg)  # NED course of the line
+    if w is None:
+        w = np.zeros_like(pc.P)
+        phi = np.stack([np.full(pc.P.shape[0], -chi), np.zeros(pc.P.shape[0]),
+                        np.zeros(pc.P.shape[0])])  # fmt: skip
+    else:
+        phi = edge_on_profile(w, pc.V, edge_on_phi(w[0], chi), dt)
+    rows, a_I, phase, x_first = hover_block(p, pc.P, pc.V, pc.Acc, phi, pc.phase, feedback, w)
+    t = np.arange(rows.shape[0], dtype=np.float64) * dt
+    return DeltaPlan(
+        t, rows, at_rest(x_first), a_I, phase, "mission",
+        info={
+            "wingborne": False,
+            "hover_mode_line": True,
+            "line_speed_mps": speed,
+            "gust_forecast_mps": float(gust_mps),
+            "stall_margin_mps": stall_margin_mps(p, float(m.top_speed_mps)),
+        },
+    )  # fmt: skip
