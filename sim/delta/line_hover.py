@@ -19,16 +19,25 @@ the air-relative wing-borne line of :mod:`sim.delta.line_wind`.
 How. Otherwise the line is flown nose up on the hover flatness (Sec. 3.4, flat outputs x,
 y, z, phi) in the forecast mean wind, as the turbine inspection's hover work
 (:func:`sim.delta.turbine.hover_block`): take-off, hover, a straight move to the far end at
-the delta's hover-mode speed :data:`sim.delta.turbine.DELTA_REPOSITION_MPS` (the mission's
-``top_speed_mps`` is an upper bound) with :data:`sim.delta.turbine.DRIFT_ACCEL_MPS2`, hover,
-the move back, hover, landing; the span kept along the air the vehicle meets, ``w - V``
-(:func:`sim.delta.turbine.edge_on_profile`), the hover's strong direction (a broadside
-wind is what the elevons cannot hold, docs/delta-model.md "Wind" item 1).
+:data:`LINE_HOVER_MPS` (the mission's ``top_speed_mps`` is an upper bound) with
+:data:`sim.delta.turbine.DRIFT_ACCEL_MPS2`, hover, the move back, hover, landing; the span
+kept along the air the vehicle meets, ``w - V`` (:func:`sim.delta.turbine.edge_on_profile`),
+the hover's strong direction (a broadside wind is what the elevons cannot hold,
+docs/delta-model.md "Wind" item 1).
+
+Why slower than the 2 m/s hover repositioning. The span follows the *mean* air ``w - V``; a
+gust ``g`` along the mean wind ``w`` (the scenarios draw them around it) turns the air the
+wing meets by ``atan((|w| + g) / U) - atan(|w| / U)`` for a crosswind move at ``U``, and
+the air's component normal to the wing is ``|w + g - V|`` times the sine of that. With
+``|w| = 2`` and ``g = 4`` m/s (paper-outdoor's 3 m/s gust plus 3 sigma_u): 2.83 m/s of
+normal air at ``U = 2`` m/s (the broadside hover holds about 3.5 m/s with both elevons at
+30 deg, and the two hover-mode crashes of 20 seeds at 2 m/s met 3.9 m/s), 1.77 m/s at 1 m/s.
 """
 
 from __future__ import annotations
 
 import math
+from typing import Final
 
 import numpy as np
 from numpy.typing import NDArray
@@ -61,6 +70,10 @@ from sim.trajectory.reference import (
 
 A = NDArray[np.float64]
 
+LINE_HOVER_MPS: Final = 1.0
+"""Top speed of the hover-mode line, m/s (module docstring: the normal air a gust along the
+mean wind brings grows with the crosswind move's speed)."""
+
 
 def stall_margin_mps(p: DeltaParams, cruise_mps: float) -> float:
     """Cruise speed above the stall fold of the level-trim family, m/s."""
@@ -81,7 +94,7 @@ def plan_line_in_hover(
     goes to the plan's info. Module docstring."""
     dt = 1.0 / CONTROL_RATE_HZ
     env = p.envelope
-    speed = min(float(m.top_speed_mps), DELTA_REPOSITION_MPS)
+    speed = min(float(m.top_speed_mps), LINE_HOVER_MPS, DELTA_REPOSITION_MPS)
     accel = min(float(m.max_accel_mps2), DRIFT_ACCEL_MPS2)
     psi = math.radians(m.psi_deg)
     h = math.radians(m.heading_deg)

@@ -88,16 +88,16 @@ def gusty_plan():
 @pytest.mark.slow
 def test_gusty_line_plan_is_hover_mode_edge_on_along_the_line(gusty_plan) -> None:
     """GIVEN line.json in paper-outdoor's forecast WHEN planned for the twin THEN it is the
-    hover-mode line: the reference never exceeds 2 m/s, keeps the nose up (pitch from
-    vertical < 20 deg), reaches 60 m east and lands where it took off, and where the air it
-    meets (mean wind minus reference velocity) is faster than 0.3 m/s the wing meets it
-    edge-on: no component along the belly normal z_B."""
+    hover-mode line: the reference never exceeds 1 m/s (LINE_HOVER_MPS), keeps the nose up
+    (pitch from vertical < 20 deg), reaches 60 m east and lands where it took off, and where
+    the air it meets (mean wind minus reference velocity) is faster than 0.3 m/s the wing
+    meets it edge-on: no component along the belly normal z_B."""
     plan = gusty_plan.native
     assert plan.info["hover_mode_line"] is True
     assert plan.info["gust_forecast_mps"] == pytest.approx(4.166, abs=1e-3)
     R = plan.ref
     V = R[:, cl.R_V : cl.R_V + 3]
-    assert float(np.linalg.norm(V, axis=1).max()) <= 2.0 + 1e-9
+    assert float(np.linalg.norm(V, axis=1).max()) <= 1.0 + 1e-9
     P = R[:, cl.R_P : cl.R_P + 3]
     assert float(P[:, 1].max()) == pytest.approx(60.0, abs=1e-6)  # NED east
     assert np.abs(P[-1, 0:2]).max() < 1e-9
@@ -121,7 +121,7 @@ def test_gusty_line_flies_in_hover_mode_where_the_wing_borne_crashed() -> None:
     """GIVEN line.json in paper-outdoor, seed 4 (the wing-borne air-relative line crashed
     there at 37.6 s: the sink at the end of the forward transition, docs/controller.md)
     WHEN flown with the twin THEN it does not crash, lands within 0.5 m of its start, and
-    its ground speed stays below the 2 m/s move plus the 3 m/s gust."""
+    its ground speed stays below the 1 m/s move plus the 3 m/s gust."""
     from sim.flight import fly
 
     f = fly(_line(), "delta", seed=4, wind=load_scenario("paper-outdoor"))
@@ -131,5 +131,5 @@ def test_gusty_line_flies_in_hover_mode_where_the_wing_borne_crashed() -> None:
     end = np.array([c["p_W_m_x"][-1], c["p_W_m_y"][-1]])
     assert float(np.hypot(*end)) < 0.5
     v = np.hypot(c["v_W_mps_x"], c["v_W_mps_y"])
-    assert float(v.max()) < 2.0 + 3.0
+    assert float(v.max()) < 1.0 + 3.0
     assert math.isfinite(m["rms_position_error_m"])
