@@ -88,7 +88,8 @@ def gusty_plan():
 @pytest.mark.slow
 def test_gusty_line_plan_is_hover_mode_edge_on_along_the_line(gusty_plan) -> None:
     """GIVEN line.json in paper-outdoor's forecast WHEN planned for the twin THEN it is the
-    hover-mode line: the reference never exceeds 1 m/s (LINE_HOVER_MPS), keeps the nose up
+    hover-mode line: its horizontal speed never exceeds 1 m/s (LINE_HOVER_MPS; the climb is
+    the mission's 2 m/s), keeps the nose up
     (pitch from vertical < 20 deg), reaches 60 m east and lands where it took off, and where
     the air it meets (mean wind minus reference velocity) is faster than 0.3 m/s the wing
     meets it edge-on: no component along the belly normal z_B."""
@@ -97,7 +98,7 @@ def test_gusty_line_plan_is_hover_mode_edge_on_along_the_line(gusty_plan) -> Non
     assert plan.info["gust_forecast_mps"] == pytest.approx(4.166, abs=1e-3)
     R = plan.ref
     V = R[:, cl.R_V : cl.R_V + 3]
-    assert float(np.linalg.norm(V, axis=1).max()) <= 1.0 + 1e-9
+    assert float(np.hypot(V[:, 0], V[:, 1]).max()) <= 1.0 + 1e-9
     P = R[:, cl.R_P : cl.R_P + 3]
     assert float(P[:, 1].max()) == pytest.approx(60.0, abs=1e-6)  # NED east
     assert np.abs(P[-1, 0:2]).max() < 1e-9
