@@ -118,14 +118,17 @@ def test_gusty_line_plan_is_hover_mode_edge_on_along_the_line(gusty_plan) -> Non
 
 
 @pytest.mark.slow
-def test_gusty_line_flies_in_hover_mode_where_the_wing_borne_crashed() -> None:
+@pytest.mark.parametrize("seed", [4, 1])
+def test_gusty_line_flies_in_hover_mode_where_the_wing_borne_crashed(seed: int) -> None:
     """GIVEN line.json in paper-outdoor, seed 4 (the wing-borne air-relative line crashed
-    there at 37.6 s: the sink at the end of the forward transition, docs/controller.md)
-    WHEN flown with the twin THEN it does not crash, lands within 0.5 m of its start, and
-    its ground speed stays below the 1 m/s move plus the 3 m/s gust."""
+    there at 37.3 s: the SINK into the stall at the end of the forward transition) and
+    seed 1 (43.7 s: the hover turn and drift stop right after the flare, air on the back of
+    the wing; docs/delta-model.md "Wind, part 4") WHEN flown with the twin THEN it does not
+    crash, lands within 0.5 m of its start, and its ground speed stays below the 1 m/s move
+    plus the 3 m/s gust."""
     from sim.flight import fly
 
-    f = fly(_line(), "delta", seed=4, wind=load_scenario("paper-outdoor"))
+    f = fly(_line(), "delta", seed=seed, wind=load_scenario("paper-outdoor"))
     m = f.metrics
     assert not m["crashed"], m.get("crash_reason")
     c = f.result.columns
