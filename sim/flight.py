@@ -45,9 +45,7 @@ from sim.trajectory.reference import (
 )
 from sim.wind.flight_wind import flight_wind
 
-Mission = (
-    LineMission | CircleMission | TurbineInspectionMission | WaypointsMission | ThesisScenario
-)
+Mission = LineMission | CircleMission | TurbineInspectionMission | WaypointsMission | ThesisScenario
 
 AirframeParams = AnnularParams | DeltaParams
 """Parameter classes of the registered airframes (type hints of the command modules)."""
@@ -112,6 +110,8 @@ class Flight:
     wind_info: dict[str, Any] = field(default_factory=dict)
     # turbine_inspection: the inspection plan on this flight's clock (InspectionPlan)
     inspection: Any = None
+    # the planner's decisions the user should know (FlightPlan.notes)
+    notes: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -202,7 +202,7 @@ def fly(
     metrics.update(af.flight_metrics(plan, mission, result, opts))
     return Flight(
         af.params, mission, plan.reference, opts, seed, result, metrics, wind_info,
-        plan.inspection,
+        plan.inspection, plan.notes,
     )  # fmt: skip
 
 

@@ -143,13 +143,15 @@ def print_fly_summary(console: Console, s: dict[str, Any]) -> None:
     tab.add_column("quantity")
     tab.add_column("value", justify="right")
     for k, v in s.items():
-        if isinstance(v, dict) or k in ("mission", "airframe", "allocation"):
+        if isinstance(v, dict | list) or k in ("mission", "airframe", "allocation"):
             continue
         tab.add_row(k, f"{v:.4g}" if isinstance(v, float) else str(v))
     console.print(tab)
     if "comparison" in s:
         for k, v in s["comparison"].items():
             console.print(f"comparison {k}: {v}")
+    for note in s.get("plan_notes", []):
+        console.print(f"plan: {note}", markup=False, highlight=False)
     line = crash_line(s)
     if line is not None:
         console.print(line, markup=False, highlight=False)

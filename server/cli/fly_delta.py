@@ -97,6 +97,7 @@ def run_fly_delta(r: FlyRequest) -> dict[str, Any]:
         "body_frame": "FLU (x nose, y left, z top), W = ENU",
         **primary.metrics,
         **crash_verdict("delta", primary),
+        **({"plan_notes": list(primary.notes)} if primary.notes else {}),
     }
     if r.feedback:
         o = flights[1].metrics

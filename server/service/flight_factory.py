@@ -300,12 +300,15 @@ def run_of_plan(
             "flight_id": flight_id,
             "source": "twin serve",
             **({"wind": wind_info} if wind_info else {}),
+            **({"plan_notes": list(plan.notes)} if plan.notes else {}),
             **(extra_meta or {}),
         },
     )
     writer = RecordingWriter(recording_path, meta, session.column_names)
     clock = RunClock(session.dt_s, wall_s, 0, spec.speed_factor)
-    return FlightRun(
+    run = FlightRun(
         flight_id, session, writer, len(ref), clock, ref.phase_names,
         flush_period_s=flush_period_s, airframe=af, flush_phase_s=flush_phase_s,
     )  # fmt: skip
+    run.notice = "; ".join(plan.notes) or None  # e.g. the delta's line in hover mode
+    return run

@@ -63,6 +63,10 @@ class FlightPlan:
     padded : ReferenceTrajectory or None
         ``reference`` with the spare standing time the session flies (``padding_s`` of
         :meth:`Airframe.plan`); None: none.
+    notes : tuple of str
+        What the planner decided that changes how the mission is flown, one sentence each,
+        for the user (``twin fly``'s output, the live flight's ``notice``, the recording's
+        metadata): e.g. the delta's line flown in hover mode in a gusty forecast.
     """
 
     reference: ReferenceTrajectory
@@ -71,6 +75,7 @@ class FlightPlan:
     inspection: Any = None
     feedback: bool = True
     padded: ReferenceTrajectory | None = None
+    notes: tuple[str, ...] = ()
 
     @property
     def flown(self) -> ReferenceTrajectory:

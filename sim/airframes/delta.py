@@ -106,11 +106,12 @@ class DeltaAirframe(ParamsBackedAirframe[DeltaParams]):
         plan = build_plan(self._params, mission, feedback, mean, controller, gust)
         weathervane_hover(plan, calm_mean() if mean is None else mean)
         ref = reference_of(plan)
+        notes = plan_notes(plan.info)
         if padding_s <= 0.0:
-            return FlightPlan(ref, plan, alt, plan.info.get("inspection"), feedback)
+            return FlightPlan(ref, plan, alt, plan.info.get("inspection"), feedback, notes=notes)
         flown = padded_plan(plan, padding_s)
         return FlightPlan(
-            ref, flown, alt, plan.info.get("inspection"), feedback, reference_of(flown)
+            ref, flown, alt, plan.info.get("inspection"), feedback, reference_of(flown), notes
         )
 
     def session(
@@ -205,3 +206,15 @@ AIRFRAMES: dict[str, Callable[[], DeltaAirframe]] = {
     name: _factory(f) for name, f in delta_params.AIRFRAMES.items()
 }
 """Registry entries of this package (name -> factory)."""
+
+
+def plan_notes(info: dict[str, Any]) -> tuple[str, ...]:
+    """The planner's decisions the user should know, from a delta plan's ``info``
+    (:class:`~sim.airframes.base.FlightPlan` ``notes``)."""
+    if not info.get("hover_mode_line"):
+        return ()
+    return (
+        f"line flown in hover mode at {info['line_speed_mps']:g} m/s: the forecast gust "
+        f"({info['gust_forecast_mps']:.2f} m/s) exceeds the cruise's margin above the stall "
+        f"speed ({info['stall_margin_mps']:.2f} m/s; sim/delta/line_hover.py)",
+    )

@@ -137,3 +137,23 @@ def test_gusty_line_flies_in_hover_mode_where_the_wing_borne_crashed(seed: int) 
     v = np.hypot(c["v_W_mps_x"], c["v_W_mps_y"])
     assert float(v.max()) < 1.0 + 3.0
     assert math.isfinite(m["rms_position_error_m"])
+
+
+@pytest.mark.slow
+def test_gusty_line_plan_tells_the_user_it_flies_in_hover_mode(gusty_plan) -> None:
+    """GIVEN line.json in paper-outdoor's forecast WHEN planned THEN the plan's notes (what
+    `twin fly` prints as 'plan: ...', the live flight's notice, the recording's metadata)
+    say the line is flown in hover mode at 1 m/s and give the two numbers of the rule: the
+    forecast gust 4.17 m/s (module docstring) and the cruise's 0.65 m/s above the stall."""
+    (note,) = gusty_plan.notes
+    assert "hover mode at 1 m/s" in note
+    assert "(4.17 m/s)" in note
+    assert "(0.65 m/s;" in note
+
+
+def test_calm_line_plan_has_no_notes() -> None:
+    """GIVEN the calm line WHEN planned THEN it is wing-borne and says nothing extra."""
+    from sim.airframes.delta import plan_notes
+
+    assert plan_notes({"wingborne": True}) == ()
+    assert plan_notes({"hover_mode_line": False}) == ()
