@@ -48,8 +48,24 @@ def transit_speed_mps(m: TurbineInspectionMission, envelope: FlightEnvelope) -> 
     return TRANSIT_SPEED_FRACTION * envelope.max_speed_mps
 
 
-def mission_settings(m: TurbineInspectionMission, envelope: FlightEnvelope) -> InspectionSettings:
-    """Planner settings of a mission for an airframe."""
+def mission_settings(
+    m: TurbineInspectionMission,
+    envelope: FlightEnvelope,
+    transit_wind_W_mps: tuple[float, float] = (0.0, 0.0),
+) -> InspectionSettings:
+    """Planner settings of a mission for an airframe.
+
+    ``transit_wind_W_mps``: the forecast mean wind at the transit altitude (m/s, W); when it
+    is not zero the transit legs' ground speed is cut so their airspeed stays at most the
+    still-air transit speed (at least the default fraction of the envelope maximum,
+    :func:`sim.turbine.planner.transit_ground_speed_mps`)."""
+    speed = transit_speed_mps(m, envelope)
+    wind = (float(transit_wind_W_mps[0]), float(transit_wind_W_mps[1]))
+    max_air = (
+        max(speed, TRANSIT_SPEED_FRACTION * envelope.max_speed_mps)
+        if wind != (0.0, 0.0)
+        else math.inf
+    )
     return InspectionSettings(
         home_W_m=(float(m.home_W_m[0]), float(m.home_W_m[1])),
         altitude_m=float(m.altitude_m),
@@ -57,7 +73,9 @@ def mission_settings(m: TurbineInspectionMission, envelope: FlightEnvelope) -> I
         clearance_margin_m=float(m.clearance_margin_m),
         inspection_speed_mps=float(m.inspection_speed_mps),
         reposition_speed_mps=float(m.reposition_speed_mps),
-        transit_speed_mps=transit_speed_mps(m, envelope),
+        transit_speed_mps=speed,
+        transit_wind_W_mps=wind,
+        transit_max_airspeed_mps=max_air,
         max_accel_mps2=float(m.max_accel_mps2),
         jerk_pulse_s=float(m.jerk_pulse_s),
         climb_rate_mps=float(m.climb_rate_mps),
@@ -101,9 +119,13 @@ def check_turbine_envelope(
 
 
 def plan_mission(
-    m: TurbineInspectionMission, envelope: FlightEnvelope, source: str | Path | None = None
+    m: TurbineInspectionMission,
+    envelope: FlightEnvelope,
+    source: str | Path | None = None,
+    transit_wind_W_mps: tuple[float, float] = (0.0, 0.0),
 ) -> InspectionPlan:
     """Check and plan a mission (cached: the same mission and envelope plan once).
+    ``transit_wind_W_mps``: see :func:`mission_settings`.
 
     Raises
     ------
@@ -113,7 +135,9 @@ def plan_mission(
     """
     check_turbine_envelope(m, envelope, source)
     try:
-        return plan_inspection(mission_farm(m), mission_settings(m, envelope), envelope)
+        return plan_inspection(
+            mission_farm(m), mission_settings(m, envelope, transit_wind_W_mps), envelope
+        )
     except PlanError as e:
         value = getattr(m, e.field, None)
         raise MissionError(

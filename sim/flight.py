@@ -172,7 +172,7 @@ def fly(
         and prepared.plan is not None
         and feedback
         and prepared.controller == controller
-        and (af.reuses_plan or prepared.wind == wind)
+        and prepared.wind == wind  # the annular wing's turbine transits see the forecast
     ):
         plan = prepared.plan
     else:

@@ -55,6 +55,19 @@ def padded(ref: ReferenceTrajectory, extra_s: float) -> ReferenceTrajectory:
     )  # fmt: skip
 
 
+def transit_wind_W_mps(wind: WindScenario | None, altitude_m: float) -> tuple[float, float]:
+    """The forecast mean wind (m/s, W, horizontal) at ``altitude_m`` of a scenario's
+    ``mean`` block (the profile of :mod:`sim.wind.kernel`); (0, 0) without a forecast."""
+    if wind is None:
+        return (0.0, 0.0)
+    from sim.wind import kernel as wk
+    from sim.wind.build import mean_parameters, mean_speed_at
+
+    mean = mean_parameters(wind)
+    U = mean_speed_at(mean, altitude_m)
+    return (float(U * mean[wk.MEAN_DIR_X]), float(U * mean[wk.MEAN_DIR_Y]))
+
+
 class AnnularAirframe(ParamsBackedAirframe[AnnularParams]):
     """One annular-wing parameter set behind the airframe interface."""
 
@@ -108,8 +121,11 @@ class AnnularAirframe(ParamsBackedAirframe[AnnularParams]):
         padding_s: float = 0.0,
         controller: str = "twin",
     ) -> FlightPlan:
-        """Compile the mission (the cascade needs no forecast; ``feedback`` is always on;
-        the plan is the same for both controllers: the controller is a flight option)."""
+        """Compile the mission (``feedback`` is always on; the plan is the same for both
+        controllers: the controller is a flight option). The cascade needs no forecast; a
+        turbine inspection's transit legs are timed in the forecast's mean wind at the
+        transit altitude (:func:`transit_wind_W_mps`): an upwind leg is flown slower so its
+        airspeed stays at the still-air transit speed."""
         if mission.kind not in MISSION_KINDS:
             raise MissionError(
                 f"kind '{mission.kind}' is a seed-001 Chapter 5 scenario; fly it with airframe "
@@ -117,12 +133,16 @@ class AnnularAirframe(ParamsBackedAirframe[AnnularParams]):
                 field="kind",
                 value=mission.kind,
             )
-        ref = compile_mission(mission, self.envelope)
         inspection = None
         if isinstance(mission, TurbineInspectionMission):
             from missions.turbine_plan import plan_mission
 
-            inspection = plan_mission(mission, self.envelope)
+            inspection = plan_mission(
+                mission, self.envelope, None, transit_wind_W_mps(wind_forecast, mission.altitude_m)
+            )
+            ref = inspection.reference
+        else:
+            ref = compile_mission(mission, self.envelope)
         flown = padded(ref, padding_s)
         return FlightPlan(ref, flown, float(mission.altitude_m), inspection, True, flown)
 

@@ -21,11 +21,14 @@ from sim.annular.allocation_inner import inner_allocation
 from sim.annular.allocation_outer import outer_allocation
 from sim.annular.attitude import attitude_law
 from sim.annular.gust import (
+    ground_clearance_attitude,
     hover_accel_limits,
     landing_descent_floor,
+    landing_horizontal_reference,
     landing_vertical_reference,
     takeoff_tilt_limit,
     takeoff_vertical_reference,
+    vertical_first_clamp,
 )
 from sim.annular.model import CONTROLLER_TWIN
 from sim.annular.motor import motor_control
@@ -118,21 +121,25 @@ def control_step(
     w_hat = (xhat[10], xhat[11], xhat[12])
     if G.wo_on:
         wind_observer_step(M, G, xhat, cs[CS_WIND : CS_WIND + 11], xhat[2] < G.wo_min_h, dt)
-    rz, rvz = ref_p[2], ref_v[2]
-    if G.ctrl == CONTROLLER_TWIN and phase == PHASE_LANDING:  # wait out gusts (gust.py)
+    rx, ry, rz, rvz = ref_p[0], ref_p[1], ref_p[2], ref_v[2]
+    landing = G.ctrl == CONTROLLER_TWIN and phase == PHASE_LANDING
+    if landing:  # wait out gusts, land where it is (gust.py)
         wh = math.hypot(cs[CS_WIND], cs[CS_WIND + 1])
         rz, rvz = landing_vertical_reference(M, G, xhat[2], rz, rvz, wh)
+        rx, ry = landing_horizontal_reference(G, xhat[0], xhat[1], xhat[2], rx, ry)
     takeoff = G.ctrl == CONTROLLER_TWIN and phase == PHASE_TAKEOFF
     if takeoff:  # no descent toward the ground while taking off (gust.py)
         rz, rvz = takeoff_vertical_reference(xhat[2], rz, rvz)
     # (36) position PID
-    ax = _pid_axis(G, cs, 0, ref_p[0] - xhat[0], ref_v[0] - xhat[3], dt)
-    ay = _pid_axis(G, cs, 1, ref_p[1] - xhat[1], ref_v[1] - xhat[4], dt)
+    ax = _pid_axis(G, cs, 0, rx - xhat[0], ref_v[0] - xhat[3], dt)
+    ay = _pid_axis(G, cs, 1, ry - xhat[1], ref_v[1] - xhat[4], dt)
     az = _pid_axis(G, cs, 2, rz - xhat[2], rvz - xhat[5], dt)
-    if G.ctrl == CONTROLLER_TWIN and phase == PHASE_LANDING:
+    if landing:
         az = landing_descent_floor(G, az, xhat[5])
     # limit the feedback part of (36) (not in the paper): far from the reference the PID
     # would otherwise ask for hundreds of m/s^2 and saturate every rotor
+    if G.ctrl == CONTROLLER_TWIN:  # the same clamp, the vertical channel served first
+        ax, ay, az = vertical_first_clamp(ax, ay, az, G.a_fb_max)
     a_fb = math.sqrt(ax**2 + ay**2 + az**2)
     if a_fb > G.a_fb_max:
         s = G.a_fb_max / a_fb
@@ -151,7 +158,7 @@ def control_step(
         wh = math.hypot(cs[CS_WIND], cs[CS_WIND + 1])
         ax, ay, az = hover_accel_limits(M, G, ax, ay, az, sp, wh)
     if takeoff:  # the ring clear of the ground before any sideways correction (gust.py)
-        ax, ay, az = takeoff_tilt_limit(M, xhat[2], ax, ay, az)
+        ax, ay, az = takeoff_tilt_limit(M, G, xhat[2], xhat[5], ax, ay, az)
     # air velocity of the reference: v_ref in still air (Sec. 3.3), v_ref - w_hat otherwise,
     # blended in with the reference speed (paper: in hover the no-wing solution is kept);
     # the twin blends with the estimated airspeed |v_ref - w_hat|, so a hover in a steady
@@ -183,6 +190,8 @@ def control_step(
     )
     cs[CS_TCMD] = T_cmd
     cs[CS_TCMD + 1] = alpha_cmd
+    if takeoff or landing:  # the ring's attitude clear of the ground (gust.py)
+        k_cmd = ground_clearance_attitude(M, xhat[2], xhat[5], k_cmd)
     q_cmd = attitude_from_k_and_twist_t(k_cmd, psi_ref)
     # Section 3.4: reference attitude from a_ref, rates by backward differencing
     T_ref, k_ref, alpha_ref, _res_ref = outer_allocation(

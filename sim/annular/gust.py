@@ -115,6 +115,34 @@ def landing_vertical_reference(
     return rz, rvz
 
 
+LANDING_MAX_HORIZONTAL_ERROR_M = 0.3
+"""Landing, below ``landing_hold_height_m`` + 0.3 m: the horizontal position error the
+PID (36) sees is at most this (m), so the vehicle closes a large error at about
+``k_p / k_d`` times it (0.6 m/s) instead of chasing it at touch-down."""
+
+
+@nb.njit(cache=True)
+def landing_horizontal_reference(
+    G, x_m: float, y_m: float, z_m: float, ref_x_m: float, ref_y_m: float
+) -> tuple[float, float]:
+    """Gust-aware landing: the horizontal reference (m, W) of the last metres of descent.
+
+    Below ``G.land_hold_h + 0.3`` m the horizontal error is bounded to
+    ``LANDING_MAX_HORIZONTAL_ERROR_M`` (the reference is moved toward the vehicle along the
+    error): a vehicle a gust left metres from its pad lands where it is, slowly moving
+    toward the pad, rather than sweeping in at the 35 deg hover tilt. `moderate` seed 91:
+    2.8 m off the pad when the gust ended, it descended at 1.2 m/s while the PID pulled it
+    across at 3 m/s; touch-down at 3.2 m/s (a hard impact: the ring hits the ground with
+    the whole velocity, sqrt(1.2^2 + 3^2))."""
+    ex = ref_x_m - x_m
+    ey = ref_y_m - y_m
+    e = math.hypot(ex, ey)
+    if z_m < G.land_hold_h + 0.3 and e > LANDING_MAX_HORIZONTAL_ERROR_M:
+        s = LANDING_MAX_HORIZONTAL_ERROR_M / e
+        return x_m + ex * s, y_m + ey * s
+    return ref_x_m, ref_y_m
+
+
 @nb.njit(cache=True)
 def landing_descent_floor(G, az: float, vz_mps: float) -> float:
     """Landing: the commanded vertical acceleration (m/s^2) raised so the descent stays
@@ -159,11 +187,38 @@ def hover_accel_limits(
     return ax, ay, az
 
 
+@nb.njit(cache=True)
+def vertical_first_clamp(
+    ax: float, ay: float, az: float, a_max: float
+) -> tuple[float, float, float]:
+    """Clamp the feedback acceleration (m/s^2) of (36) to the norm ``a_max``, the vertical
+    component first: ``|a_z| <= a_max``, then the horizontal part scaled into what is left,
+    ``|a_h| <= sqrt(a_max^2 - a_z^2)``. A clamp of the whole vector scales the vertical
+    correction down with a large horizontal error: `moderate` seed 95 drifted 4 m in its
+    take-off and the climb it needed in a 3 m/s downdraft was cut from 6 to 1.3 m/s^2."""
+    if az > a_max:
+        az = a_max
+    elif az < -a_max:
+        az = -a_max
+    ah = math.sqrt(ax * ax + ay * ay)
+    ah_max = math.sqrt(max(a_max * a_max - az * az, 0.0))
+    if ah > ah_max:
+        s = ah_max / ah
+        ax *= s
+        ay *= s
+    return ax, ay, az
+
+
 TAKEOFF_GROUND_MARGIN_M = 0.05
 """Take-off: the wing's lowest point stays at least this far above the ground (m)."""
 TAKEOFF_CLIMB_ACCEL_G = 0.3
 """Take-off: while the ground-clearance tilt bound cuts the command, the commanded vertical
 acceleration is at least this many g (climb out of the ground layer)."""
+TAKEOFF_MIN_CLIMB_MPS = 1.0
+"""Take-off: while the ground-clearance bound cuts the command, the vertical acceleration
+is also at least ``k_d (TAKEOFF_MIN_CLIMB_MPS - v_z)``: feedback on the climb rate, so a
+downdraft (less rotor thrust for the same speed, a 3 m/s one about a third less) is met by
+more thrust instead of leaving the vehicle skimming the ground (`moderate` seed 95)."""
 TAKEOFF_MIN_TILT_RAD = math.radians(3.0)
 """Take-off: the ground-clearance tilt bound never goes below this (rad), so the small
 corrections of a calm take-off are not cut."""
@@ -197,6 +252,34 @@ def ground_clearance_tilt_rad(M, z_m: float) -> float:
     return best
 
 
+GROUND_TILT_LEAD_S = 0.15
+"""Near the ground the commanded tilt is bounded by the clearance at the height the
+vehicle will have this long ahead (s) at its current descent rate: the attitude loop turns
+at most ``k_tilt sin(10 deg) / K_D`` = 3.8 rad/s (``bounded_tilt_error``), so an 85 deg
+command takes about 0.4 s to come back to level."""
+
+
+@nb.njit(cache=True)
+def ground_clearance_attitude(M, z_m: float, vz_mps: float, k_W):
+    """The commanded thrust axis ``k_W`` (unit, W) tilted at most the ground-clearance bound
+    (:func:`ground_clearance_tilt_rad`) at the height ``z_m + min(vz_mps, 0) *
+    GROUND_TILT_LEAD_S`` (m), its azimuth kept. The take-off bound of
+    :func:`takeoff_tilt_limit` acts on the acceleration; with the wing in the estimated wind
+    in the outer allocation (42) the attitude that delivers it can tilt more (`moderate`
+    seed 109: 3.5 m/s of wind and a 2-3 m/s updraft in the landing, the command was 50-69
+    deg below 1 m and the ring touched down tilted 51 deg). Bounding the attitude itself
+    keeps the ring off the ground whatever the allocation asks."""
+    th_max = ground_clearance_tilt_rad(M, z_m + min(vz_mps, 0.0) * GROUND_TILT_LEAD_S)
+    kz = min(max(k_W[2], -1.0), 1.0)
+    if math.acos(kz) <= th_max:
+        return k_W
+    h = math.hypot(k_W[0], k_W[1])
+    if h < 1e-12:
+        return k_W
+    s = math.sin(th_max) / h
+    return (k_W[0] * s, k_W[1] * s, math.cos(th_max))
+
+
 @nb.njit(cache=True)
 def takeoff_vertical_reference(
     z_m: float, ref_z_m: float, ref_vz_mps: float
@@ -215,7 +298,7 @@ def takeoff_vertical_reference(
 
 @nb.njit(cache=True)
 def takeoff_tilt_limit(
-    M, z_m: float, ax: float, ay: float, az: float
+    M, G, z_m: float, vz_mps: float, ax: float, ay: float, az: float
 ) -> tuple[float, float, float]:
     """Gust-aware take-off: climb clear of the ground before correcting sideways.
 
@@ -226,13 +309,18 @@ def takeoff_tilt_limit(
     the command, the vertical acceleration is at least ``TAKEOFF_CLIMB_ACCEL_G`` g, so the
     vehicle climbs out of the ground layer instead of skimming it (`moderate` seed 34,
     bounded alone: 3.3 m/s of drift at 0.12 m height in a 1.8 m/s downdraft, the trailing
-    edge hit the ground). Returns the limited (ax, ay, az).
+    edge hit the ground), and at least ``G.k_pd (TAKEOFF_MIN_CLIMB_MPS - vz_mps)`` (at most
+    ``G.a_fb_max``): the thrust lost in a downdraft is made up by feedback on the climb rate
+    (`moderate` seed 95: a 0.3 g command in a 2-3.6 m/s downdraft kept the vehicle at
+    0.12 m while it drifted at 5.6 m/s, and its trailing edge struck the ground at 1.5 s).
+    ``vz_mps``: the vertical velocity (m/s, W). Returns the limited (ax, ay, az).
     """
     tilt_max = ground_clearance_tilt_rad(M, z_m)
     ah = math.sqrt(ax * ax + ay * ay)
     ah_max = max(az + M.g, 0.0) * math.tan(tilt_max)
     if ah > ah_max:
-        az = max(az, TAKEOFF_CLIMB_ACCEL_G * M.g)
+        climb = min(G.k_pd * (TAKEOFF_MIN_CLIMB_MPS - vz_mps), G.a_fb_max)
+        az = max(az, TAKEOFF_CLIMB_ACCEL_G * M.g, climb)
         ah_max = (az + M.g) * math.tan(tilt_max)
         if ah > ah_max:
             s = ah_max / ah

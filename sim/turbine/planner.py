@@ -118,6 +118,8 @@ class InspectionSettings:
     inspection_speed_mps: float = 2.0
     reposition_speed_mps: float = 4.0
     transit_speed_mps: float = 10.0
+    transit_wind_W_mps: tuple[float, float] = (0.0, 0.0)
+    transit_max_airspeed_mps: float = math.inf
     max_accel_mps2: float = 3.0
     jerk_pulse_s: float = 1.0
     climb_rate_mps: float = 2.0
@@ -489,6 +491,34 @@ def approach_station_W_m(t: PlacedTurbine, st: InspectionSettings) -> FloatArray
     return np.array([p[0], p[1], st.altitude_m])
 
 
+def transit_ground_speed_mps(
+    direction_W: FloatArray, speed_mps: float, wind_W_mps: tuple[float, float], max_air_mps: float
+) -> float:
+    """Ground speed (m/s) of a transit leg along the horizontal unit ``direction_W``: the
+    planned ``speed_mps``, cut so that the airspeed in the forecast mean wind ``wind_W_mps``
+    (m/s, W), ``|g d - w|``, is at most ``max_air_mps``: the largest root of
+    ``g^2 - 2 g (d . w) + |w|^2 = A^2``. A leg into a 7 m/s headwind at the annular wing's
+    10.8 m/s would need 17.8 m/s of air, beyond its 14.4 m/s cruise limit (docs/envelope.md);
+    every `turbine-kaimal` flight lost the return transit that way.
+
+    Raises
+    ------
+    PlanError
+        If the crosswind alone exceeds ``max_air_mps`` (no ground speed keeps the limit).
+    """
+    d = np.asarray(direction_W, dtype=float)[:2]
+    w = np.asarray(wind_W_mps, dtype=float)
+    dw = float(d @ w)
+    disc = dw * dw - float(w @ w) + max_air_mps * max_air_mps
+    if disc <= 0.0:
+        raise PlanError(
+            f"the forecast wind {float(np.hypot(*w)):.1f} m/s needs more than the largest "
+            f"transit airspeed {max_air_mps:.1f} m/s across a transit leg",
+            field="transit_speed_mps",
+        )
+    return float(min(speed_mps, dw + math.sqrt(disc)))
+
+
 def _transit(b: _Builder, p: FloatArray, label: str) -> None:
     st = b.st
     if abs(float(b.cur[2]) - st.altitude_m) > 1e-9:
@@ -499,7 +529,14 @@ def _transit(b: _Builder, p: FloatArray, label: str) -> None:
             label,
             -1,
         )
-    b.move(p, st.transit_speed_mps, "transit", label, -1)
+    speed = st.transit_speed_mps
+    dh = np.asarray(p[:2], dtype=float) - np.asarray(b.cur[:2], dtype=float)
+    n = float(np.hypot(*dh))
+    if n > 1e-9 and math.isfinite(st.transit_max_airspeed_mps):
+        speed = transit_ground_speed_mps(
+            dh / n, speed, st.transit_wind_W_mps, st.transit_max_airspeed_mps
+        )
+    b.move(p, speed, "transit", label, -1)
 
 
 # ----------------------------------------------------------------------------- public
