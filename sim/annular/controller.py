@@ -25,6 +25,7 @@ from sim.annular.gust import (
     hover_accel_limits,
     landing_descent_floor,
     landing_horizontal_reference,
+    landing_tilt_bound,
     landing_vertical_reference,
     takeoff_tilt_limit,
     takeoff_vertical_reference,
@@ -190,8 +191,11 @@ def control_step(
     )
     cs[CS_TCMD] = T_cmd
     cs[CS_TCMD + 1] = alpha_cmd
-    if takeoff or landing:  # the ring's attitude clear of the ground (gust.py)
+    if takeoff:  # the ring's attitude clear of the ground (gust.py)
         k_cmd = ground_clearance_attitude(M, xhat[2], xhat[5], k_cmd)
+    if landing:  # no more tilt than the hover bound in the last metres (gust.py)
+        wh = math.hypot(cs[CS_WIND], cs[CS_WIND + 1])
+        k_cmd = landing_tilt_bound(M, G, xhat[2], wh, k_cmd)
     q_cmd = attitude_from_k_and_twist_t(k_cmd, psi_ref)
     # Section 3.4: reference attitude from a_ref, rates by backward differencing
     T_ref, k_ref, alpha_ref, _res_ref = outer_allocation(

@@ -260,24 +260,45 @@ command takes about 0.4 s to come back to level."""
 
 
 @nb.njit(cache=True)
-def ground_clearance_attitude(M, z_m: float, vz_mps: float, k_W):
-    """The commanded thrust axis ``k_W`` (unit, W) tilted at most the ground-clearance bound
-    (:func:`ground_clearance_tilt_rad`) at the height ``z_m + min(vz_mps, 0) *
-    GROUND_TILT_LEAD_S`` (m), its azimuth kept. The take-off bound of
-    :func:`takeoff_tilt_limit` acts on the acceleration; with the wing in the estimated wind
-    in the outer allocation (42) the attitude that delivers it can tilt more (`moderate`
-    seed 109: 3.5 m/s of wind and a 2-3 m/s updraft in the landing, the command was 50-69
-    deg below 1 m and the ring touched down tilted 51 deg). Bounding the attitude itself
-    keeps the ring off the ground whatever the allocation asks."""
-    th_max = ground_clearance_tilt_rad(M, z_m + min(vz_mps, 0.0) * GROUND_TILT_LEAD_S)
+def tilt_bounded_axis(k_W, th_max_rad: float):
+    """The thrust axis ``k_W`` (unit, W) tilted at most ``th_max_rad`` from vertical, its
+    azimuth kept (unchanged when it is within the bound)."""
     kz = min(max(k_W[2], -1.0), 1.0)
-    if math.acos(kz) <= th_max:
+    if math.acos(kz) <= th_max_rad:
         return k_W
     h = math.hypot(k_W[0], k_W[1])
     if h < 1e-12:
         return k_W
-    s = math.sin(th_max) / h
-    return (k_W[0] * s, k_W[1] * s, math.cos(th_max))
+    s = math.sin(th_max_rad) / h
+    return (k_W[0] * s, k_W[1] * s, math.cos(th_max_rad))
+
+
+@nb.njit(cache=True)
+def ground_clearance_attitude(M, z_m: float, vz_mps: float, k_W):
+    """Take-off: the commanded thrust axis ``k_W`` (unit, W) tilted at most the
+    ground-clearance bound (:func:`ground_clearance_tilt_rad`) at the height
+    ``z_m + min(vz_mps, 0) * GROUND_TILT_LEAD_S`` (m). :func:`takeoff_tilt_limit` acts on
+    the acceleration; with the wing in the estimated wind in the outer allocation (42) the
+    attitude that delivers it can tilt more. (Tried in the landing too: in the last 0.5 m
+    the level ring then drifted with the wind and 6 of 200 `moderate` seeds touched down
+    faster than 2.5 m/s; the landing bounds the tilt by :func:`landing_tilt_bound`.)"""
+    th_max = ground_clearance_tilt_rad(M, z_m + min(vz_mps, 0.0) * GROUND_TILT_LEAD_S)
+    return tilt_bounded_axis(k_W, th_max)
+
+
+@nb.njit(cache=True)
+def landing_tilt_bound(M, G, z_m: float, wind_h_mps: float, k_W):
+    """Landing, below ``G.land_hold_h + 0.3`` m: the commanded thrust axis ``k_W`` (unit,
+    W) tilted at most the hover bound of :func:`hover_accel_limits` in the estimated wind
+    (``max(hov_tilt_max, theta_trim + hov_tilt_margin)``). The hover bound acts on the
+    acceleration; the wing in the estimated wind (outer allocation (42)) can tilt the
+    attitude further: `moderate` seed 109, 3.5 m/s of estimated wind (bound 35 deg) and a
+    2-3 m/s updraft, the command was 50-69 deg below 1 m and the ring touched down tilted
+    51 deg."""
+    if z_m >= G.land_hold_h + 0.3:
+        return k_W
+    th = max(G.hov_tilt_max, hover_trim_tilt_rad(M, wind_h_mps) + G.hov_tilt_margin)
+    return tilt_bounded_axis(k_W, min(th, 1.48))
 
 
 @nb.njit(cache=True)
