@@ -139,7 +139,8 @@ def control_step(
         az = landing_descent_floor(G, az, xhat[5])
     # limit the feedback part of (36) (not in the paper): far from the reference the PID
     # would otherwise ask for hundreds of m/s^2 and saturate every rotor
-    if G.ctrl == CONTROLLER_TWIN:  # the same clamp, the vertical channel served first
+    sp = math.sqrt(ref_v[0] ** 2 + ref_v[1] ** 2 + ref_v[2] ** 2)
+    if takeoff:  # the same clamp, the vertical channel served first (gust.py)
         ax, ay, az = vertical_first_clamp(ax, ay, az, G.a_fb_max)
     a_fb = math.sqrt(ax**2 + ay**2 + az**2)
     if a_fb > G.a_fb_max:
@@ -154,7 +155,6 @@ def control_step(
     # turn the vehicle upside down to descend faster than free fall
     if az < G.az_min:
         az = G.az_min
-    sp = math.sqrt(ref_v[0] ** 2 + ref_v[1] ** 2 + ref_v[2] ** 2)
     if G.ctrl == CONTROLLER_TWIN:  # vertical before horizontal in hover (sim.annular.gust)
         wh = math.hypot(cs[CS_WIND], cs[CS_WIND + 1])
         ax, ay, az = hover_accel_limits(M, G, ax, ay, az, sp, wh)

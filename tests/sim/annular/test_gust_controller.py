@@ -227,3 +227,92 @@ def test_moderate_takeoff_in_a_crosswind_clears_the_ground() -> None:
     t, z = np.asarray(c["t_s"]), np.asarray(c["p_W_m_z"])
     assert np.nanmax(z[t <= 3.0]) > 1.0
     assert not f.metrics["crashed"]
+
+
+# --------------------------------------------------------------- issue 20: moderate 95/120/91/109
+
+
+def test_vertical_first_clamp_by_hand() -> None:
+    from sim.annular.gust import vertical_first_clamp
+
+    a = DEFAULT_GAINS.max_feedback_accel_mps2  # 2 g
+    # 4 m of horizontal error (100 m/s^2 asked) beside a 6.4 m/s^2 climb: the climb is kept,
+    # the horizontal part gets what is left of the 2 g, sqrt(a^2 - 6.4^2)
+    ax, ay, az = vertical_first_clamp(100.0, 0.0, 6.4, a)
+    assert az == 6.4 and ay == 0.0
+    assert ax == pytest.approx(math.sqrt(a * a - 6.4 * 6.4))
+    # the vertical alone beyond the bound is clamped, and nothing is left sideways
+    assert vertical_first_clamp(3.0, 4.0, -30.0, a) == (0.0, 0.0, -a)
+    # inside the bound: unchanged
+    assert vertical_first_clamp(1.0, 2.0, 3.0, a) == (1.0, 2.0, 3.0)
+
+
+def test_takeoff_climb_rate_floor_by_hand() -> None:
+    from sim.annular.gust import TAKEOFF_MIN_CLIMB_MPS, takeoff_tilt_limit
+
+    # 0.12 m up, sinking at 0.13 m/s, 6 m/s^2 sideways asked (the bound cuts it): a_z is
+    # at least k_d (v_min - v_z) = 8 (1 + 0.13), more than the 0.3 g floor
+    ax, ay, az = takeoff_tilt_limit(M, G, 0.12, -0.13, 6.0, 0.0, 0.0)
+    assert az == pytest.approx(DEFAULT_GAINS.k_pd * (TAKEOFF_MIN_CLIMB_MPS + 0.13))
+    # climbing faster than v_min: the 0.3 g floor is what is left
+    _, _, az = takeoff_tilt_limit(M, G, 0.12, 2.0, 6.0, 0.0, 0.0)
+    assert az == pytest.approx(0.3 * g)
+
+
+def test_landing_horizontal_and_tilt_bounds_by_hand() -> None:
+    from sim.annular.gust import (
+        LANDING_MAX_HORIZONTAL_ERROR_M,
+        landing_horizontal_reference,
+        landing_tilt_bound,
+    )
+
+    # 2.8 m off the pad (3-4-5 triangle scaled) at 1.0 m: the reference is 0.3 m away along
+    # the error; high up the reference is left alone
+    rx, ry = landing_horizontal_reference(G, 0.0, 0.0, 1.0, 1.68, 2.24)
+    assert math.hypot(rx, ry) == pytest.approx(LANDING_MAX_HORIZONTAL_ERROR_M)
+    assert ry / rx == pytest.approx(2.24 / 1.68)
+    assert landing_horizontal_reference(G, 0.0, 0.0, 5.0, 1.68, 2.24) == (1.68, 2.24)
+    # 60 deg asked at 1 m in 1 m/s of estimated wind (trim 0.7 deg): cut to the 35 deg
+    # hover bound, the azimuth kept; at 5 m nothing is cut
+    th = math.radians(60.0)
+    k = (math.sin(th) * 0.6, math.sin(th) * 0.8, math.cos(th))
+    kb = landing_tilt_bound(M, G, 1.0, 1.0, k)
+    assert math.degrees(math.acos(kb[2])) == pytest.approx(35.0)
+    assert math.hypot(kb[0], kb[1]) ** 2 + kb[2] ** 2 == pytest.approx(1.0)
+    assert kb[1] / kb[0] == pytest.approx(0.8 / 0.6)
+    assert landing_tilt_bound(M, G, 5.0, 1.0, k) == k
+
+
+def _ground_layer_top_m() -> float:
+    """Height (m) above which white can tilt 85 deg with its ring 5 cm clear of the ground
+    (rotation matrices, independent of the controller's search)."""
+    return brentq(lambda z: _lowest_point_m(z, math.radians(85.0), 0.0) - 0.05, 0.1, 2.0)
+
+
+@pytest.mark.parametrize("seed", [95, 120])
+def test_moderate_takeoff_in_a_downdraft_climbs_out(seed: int) -> None:
+    # `moderate` seeds 95 and 120 (issue 20, 200 seeds): 8-9 m/s of wind and a 2-4 m/s
+    # downdraft at take-off. 95: a 0.3 g climb command held the vehicle at 0.12 m while it
+    # drifted at 5.6 m/s, trailing edge into the ground at 1.5 s; 120: the 2 g feedback clamp
+    # scaled the climb down with the 4 m of horizontal error, it sank from 0.27 m into the
+    # ground at 1.9 s. Both must leave the ground layer (where the ring could touch at the
+    # tilts a hover in that wind needs) within 2 s of the motors starting and fly the line
+    f = fly(LINE, "white", seed=seed, wind=load_scenario("moderate"))
+    c = f.result.columns
+    t, z = np.asarray(c["t_s"]), np.asarray(c["p_W_m_z"])
+    assert np.nanmax(z[t <= 3.0]) > _ground_layer_top_m()
+    assert not f.metrics["crashed"]
+    assert f.result.max_impact_speed_mps < 2.5  # the crash limit: a foam ring breaks
+
+
+@pytest.mark.parametrize("seed", [91, 109])
+def test_moderate_landing_after_a_gust_touches_down_slowly_and_level(seed: int) -> None:
+    # `moderate` 91: 2.8 m off the pad when the gust ended, pulled across at 3 m/s while
+    # descending at 1.2 m/s, touch-down at 3.2 m/s; 109: 3.5 m/s of wind and an updraft, the
+    # wing allocation asked 50-69 deg below 1 m, ring on the ground at 51 deg. With the
+    # bounded horizontal error (0.6 m/s of approach) and the hover tilt bound (35 deg) the
+    # touch-down is below the 2.5 m/s crash speed and below 45 deg of tilt
+    f = fly(LINE, "white", seed=seed, wind=load_scenario("moderate"))
+    assert not f.metrics["crashed"]
+    assert f.result.max_impact_speed_mps < 2.5
+    assert f.result.columns["p_W_m_z"][-1] < 0.2  # on the ground (rest height 0.10 m)
