@@ -206,15 +206,16 @@ def test_takeoff_limits_by_hand() -> None:
     assert takeoff_vertical_reference(0.3, 0.1, 0.3) == (0.3, 0.3)
     assert takeoff_vertical_reference(0.3, 0.1, -0.5) == (0.3, 0.0)
     assert takeoff_vertical_reference(0.3, 0.5, 1.0) == (0.5, 1.0)  # below it: unchanged
-    # 0.3 m up, 6 m/s^2 sideways asked: a_z is raised to 0.3 g and the thrust direction
-    # tilts exactly the clearance bound, the direction of the command kept
+    # 0.3 m up, climbing at 1 m/s (the climb-rate floor k_d (1 - v_z) is 0), 6 m/s^2
+    # sideways asked: a_z is raised to 0.3 g and the thrust direction tilts exactly the
+    # clearance bound, the direction of the command kept
     th = ground_clearance_tilt_rad(M, 0.3)
-    ax, ay, az = takeoff_tilt_limit(M, 0.3, 6.0, -6.0, 0.0)
+    ax, ay, az = takeoff_tilt_limit(M, G, 0.3, 1.0, 6.0, -6.0, 0.0)
     assert az == pytest.approx(TAKEOFF_CLIMB_ACCEL_G * g)
     assert math.atan2(math.hypot(ax, ay), az + g) == pytest.approx(th)
     assert ay / ax == pytest.approx(-1.0)
     # a command inside the bound is not touched (a calm take-off)
-    assert takeoff_tilt_limit(M, 0.3, 0.01, 0.0, 0.2) == (0.01, 0.0, 0.2)
+    assert takeoff_tilt_limit(M, G, 0.3, 0.0, 0.01, 0.0, 0.2) == (0.01, 0.0, 0.2)
 
 
 def test_moderate_takeoff_in_a_crosswind_clears_the_ground() -> None:
@@ -252,7 +253,7 @@ def test_takeoff_climb_rate_floor_by_hand() -> None:
 
     # 0.12 m up, sinking at 0.13 m/s, 6 m/s^2 sideways asked (the bound cuts it): a_z is
     # at least k_d (v_min - v_z) = 8 (1 + 0.13), more than the 0.3 g floor
-    ax, ay, az = takeoff_tilt_limit(M, G, 0.12, -0.13, 6.0, 0.0, 0.0)
+    _, _, az = takeoff_tilt_limit(M, G, 0.12, -0.13, 6.0, 0.0, 0.0)
     assert az == pytest.approx(DEFAULT_GAINS.k_pd * (TAKEOFF_MIN_CLIMB_MPS + 0.13))
     # climbing faster than v_min: the 0.3 g floor is what is left
     _, _, az = takeoff_tilt_limit(M, G, 0.12, 2.0, 6.0, 0.0, 0.0)
