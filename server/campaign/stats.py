@@ -52,6 +52,11 @@ def aggregate(rows: list[dict[str, Any]]) -> dict[str, Any]:
             1 for r in rows if r["crashed"] and r.get("envelope_verdict") == "outside_envelope"
         ),
     }
+    clear = _finite([r for r in rows if r.get("min_clearance_m") is not None], "min_clearance_m")
+    if clear.size:  # turbine inspections: the worst clearance of any run, and how many broke it
+        out["min_clearance_m_min"] = float(clear.min())
+        out["min_clearance_m_median"] = float(np.median(clear))
+        out["clearance_violations"] = sum(1 for r in rows if r.get("clearance_violation"))
     for m in METRICS:
         v = _finite(rows, m)
         out[f"{m}_mean"] = float(v.mean()) if v.size else math.nan

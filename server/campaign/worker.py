@@ -79,6 +79,11 @@ ROW_METRICS = (
     "crash_reason",
 )
 
+INSPECTION_ROW_METRICS = ("min_clearance_m", "clearance_required_m", "clearance_violation")
+"""Row keys of a turbine inspection's flight
+(:func:`missions.turbine_plan.inspection_flight_metrics`), kept when the flight has them:
+the issue's "min clearance >= 3 m on every run"."""
+
 
 def _fly(task: dict[str, Any]) -> Any:
     from sim.flight import fly
@@ -106,6 +111,9 @@ def _row(task: dict[str, Any], metrics: dict[str, Any]) -> dict[str, Any]:
     }
     for k in ROW_METRICS:
         row[k] = metrics[k]
+    for k in INSPECTION_ROW_METRICS:
+        if k in metrics:
+            row[k] = metrics[k]
     return row
 
 

@@ -50,6 +50,20 @@ def test_aggregate_and_paired_comparison():
     assert (c["crash_only_a"], c["crash_only_b"]) == (0, 1)
 
 
+def test_aggregate_of_turbine_rows_reports_the_worst_clearance():
+    """GIVEN three inspection runs with min clearances 5.9, 3.2 and 2.5 m (the last below
+    the 3 m the metrics require) and one line run without a clearance WHEN aggregated THEN
+    the worst is 2.5 m, the median of the three 3.2 m and one run broke the clearance."""
+    rows = [_row(s, 0.1) for s in range(4)]
+    for r, c in zip(rows, (5.9, 3.2, 2.5), strict=False):
+        r.update(min_clearance_m=c, clearance_required_m=3.0, clearance_violation=c < 3.0)
+    g = aggregate(rows)
+    assert g["min_clearance_m_min"] == pytest.approx(2.5)
+    assert g["min_clearance_m_median"] == pytest.approx(3.2)
+    assert g["clearance_violations"] == 1
+    assert "min_clearance_m_min" not in aggregate(rows[3:])  # a line campaign: no clearance
+
+
 def _campaign(out: Path, seeds: int, *extra: str, **kw) -> subprocess.Popen:
     args = ["campaign", "missions/line.json", "--airframe", "white", "--wind", "paper-outdoor",
             "--seeds", str(seeds), "--workers", "2", "--out", str(out), "--json",
