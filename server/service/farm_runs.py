@@ -50,7 +50,7 @@ from server.service.errors import (
     NotFoundError,
     ServiceError,
 )
-from server.service.flight_factory import FlightSpec, run_of_plan, wind_scenarios
+from server.service.flight_factory import FlightSpec, check_wind_scenario, run_of_plan
 from server.service.mission_upload import FARM_KIND, mission_error, validate_stored_mission
 from server.storage.repositories import new_id
 from sim import airframes
@@ -72,6 +72,21 @@ POLL_S = 0.25
 WARM_UP_WAIT_S = 300.0
 FARM_STATES = ("planning", "flying", "paused", "reporting", "done", "aborted", "failed")
 
+
+
+def live_speed_factor(speed_factor: float | None) -> float:
+    """A farm's speed factor, checked: it flies live (0.1x to 10x), never as fast as
+    possible; raises :class:`BadInputError` naming ``speed_factor``."""
+    try:
+        speed = check_speed_factor(speed_factor)
+    except ValueError as e:
+        raise BadInputError(str(e), field="speed_factor") from None
+    if speed is None:
+        raise BadInputError(
+            "field 'speed_factor': a farm flies live, at 0.1x to 10x (null is for replays)",
+            field="speed_factor",
+        )
+    return speed
 
 @dataclass
 class VehicleProgress:
@@ -224,21 +239,8 @@ class FarmRunner:
             check_turbine_envelope(m, af.envelope)
         except MissionError as e:
             raise mission_error(e) from None
-        if wind_scenario not in wind_scenarios():
-            raise BadInputError(
-                f"field 'wind_scenario': value {wind_scenario!r} is not known "
-                f"(known: {', '.join(wind_scenarios())})",
-                field="wind_scenario",
-            )
-        try:
-            speed = check_speed_factor(speed_factor)
-        except ValueError as e:
-            raise BadInputError(str(e), field="speed_factor") from None
-        if speed is None:
-            raise BadInputError(
-                "field 'speed_factor': a farm flies live, at 0.1x to 10x (null is for replays)",
-                field="speed_factor",
-            )
+        check_wind_scenario(wind_scenario)
+        speed = live_speed_factor(speed_factor)
         with self._lock:
             limit = self.svc.settings.max_concurrent_flights
             free = limit - self.svc.flight_slots_used()
@@ -346,14 +348,7 @@ class FarmRunner:
         """Change the speed factor of the fleet clock and of every flying sortie at once."""
         f = self._farm(farm_id)
         cr = f.clock_run
-        try:
-            speed = check_speed_factor(speed_factor)
-        except ValueError as e:
-            raise BadInputError(str(e), field="speed_factor") from None
-        if speed is None:
-            raise BadInputError(
-                "field 'speed_factor': a farm flies live, at 0.1x to 10x", field="speed_factor"
-            )
+        speed = live_speed_factor(speed_factor)
         f.speed_factor = speed
         if cr is not None:
             loop = self.svc.loop

@@ -55,6 +55,16 @@ def wind_scenarios() -> list[str]:
     return sorted({"calm", *scenario_names()})
 
 
+def check_wind_scenario(name: str) -> None:
+    """Raise :class:`BadInputError` naming ``wind_scenario`` unless ``name`` is known."""
+    if name not in wind_scenarios():
+        raise BadInputError(
+            f"field 'wind_scenario': value {name!r} is not known "
+            f"(known: {', '.join(wind_scenarios())})",
+            field="wind_scenario",
+        )
+
+
 @dataclass(frozen=True)
 class FlightSpec:
     """What to fly (validated by :func:`build_flight_run`); ``mission`` is any mission
@@ -166,12 +176,7 @@ def check_spec(spec: FlightSpec) -> Airframe:
             f"(known: {', '.join(ESTIMATORS)})",
             field="estimator",
         )
-    if spec.wind_scenario not in wind_scenarios():
-        raise BadInputError(
-            f"field 'wind_scenario': value {spec.wind_scenario!r} is not known "
-            f"(known: {', '.join(wind_scenarios())})",
-            field="wind_scenario",
-        )
+    check_wind_scenario(spec.wind_scenario)
     kind = spec.mission.kind
     if kind == FARM_KIND:
         raise BadInputError(
