@@ -17,11 +17,9 @@ Usage: ``python -m benchmarks.farm_live [--example farm_inspection.json] [--spee
 from __future__ import annotations
 
 import argparse
-import contextlib
 import json
 import os
 import socket
-import subprocess
 import sys
 import tempfile
 import time
@@ -34,6 +32,7 @@ if __package__ in (None, ""):  # run as `python benchmarks/X.py`: make the repo 
 import httpx
 
 from benchmarks.machine import machine_description
+from benchmarks.serve_process import twin_serve
 
 REPO = Path(__file__).resolve().parents[1]
 POLL_S = 2.0
@@ -52,20 +51,7 @@ def run(example: str, speed: float, airframe: str, wind: str, seed: int) -> dict
     with tempfile.TemporaryDirectory() as tmp:
         env = {k: v for k, v in os.environ.items() if not k.startswith("TWIN_")}
         env["TWIN_VIEWER_PORT"] = str(_free_port())  # the console on, as `twin serve` runs
-        proc = subprocess.Popen(
-            [sys.executable, "-m", "server.cli", "serve", "--port", str(port),
-             "--data-dir", str(Path(tmp) / "data")],
-            cwd=REPO, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT,
-        )  # fmt: skip
-        try:
-            deadline = time.monotonic() + 300
-            while True:
-                with contextlib.suppress(httpx.HTTPError):
-                    if httpx.get(f"{api}/health", timeout=2).json().get("ready"):
-                        break
-                if time.monotonic() > deadline or proc.poll() is not None:
-                    raise RuntimeError("server did not start")
-                time.sleep(0.2)
+        with twin_serve(port, Path(tmp) / "data", env, ready_timeout_s=300):
             body = {"example": example, "speed_factor": speed, "airframe": airframe,
                     "wind_scenario": wind, "seed": seed}  # fmt: skip
             t0 = time.perf_counter()
@@ -87,12 +73,6 @@ def run(example: str, speed: float, airframe: str, wind: str, seed: int) -> dict
                 time.sleep(POLL_S)
             wall_s = time.perf_counter() - t0
             sim = httpx.get(f"{api}/sim", timeout=10).json()
-        finally:
-            proc.terminate()
-            try:
-                proc.wait(30)
-            except subprocess.TimeoutExpired:
-                proc.kill()
     rep = st.get("report") or {}
     return {
         "example": example,

@@ -31,13 +31,10 @@ Usage: ``python -m benchmarks.realtime_server [--duration-s 300] [--flights 1]
 from __future__ import annotations
 
 import argparse
-import contextlib
 import json
 import math
 import os
-import signal
 import socket
-import subprocess
 import sys
 import tempfile
 import threading
@@ -53,6 +50,7 @@ import numpy as np
 from websockets.sync.client import connect
 
 from benchmarks.machine import machine_description
+from benchmarks.serve_process import twin_serve
 
 REPO = Path(__file__).resolve().parents[1]
 RADIUS_M, SPEED_MPS = 10.0, 10.0
@@ -211,67 +209,54 @@ def run(
         if fleet:
             env.update(TWIN_MAVLINK_ENABLED="true", TWIN_MAVLINK_PORT=str(udp.getsockname()[1]),
                        TWIN_MAVLINK_API_PORT="0", TWIN_MAVLINK_BIND_PORT="0")  # fmt: skip
-        proc = subprocess.Popen(
-            [sys.executable, "-m", "server.cli", "serve", "--port", str(port),
-             "--data-dir", str(Path(tmp) / "data")],
-            cwd=REPO, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT,
-        )  # fmt: skip
         try:
-            deadline = time.monotonic() + 120
-            while True:
-                with contextlib.suppress(httpx.HTTPError):
-                    if httpx.get(f"{api}/health", timeout=2).json().get("ready"):
-                        break
-                if time.monotonic() > deadline or proc.poll() is not None:
-                    raise RuntimeError("server did not start")
-                time.sleep(0.2)
-            if fleet:
-                ids = _start_fleet(api, airframe, duration_s, flights)
-            else:
-                ids = [str(_start_flight(api, airframe, duration_s)["id"])]
-            fid = ids[0]
-            t0 = time.perf_counter()
-            cpu0 = _cpu_s(proc.pid)
-            stop = threading.Event()
-            lat: list[float] = []
-            ws_count = [0]
-            ws_url = api.replace("http", "ws") + f"/flights/{fid}/telemetry/ws?rate_hz={ws_rate_hz}"
-            if fleet:
-                poll = threading.Thread(
-                    target=_poll_rest_fleet, args=(api, ids, rest_rate_hz, stop, lat), daemon=True
+            with twin_serve(port, Path(tmp) / "data", env, ready_timeout_s=120) as proc:
+                if fleet:
+                    ids = _start_fleet(api, airframe, duration_s, flights)
+                else:
+                    ids = [str(_start_flight(api, airframe, duration_s)["id"])]
+                fid = ids[0]
+                t0 = time.perf_counter()
+                cpu0 = _cpu_s(proc.pid)
+                stop = threading.Event()
+                lat: list[float] = []
+                ws_count = [0]
+                ws_url = (
+                    api.replace("http", "ws") + f"/flights/{fid}/telemetry/ws?rate_hz={ws_rate_hz}"
                 )
-            else:
-                url = f"{api}/flights/{fid}/telemetry"
-                poll = threading.Thread(
-                    target=_poll_rest, args=(url, rest_rate_hz, stop, lat), daemon=True
-                )
-            threads = [
-                poll,
-                threading.Thread(target=_hold_ws, args=(ws_url, stop, ws_count), daemon=True),
-                threading.Thread(target=_count_heartbeats, args=(udp, stop, window, hb),
-                                 daemon=True),
-            ]  # fmt: skip
-            settle_s = 2.0 if fleet else 0.0  # the registry adopts new flights every 0.5 s
-            window[:] = [t0 + settle_s, t0 + duration_s]
-            for t in threads:
-                t.start()
-            while time.perf_counter() - t0 < duration_s:
-                time.sleep(0.5)
-            stop.set()
-            for t in threads:
-                t.join(10)
-            wall = time.perf_counter() - t0
-            cpu1 = _cpu_s(proc.pid)
-            sim = httpx.get(f"{api}/sim", timeout=10).json()
-            sts = [httpx.get(f"{api}/flights/{i}", timeout=10).json() for i in ids]
-            st = sts[0]
+                if fleet:
+                    poll = threading.Thread(
+                        target=_poll_rest_fleet,
+                        args=(api, ids, rest_rate_hz, stop, lat),
+                        daemon=True,
+                    )
+                else:
+                    url = f"{api}/flights/{fid}/telemetry"
+                    poll = threading.Thread(
+                        target=_poll_rest, args=(url, rest_rate_hz, stop, lat), daemon=True
+                    )
+                threads = [
+                    poll,
+                    threading.Thread(target=_hold_ws, args=(ws_url, stop, ws_count), daemon=True),
+                    threading.Thread(target=_count_heartbeats, args=(udp, stop, window, hb),
+                                     daemon=True),
+                ]  # fmt: skip
+                settle_s = 2.0 if fleet else 0.0  # the registry adopts new flights every 0.5 s
+                window[:] = [t0 + settle_s, t0 + duration_s]
+                for t in threads:
+                    t.start()
+                while time.perf_counter() - t0 < duration_s:
+                    time.sleep(0.5)
+                stop.set()
+                for t in threads:
+                    t.join(10)
+                wall = time.perf_counter() - t0
+                cpu1 = _cpu_s(proc.pid)
+                sim = httpx.get(f"{api}/sim", timeout=10).json()
+                sts = [httpx.get(f"{api}/flights/{i}", timeout=10).json() for i in ids]
+                st = sts[0]
         finally:
             udp.close()
-            proc.send_signal(signal.SIGINT)
-            try:
-                proc.wait(20)
-            except subprocess.TimeoutExpired:
-                proc.kill()
     a = np.array(lat)
     window_s = max(1e-9, duration_s - (window[0] - t0))
     hz = {sid: n / window_s for sid, n in sorted(hb.items())}
