@@ -292,6 +292,9 @@ def run(
         "late_ticks": sim["late_ticks"],
         "ticks": sim["ticks"],
         "max_tick_work_ms": sim["max_tick_work_ms"],
+        "gc_collections": sim.get("gc_collections"),
+        "gc_max_pause_ms": sim.get("gc_max_pause_ms"),
+        "gc_frozen_objects": sim.get("gc_frozen_objects"),
         "rest_requests": int(a.size),
         "rest_rate_hz": a.size / wall if wall > 0 else 0.0,
         "rest_rate_hz_requested": rest_rate_hz,
@@ -331,12 +334,15 @@ def main(argv: list[str] | None = None) -> int:
     hb_text = "" if hb is None else (
         f", HEARTBEAT min {hb:.2f} Hz over {out['heartbeat_systems']} systems")  # fmt: skip
     la = out["load_average_before"]
+    gcn, gcp = out["gc_collections"], out["gc_max_pause_ms"]
+    gc_text = "" if gcn is None or gcp is None else (
+        f", {gcn[2]} full collection(s), longest GC pause {max(gcp):.1f} ms")  # fmt: skip
     print(
         f"{out['flights']} flight(s): lag p99 {out['lag_p99_ms']:.2f} ms (max "
         f"{out['lag_max_ms']:.2f}), skipped steps {out['skipped_steps']}, REST p95 "
         f"{out['rest_p95_ms']:.2f} ms over {out['rest_requests']} requests{hb_text}, "
         f"WebSocket {out['ws_rate_hz']:.1f} msg/s, server CPU "
-        f"{100 * (out['server_cpu_fraction_of_one_core'] or 0):.0f} % of a core, "
+        f"{100 * (out['server_cpu_fraction_of_one_core'] or 0):.0f} % of a core{gc_text}, "
         f"{out['duration_s']:.0f} s, load average "
         f"{la[0]:.2f} {la[1]:.2f} {la[2]:.2f}: "
         f"{'requirement met' if ok else 'REQUIREMENT NOT MET'}",

@@ -9,7 +9,10 @@ from fastapi import Depends, Path, Request
 from server.service import TwinService
 
 
-def get_service(request: Request) -> TwinService:
+async def get_service(request: Request) -> TwinService:
+    """The app's service. A coroutine, so that FastAPI resolves it on the event loop
+    instead of handing every request to its thread pool and back (two GIL hand-offs,
+    each up to the switch interval behind the loop thread's stepping)."""
     svc: TwinService = request.app.state.service
     return svc
 

@@ -28,6 +28,7 @@ from server.app import (
 )
 from server.app.errors import install_error_handlers
 from server.app.security import GuardMiddleware
+from server.realtime.heap import freeze_long_lived
 from server.service import TwinService
 from server.settings import TwinSettings
 
@@ -60,6 +61,7 @@ def create_app(settings: TwinSettings, service: TwinService | None = None) -> Fa
         from server.mavlink import start_endpoint  # MAVLink 2 UDP link (server/mavlink)
 
         app.state.mavlink = await asyncio.to_thread(start_endpoint, svc, settings)
+        freeze_long_lived()  # what start-up built lives as long as the process (heap.py)
         try:
             yield
         finally:

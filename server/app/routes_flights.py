@@ -78,7 +78,10 @@ def land_now(flight_id: Id, svc: Service) -> dict[str, Any]:
     responses=ERRORS,
     summary="Latest telemetry snapshot",
 )
-def telemetry(flight_id: Id, svc: Service) -> dict[str, Any]:
+async def telemetry(flight_id: Id, svc: Service) -> dict[str, Any]:
+    # On the event loop: the snapshot is built once per recorded row, without the loop's
+    # lock (TwinService.telemetry), so it never blocks; the thread pool's hand-offs would
+    # cost more than the handler (docs/performance.md, REST under a fleet).
     return svc.telemetry(flight_id)
 
 

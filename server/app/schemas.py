@@ -202,6 +202,17 @@ class SimStatus(BaseModel):
         default_factory=dict,
         description="Per run id: steps, skipped_steps, lag_max_ms (since the last reset).",
     )
+    gc_collections: list[int] = Field(
+        default_factory=lambda: [0, 0, 0],
+        description="Garbage collections per generation (0, 1, 2) since the server started.",
+    )
+    gc_max_pause_ms: list[float] = Field(
+        default_factory=lambda: [0.0, 0.0, 0.0],
+        description="Longest collection pause per generation, ms (every thread stops in it).",
+    )
+    gc_frozen_objects: int = Field(
+        default=0, description="Objects in the collector's permanent generation (never scanned)."
+    )
 
 
 class CampaignSubmit(_In):

@@ -29,6 +29,7 @@ from missions.schema import (
     TurbineInspectionMission,
 )
 from server.realtime.clock import WALL_CLOCK, Clock, RunClock, check_speed_factor
+from server.realtime.heap import GcPauses, freeze_long_lived
 from server.realtime.loop import RealtimeLoop
 from server.realtime.runs import FlightRun, ReplayRun
 from server.service import example_missions
@@ -138,6 +139,7 @@ class TwinService:
         self.interrupted_at_start = self.flights.mark_interrupted()
         self.campaign_store.interrupt_running()
         self.farms = FarmRunner(self)  # farm_inspection missions flown by a live fleet
+        self.gc_pauses = GcPauses()  # every collection's pause, in sim_status
 
     # ------------------------------------------------------------------ lifecycle
     def start(self, loop_thread: bool = True) -> None:
@@ -149,6 +151,7 @@ class TwinService:
         a manual clock) steps the runs with ``self.loop.tick()``."""
         path = self.settings.default_mission_file or example_missions.default_mission_path()
         self.default_mission_id = self._ensure_mission_file(path, "default_mission_file")
+        self.gc_pauses.install()
         if loop_thread:
             self.loop.start()
         threading.Thread(target=self._warm_up_logged, name="twin-warm-up", daemon=True).start()
@@ -181,6 +184,7 @@ class TwinService:
                 if not self.ready:
                     self.ready = True
                     self._ready.set()
+        freeze_long_lived()  # the kernels and their numba objects: never scanned again
         self.ready = True
         self._ready.set()
 
@@ -201,6 +205,7 @@ class TwinService:
         self.campaigns.close()
         self.diagnoses.close()
         self.db.close()
+        self.gc_pauses.uninstall()
 
     def _ensure_mission_file(self, path: Path, field: str) -> str:
         """Id of the stored copy of mission file ``path`` (stored if not yet there)."""
@@ -881,6 +886,7 @@ class TwinService:
             "active_runs": [r.run_id for r in runs],
             "paused_runs": [r.run_id for r in runs if r.clock.paused],
             **self.loop.stats.summary(),
+            **self.gc_pauses.summary(),
         }
 
     def pause_all(self) -> dict[str, Any]:

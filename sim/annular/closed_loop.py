@@ -75,7 +75,7 @@ def noise_ticks_per_control_step(M, G) -> int:
     return max(1, round(G.dt / M.eta_Ts))
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, nogil=True)
 def run_segment(
     M,
     G,
@@ -110,6 +110,10 @@ def run_segment(
     A record row is written at the start of every ``rec_every``-th control period: the
     state at ``t_k``, the estimate and the commands computed from it at ``t_k`` (held over
     the period), so every column of a row refers to the same instant.
+
+    Compiled ``nogil``: a server's other threads (REST, MAVLink, the console) run while
+    the loop thread steps a fleet. The caller advances its step count after the return,
+    so a reader of the rows up to that count never sees a row being written.
     """
     n = u.shape[0]
     nx = x.shape[0]

@@ -198,6 +198,10 @@ def test_sim_control_pause_resume_speed(client: TestClient) -> None:
     # the loop runs on the wall clock here, so skipped steps are not asserted: "skips
     # nothing" is an exact check on a manual clock (tests/server/test_realtime.py)
     assert s["loop_running"] and isinstance(s["skipped_steps"], int)
+    # the server froze what start-up built (server/realtime/heap.py): the permanent
+    # generation holds at least the imported modules' objects, and pauses are reported
+    assert s["gc_frozen_objects"] > 10_000
+    assert len(s["gc_collections"]) == 3 and len(s["gc_max_pause_ms"]) == 3
 
 
 def test_token_required_for_mutations_when_configured(tmp_path: Path) -> None:
