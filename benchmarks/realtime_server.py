@@ -216,6 +216,7 @@ def run(
                 else:
                     ids = [str(_start_flight(api, airframe, duration_s)["id"])]
                 fid = ids[0]
+                t_start_unix = time.time()
                 t0 = time.perf_counter()
                 cpu0 = _cpu_s(proc.pid)
                 stop = threading.Event()
@@ -295,6 +296,8 @@ def run(
         "gc_collections": sim.get("gc_collections"),
         "gc_max_pause_ms": sim.get("gc_max_pause_ms"),
         "gc_frozen_objects": sim.get("gc_frozen_objects"),
+        "gc_recent_full": sim.get("gc_recent_full"),
+        "flights_started_unix_s": t_start_unix,
         "rest_requests": int(a.size),
         "rest_rate_hz": a.size / wall if wall > 0 else 0.0,
         "rest_rate_hz_requested": rest_rate_hz,

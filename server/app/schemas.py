@@ -213,6 +213,10 @@ class SimStatus(BaseModel):
     gc_frozen_objects: int = Field(
         default=0, description="Objects in the collector's permanent generation (never scanned)."
     )
+    gc_recent_full: list[dict[str, float]] = Field(
+        default_factory=list,
+        description="The last full collections: unix_s (its end), pause_ms, collected.",
+    )
 
 
 class CampaignSubmit(_In):

@@ -47,11 +47,17 @@ class GcPauses:
         Collections counted per generation (0, 1, 2).
     max_pause_ms : list of float
         Longest pause per generation, ms.
+    recent_full : list of tuple
+        The last :data:`RECENT_FULL` full collections: (unix time at its end, s; pause, ms;
+        objects collected), so a stall can be placed on a flight's time line.
     """
+
+    RECENT_FULL = 16
 
     def __init__(self) -> None:
         self.collections = [0, 0, 0]
         self.max_pause_ms = [0.0, 0.0, 0.0]
+        self.recent_full: list[tuple[float, float, int]] = []
         self._t0 = 0.0
         self._installed = False
 
@@ -65,6 +71,9 @@ class GcPauses:
             self.collections[gen] += 1
             if pause_ms > self.max_pause_ms[gen]:
                 self.max_pause_ms[gen] = pause_ms
+            if gen == 2:
+                self.recent_full.append((time.time(), pause_ms, int(info.get("collected", 0))))
+                del self.recent_full[: -self.RECENT_FULL]
 
     def install(self) -> None:
         """Start measuring (idempotent)."""
@@ -85,4 +94,8 @@ class GcPauses:
             "gc_collections": list(self.collections),
             "gc_max_pause_ms": [round(x, 3) for x in self.max_pause_ms],
             "gc_frozen_objects": gc.get_freeze_count(),
+            "gc_recent_full": [
+                {"unix_s": round(t, 3), "pause_ms": round(p, 3), "collected": c}
+                for t, p, c in self.recent_full
+            ],
         }
