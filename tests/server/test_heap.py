@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import gc
+import time
 from collections.abc import Iterator
 
 import pytest
@@ -32,6 +33,10 @@ def test_a_full_collection_is_counted_with_its_pause() -> None:
     assert pauses.max_pause_ms[2] > 0.0
     s = pauses.summary()
     assert s["gc_collections"][2] == before + 1
+    # AND it is placed on the time line (unix time at its end), with its pause
+    (last,) = s["gc_recent_full"][-1:]
+    assert last["pause_ms"] == pytest.approx(pauses.max_pause_ms[2], abs=1e-3)
+    assert abs(last["unix_s"] - time.time()) < 60.0
     # AND once uninstalled, collections are no longer counted
     gc.collect(2)
     assert pauses.collections[2] == before + 1
