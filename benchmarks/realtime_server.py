@@ -166,8 +166,10 @@ def _start_fleet(api: str, airframe: str, duration_s: float, n: int) -> list[str
 
 def _start_flight(api: str, airframe: str, duration_s: float) -> dict[str, Any]:
     """Upload the benchmark's mission and start it; returns the flight's status."""
-    if airframe == "delta":  # the delta flies lines and turbine inspections, not circles
-        body: dict[str, Any] = {"airframe": "delta"}
+    from sim.airframes import get_airframe
+
+    if "circle" not in get_airframe(airframe).mission_kinds:  # the delta: lines, inspections
+        body: dict[str, Any] = {"airframe": airframe}
         if duration_s > DELTA_LINE_S:
             mission = json.loads((REPO / "missions" / "turbine_inspection.json").read_text())
             body["mission_id"] = httpx.post(f"{api}/missions", json=mission, timeout=30).json()[

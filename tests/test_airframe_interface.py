@@ -97,3 +97,63 @@ def test_unknown_name_is_one_line_naming_the_field() -> None:
         airframes.get_airframe("concorde")
     msg = str(e.value)
     assert "\n" not in msg and "field 'airframe'" in msg and "delta" in msg
+
+
+NAME_SCANNED = ("sim",)
+"""Where a branch on an airframe's name is refused: the numerical code reaches every
+airframe through :mod:`sim.airframes` (envelope, diagnosis, flights). The command line's
+and the console's presentation (which runner prints, which mesh is drawn) are not scanned
+yet."""
+
+
+def airframe_name_compare_lines(source: str, names: set[str]) -> list[int]:
+    """Line numbers of comparisons (``==``, ``!=``, ``in``, ``not in``) with a string
+    literal that is a registered airframe name."""
+    lines = []
+    for node in ast.walk(ast.parse(source)):
+        if not isinstance(node, ast.Compare):
+            continue
+        for sub in ast.walk(node):
+            if isinstance(sub, ast.Constant) and isinstance(sub.value, str) and sub.value in names:
+                lines.append(node.lineno)
+                break
+    return lines
+
+
+def test_the_name_detector_finds_every_spelling() -> None:
+    src = (
+        'if airframe == "delta": pass\n'
+        'ok = name != "white"\n'
+        'x = a in ("white", "blue")\n'
+        'y = {"airframe": "delta"}\n'  # a value, not a branch
+        'z = kind == "line"\n'
+    )
+    assert airframe_name_compare_lines(src, {"white", "blue", "delta"}) == [1, 2, 3]
+
+
+def test_no_branch_on_an_airframe_name_outside_its_package() -> None:
+    names = set(airframes.airframe_names())
+    offenders = []
+    for top in NAME_SCANNED:
+        for path in sorted((REPO / top).rglob("*.py")):
+            rel = path.relative_to(REPO).as_posix()
+            if rel.startswith(AIRFRAME_PACKAGES) or rel.startswith("sim/airframes/"):
+                continue
+            for line in airframe_name_compare_lines(path.read_text(encoding="utf-8"), names):
+                offenders.append(f"{rel}:{line}")
+    assert offenders == [], "go through sim.airframes instead: " + ", ".join(offenders)
+
+
+@pytest.mark.parametrize("name", airframes.airframe_names())
+def test_every_airframe_gives_its_envelope_and_diagnosis_models(name: str) -> None:
+    # GIVEN a registered airframe, WHEN the envelope and the diagnosis ask for its models
+    af = airframes.get_airframe(name)
+    env = af.envelope_model()
+    model, _spec = af.diagnosis_model()
+    # THEN they describe the same vehicle: its name, its rotor count, its mass
+    assert env.name == name and env.params is af.params
+    assert model.n_rotors == af.n_rotors
+    assert model.mass_kg == pytest.approx(af.params.mass_kg)
+    # AND the polar plot covers both horizontal directions by the airframe's symmetry
+    assert set(env.polar_deg) == {"broadside", "edge_on"}
+    assert len(env.polar_deg["broadside"]) == len(env.polar_deg["edge_on"]) >= 2

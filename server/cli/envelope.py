@@ -68,12 +68,10 @@ def write_html(env: dict[str, Any], out: Path) -> Path:
     (out / "envelope.json").write_text(json_text(env, indent=2) + "\n")
     by = env["hover_max_steady_wind_mps_by_direction"]
     # polar of the horizontal directions in the hover body, mirrored by the airframe's
-    # symmetry (annular: 4-fold, rotors on the diagonals; delta: the wing's two planes)
-    at: dict[str, tuple[int, ...]]
-    if env["airframe"] == "delta":
-        at = {"broadside": (0, 180), "edge_on": (90, 270)}
-    else:
-        at = {"broadside": (0, 90, 180, 270), "edge_on": (45, 135, 225, 315)}
+    # symmetry (AirframeModel.polar_deg: annular 4-fold, delta the wing's two planes)
+    from sim.envelope.compute import model_of
+
+    at = model_of(env["airframe"]).polar_deg
     fig = plt.figure(figsize=(5, 4.5))
     ax = fig.add_subplot(projection="polar")
     th = [math.radians(a) for d in at for a in at[d]]

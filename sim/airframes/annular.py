@@ -179,6 +179,41 @@ class AnnularAirframe(ParamsBackedAirframe[AnnularParams]):
     def flight_options(self, requested: FlightOptions) -> FlightOptions:
         return requested
 
+    def envelope_model(self, params: AnnularParams | None = None) -> Any:
+        from sim.envelope.annular import airframe_model
+
+        return airframe_model(self.params if params is None else params)
+
+    def diagnosis_model(self) -> tuple[Any, Any]:
+        """The twin's own compiled loads (:class:`sim.diagnosis.models.AnnularNominal`)
+        and the built-in spec (corrections are written against it)."""
+        from sim.diagnosis.models import AnnularNominal
+        from sim.effects.override import builtin
+
+        spec = builtin(self.name)
+        return AnnularNominal(spec), spec
+
+    def fly_concealed(
+        self,
+        mission: Any,
+        effects: dict[str, dict[str, float]],
+        recording: dict[str, dict[str, float]],
+        *,
+        seed: int = 0,
+        wind: WindScenario | None = None,
+        sensors: str = "sensors",
+        rotor_log: str = "speed",
+    ) -> Any:
+        from sim.effects.fly import fly_spec
+        from sim.effects.override import parse_airframe
+
+        spec = parse_airframe({
+            "format": "twin-airframe", "version": 1, "base": self.name,
+            "effects": effects, "recording": recording,
+        })  # fmt: skip
+        return fly_spec(mission, spec, seed=seed, wind=wind, sensors=sensors,
+                        rotor_log=rotor_log).recording  # fmt: skip
+
     def flight_metrics(
         self, plan: FlightPlan, mission: Any, result: FlightResult, options: FlightOptions
     ) -> dict[str, Any]:

@@ -336,6 +336,37 @@ class Airframe(Protocol):
         """Airframe-specific summary metrics (scenario errors, inspection metrics)."""
         ...
 
+    def envelope_model(self, params: Any | None = None) -> Any:
+        """What the wind envelope needs of it (:class:`sim.envelope.model.AirframeModel`:
+        hover trims, authority, cruise, limits); ``params`` replaces its parameter
+        dataclass (a cut limit)."""
+        ...
+
+    def diagnosis_model(self) -> tuple[Any, Any]:
+        """The nominal model the diagnosis compares its recordings with
+        (:class:`sim.diagnosis.models.NominalModel`) and, where its plant takes override
+        and correction files, the spec (:class:`sim.effects.override.AirframeSpec`; else
+        None)."""
+        ...
+
+    def fly_concealed(
+        self,
+        mission: Any,
+        effects: dict[str, dict[str, float]],
+        recording: dict[str, dict[str, float]],
+        *,
+        seed: int = 0,
+        wind: WindScenario | None = None,
+        sensors: str = "sensors",
+        rotor_log: str = "speed",
+    ) -> Any:
+        """Fly ``mission`` with plant ``effects`` and recording ``recording`` effects the
+        diagnosis is not told about (:mod:`sim.effects`); the recording
+        (:class:`sim.recording.Recording`). ``sensors``: ``sensors``, ``ekf`` or ``truth``;
+        ``rotor_log``: what the log has of the rotors (``speed``, ``command``, ``duty``).
+        Raises ``ValueError`` naming the field for a mode it does not have."""
+        ...
+
 
 class _HasCommonParams(Protocol):
     """The fields every airframe's parameter dataclass carries."""

@@ -158,6 +158,41 @@ class DeltaAirframe(ParamsBackedAirframe[DeltaParams]):
             record_rate_hz=requested.record_rate_hz, wind=requested.wind,
         )  # fmt: skip
 
+    def envelope_model(self, params: DeltaParams | None = None) -> Any:
+        from sim.envelope.delta import airframe_model
+
+        return airframe_model(self.params if params is None else params)
+
+    def diagnosis_model(self) -> tuple[Any, Any]:
+        """:class:`sim.diagnosis.nominal_delta.DeltaNominal` (the thesis's model); the delta
+        takes no override files, so no spec."""
+        from sim.diagnosis.nominal_delta import DeltaNominal
+
+        return DeltaNominal(), None
+
+    def fly_concealed(
+        self,
+        mission: Any,
+        effects: dict[str, dict[str, float]],
+        recording: dict[str, dict[str, float]],
+        *,
+        seed: int = 0,
+        wind: WindScenario | None = None,
+        sensors: str = "sensors",
+        rotor_log: str = "speed",
+    ) -> Any:
+        """As :meth:`sim.airframes.Airframe.fly_concealed`; the delta's log has its rotor
+        speeds only (``rotor_log`` must be ``speed``) and no EKF."""
+        if rotor_log != "speed":
+            raise ValueError(
+                f"field 'rotor_log': value {rotor_log!r} (the delta wing logs its rotor speeds)"
+            )
+        from sim.effects.delta import fly_delta_spec
+
+        rec, _result = fly_delta_spec(mission, effects, recording, seed=seed, wind=wind,
+                                      sensors=sensors)  # fmt: skip
+        return rec
+
     def flight_metrics(
         self, plan: FlightPlan, mission: Any, result: FlightResult, options: FlightOptions
     ) -> dict[str, Any]:

@@ -140,12 +140,13 @@ def load_model(name_or_file: str) -> tuple[NominalModel, AirframeSpec | None]:
 
     import yaml
 
+    from sim.airframes import airframe_names, get_airframe
     from sim.effects.override import load_airframe
 
-    if name_or_file == "delta":
-        from sim.diagnosis.nominal_delta import DeltaNominal
-
-        return DeltaNominal(), None
+    if name_or_file in airframe_names():
+        model: NominalModel
+        model, spec = get_airframe(name_or_file).diagnosis_model()
+        return model, spec
     p = Path(name_or_file)
     if p.exists():
         d = (

@@ -28,11 +28,9 @@ from typing import Any
 
 import numpy as np
 
+from sim.airframes import get_airframe
 from sim.diagnosis.diagnose import diagnose
-from sim.diagnosis.models import AnnularNominal
 from sim.effects.excitation import KINDS, Excitation, doublets, low_hover, sprints
-from sim.effects.fly import fly_spec
-from sim.effects.override import builtin, parse_airframe
 
 MISSIONS_DIR = Path(__file__).resolve().parents[2] / "missions"
 
@@ -204,21 +202,11 @@ def run_case(case: Case) -> dict[str, Any]:
     """Fly and diagnose one case; the diagnosis sees only the recording and the nominal
     airframe."""
     t0 = time.perf_counter()
-    if case.airframe == "delta":
-        from sim.diagnosis.nominal_delta import DeltaNominal
-        from sim.effects.delta import fly_delta_spec
-
-        rec, _res = fly_delta_spec(_mission(case.mission), case.effects, case.recording,
-                                   seed=case.seed, wind=_wind(case.wind), sensors=case.sensors)  # fmt: skip  # noqa: E501
-        model: Any = DeltaNominal()
-    else:
-        spec = parse_airframe({
-            "format": "twin-airframe", "version": 1, "base": case.airframe,
-            "effects": case.effects, "recording": case.recording,
-        })  # fmt: skip
-        rec = fly_spec(_mission(case.mission), spec, seed=case.seed, wind=_wind(case.wind),
-                       sensors=case.sensors, rotor_log=case.rotor_log).recording  # fmt: skip
-        model = AnnularNominal(builtin(case.airframe))
+    af = get_airframe(case.airframe)
+    rec = af.fly_concealed(_mission(case.mission), case.effects, case.recording,
+                           seed=case.seed, wind=_wind(case.wind), sensors=case.sensors,
+                           rotor_log=case.rotor_log)  # fmt: skip
+    model, _spec = af.diagnosis_model()
     t1 = time.perf_counter()
     D = diagnose(rec, model)
     t2 = time.perf_counter()

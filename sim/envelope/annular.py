@@ -32,6 +32,7 @@ from sim.annular.params import AnnularParams
 from sim.annular.power import solve_trim
 from sim.annular.rotor import rotor_loads_B
 from sim.envelope.limits import TILT_LIMIT_RAD, HoverTrim, Usage
+from sim.envelope.model import AirframeModel
 from sim.rotations import quat_from_rotvec_t, quat_rotate_inv_t, quat_rotate_t
 
 HOVER_DIRECTIONS_B: dict[str, tuple[float, float, float]] = {
@@ -185,3 +186,16 @@ def cruise_usage(p: AnnularParams, airspeed_mps: float) -> tuple[Usage, float]:
     t = solve_trim(p, airspeed_mps)
     # wing-borne: the hover tilt bound does not apply
     return usage(p, t.omega_radps, t.motor_A, t.motor_V, 0.0), t.residual
+
+
+def airframe_model(params: AnnularParams) -> AirframeModel:
+    """The envelope's view of an annular airframe with ``params``: hover directions and
+    trims of this module, level-flight cruise trims every 2 m/s up to its top speed, the
+    rotor speed and ESC current as saturation limits."""
+    speeds = tuple(float(v) for v in np.arange(2.0, params.max_speed_mps + 1e-9, 2.0))
+    return AirframeModel(
+        params.airframe_id, params, HOVER_DIRECTIONS_B, (0.0, 0.0, 1.0), hover_wind_W,
+        hover_trim, tilt_authority_radps2, cruise_usage, speeds, {},
+        {"rotor_radps": params.rotor_max_radps, "motor_A": params.esc_current_limit_A},
+        {"broadside": (0, 90, 180, 270), "edge_on": (45, 135, 225, 315)},
+    )  # fmt: skip

@@ -25,7 +25,6 @@ Method (docs/envelope.md):
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import Any
@@ -33,6 +32,7 @@ from typing import Any
 import numpy as np
 
 from sim.envelope.limits import HoverTrim
+from sim.envelope.model import AirframeModel
 
 SCAN_STEP_MPS = 0.5
 """Continuation step of the steady-wind scans, m/s."""
@@ -47,63 +47,27 @@ HORIZONTAL = ("broadside", "edge_on")
 """Hover directions gusts are evaluated in (horizontal winds, which need a tilt)."""
 
 
-@dataclass(frozen=True)
-class AirframeModel:
-    """What the envelope needs of one airframe (see :func:`model_of`)."""
-
-    name: str
-    params: Any
-    directions: dict[str, tuple[float, float, float]]
-    up_B: tuple[float, float, float]  # thrust axis in the hover body frame
-    wind_of: Callable[[str, float], np.ndarray]
-    trim: Callable[[Any, np.ndarray, np.ndarray | None], HoverTrim | None]
-    authority: Callable[[Any, HoverTrim, np.ndarray, np.ndarray], float]
-    cruise: Callable[[Any, float], Any]
-    cruise_speeds_mps: tuple[float, ...]
-    rate_limits: dict[str, float]  # actuator key of HoverTrim.actuators -> rate limit (unit/s)
-    saturation_limits: dict[str, float]  # recording column group -> its magnitude limit
-
-
 def model_of(airframe: str, params: Any | None = None) -> AirframeModel:
-    """The :class:`AirframeModel` of ``airframe`` (``white``, ``blue``, ``delta``);
-    ``params`` overrides its parameter dataclass (e.g. a cut limit).
+    """The :class:`AirframeModel` of ``airframe`` (a registered name: ``white``, ``blue``,
+    ``delta``), from its :meth:`sim.airframes.Airframe.envelope_model`; ``params``
+    overrides its parameter dataclass (e.g. a cut limit).
 
     Raises
     ------
     ValueError
         Unknown airframe (one line naming the field).
     """
-    if airframe == "delta":
-        from sim.delta.params import DeltaParams
-        from sim.delta.trim import stall_speed
-        from sim.envelope import delta as d
+    from sim.airframes import AirframeError, airframe_names, get_airframe
 
-        p = DeltaParams() if params is None else params
-        vs = stall_speed(p)
-        speeds = tuple(
-            float(v) for v in (10.0, 15.0, 20.0, 25.0, 30.0) if v >= vs and v <= p.max_speed_mps
-        )
-        return AirframeModel(
-            "delta", p, d.HOVER_DIRECTIONS_B, (1.0, 0.0, 0.0), d.hover_wind_W, d.hover_trim,
-            d.tilt_authority_radps2, d.cruise_usage, speeds, {"elevon_rad": p.elevon_rate_radps},
-            {"elevon_rad": p.elevon_max_rad, "prop_cmd": p.prop_cmd_max},
-        )  # fmt: skip
-    from sim.annular.params import AIRFRAMES
-
-    if airframe not in AIRFRAMES:
+    try:
+        af = get_airframe(airframe)
+    except AirframeError:
         raise ValueError(
             f"field 'airframe': unknown value {airframe!r} (choose from "
-            f"{', '.join([*AIRFRAMES, 'delta'])})"
-        )
-    from sim.envelope import annular as a
-
-    p = AIRFRAMES[airframe]() if params is None else params
-    speeds = tuple(float(v) for v in np.arange(2.0, p.max_speed_mps + 1e-9, 2.0))
-    return AirframeModel(
-        airframe, p, a.HOVER_DIRECTIONS_B, (0.0, 0.0, 1.0), a.hover_wind_W, a.hover_trim,
-        a.tilt_authority_radps2, a.cruise_usage, speeds, {},
-        {"rotor_radps": p.rotor_max_radps, "motor_A": p.esc_current_limit_A},
-    )  # fmt: skip
+            f"{', '.join(airframe_names())})"
+        ) from None
+    model: AirframeModel = af.envelope_model(params)
+    return model
 
 
 @dataclass(frozen=True)

@@ -31,6 +31,7 @@ from sim.delta.mrp import dcm, mrp_from_dcm
 from sim.delta.params import DeltaParams
 from sim.delta.trim import hover_prop_cmd, hover_state, solve_level
 from sim.envelope.limits import TILT_LIMIT_RAD, HoverTrim, Usage
+from sim.envelope.model import AirframeModel
 
 HOVER_DIRECTIONS_B: dict[str, tuple[float, float, float]] = {
     "broadside": (0.0, 0.0, -1.0),
@@ -147,3 +148,22 @@ def cruise_usage(p: DeltaParams, airspeed_mps: float) -> tuple[Usage, float]:
             {"elevon": math.inf, "prop_cmd": math.inf, "prop_min": 0.0, "tilt": 0.0}
         ), math.inf
     return usage(p, t.u, 0.0), t.residual  # wing-borne: the hover tilt bound does not apply
+
+
+def airframe_model(params: DeltaParams) -> AirframeModel:
+    """The envelope's view of the delta wing with ``params``: hover directions and trims of
+    this module, level-flight cruise trims at 10-30 m/s above the stall fold and within its
+    top speed, the elevon deflection (and its rate) and the propeller command as limits."""
+    from sim.delta.trim import stall_speed
+
+    vs = stall_speed(params)
+    speeds = tuple(
+        float(v) for v in (10.0, 15.0, 20.0, 25.0, 30.0) if vs <= v <= params.max_speed_mps
+    )
+    return AirframeModel(
+        params.airframe_id, params, HOVER_DIRECTIONS_B, (1.0, 0.0, 0.0), hover_wind_W,
+        hover_trim, tilt_authority_radps2, cruise_usage, speeds,
+        {"elevon_rad": params.elevon_rate_radps},
+        {"elevon_rad": params.elevon_max_rad, "prop_cmd": params.prop_cmd_max},
+        {"broadside": (0, 180), "edge_on": (90, 270)},
+    )  # fmt: skip
