@@ -19,8 +19,7 @@ import numpy as np
 import viser
 
 from sim import airframes
-from web import geometry
-from web.vehicles import MODEL_SCALE
+from web.vehicles import MODELS
 
 FLEET_COLOURS: Final = (
     (230, 25, 75), (60, 180, 75), (0, 130, 200), (245, 130, 48), (145, 30, 180),
@@ -72,11 +71,9 @@ def _posed(m: dict[str, Any]) -> bool:
 
 
 def _mesh(model: str, params: Any) -> tuple[np.ndarray, np.ndarray]:
-    if model == "delta":
-        s = MODEL_SCALE / 2.0
-        return geometry.delta_wing(params.span_m * s, params.chord_m * s)
-    v, f = geometry.ring(0.5 * params.wing_diameter_m, params.wing_chord_m, 0.012)
-    return v * MODEL_SCALE, f
+    """The hull of scene model ``model`` (:data:`web.vehicles.MODELS`), as the followed
+    vehicle draws it."""
+    return MODELS[model].hull(params)
 
 
 class FleetView:

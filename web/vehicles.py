@@ -27,12 +27,20 @@ from sim import airframes
 from web import derived, geometry
 
 MODEL_SCALE = 4.0
+DELTA_SCALE = MODEL_SCALE / 2.0
+"""The delta wing spans 1.42 m: drawn half as enlarged as the 0.70 m ring."""
 SPIN_VISUAL_RATIO = 0.05
 K_AXIS_COLOR = (255, 200, 0)
 
 
 class AnnularModel:
     """The annular-wing quadrotor under ``root`` (default ``/vehicle``)."""
+
+    @staticmethod
+    def hull(params: Any) -> tuple[np.ndarray, np.ndarray]:
+        """Vertices (scaled, m) and faces of the ring wing: what the fleet view draws."""
+        v, f = geometry.ring(0.5 * params.wing_diameter_m, params.wing_chord_m, 0.012)
+        return v * MODEL_SCALE, f
 
     def __init__(
         self,
@@ -46,9 +54,8 @@ class AnnularModel:
         sc = server.scene
         self.frame = sc.add_frame(root, show_axes=False)
         S = MODEL_SCALE  # a frame's scale does not carry to its children: scale each part
-        r = 0.5 * params.wing_diameter_m
-        v, f = geometry.ring(r, params.wing_chord_m, 0.012)
-        sc.add_mesh_simple(f"{root}/ring", v * S, f, color=color, side="double")
+        v, f = self.hull(params)
+        sc.add_mesh_simple(f"{root}/ring", v, f, color=color, side="double")
         sc.add_frame(f"{root}/axes", axes_length=0.3 * S, axes_radius=0.006 * S)
         sc.add_line_segments(
             f"{root}/k_axis", np.array([[[0, 0, 0], [0, 0, 0.55 * S]]], dtype=np.float32),
@@ -110,6 +117,11 @@ def pose_and_spin(
 class DeltaModel:
     """The twin-rotor delta wing under ``root``; body frame x forward, z down (seed 001)."""
 
+    @staticmethod
+    def hull(params: Any) -> tuple[np.ndarray, np.ndarray]:
+        """Vertices (scaled, m) and faces of the flying wing: what the fleet view draws."""
+        return geometry.delta_wing(params.span_m * DELTA_SCALE, params.chord_m * DELTA_SCALE)
+
     def __init__(
         self,
         server: viser.ViserServer,
@@ -121,9 +133,9 @@ class DeltaModel:
         self.root = root
         sc = server.scene
         self.frame = sc.add_frame(root, show_axes=False)
-        S = MODEL_SCALE / 2.0  # the delta wing spans 1.42 m: drawn half as enlarged
+        S = DELTA_SCALE
         b, c = params.span_m * S, params.chord_m * S
-        v, f = geometry.delta_wing(b, c)
+        v, f = self.hull(params)
         sc.add_mesh_simple(f"{root}/wing", v, f, color=color, side="double")
         sc.add_frame(f"{root}/axes", axes_length=0.4 * S, axes_radius=0.008 * S)
         sc.add_line_segments(
