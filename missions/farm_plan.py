@@ -20,7 +20,7 @@ from missions.errors import MissionError
 from missions.farm_schema import FarmInspectionMission
 from missions.turbine_plan import check_turbine_envelope, mission_farm, mission_settings
 from sim.airframes import get_airframe
-from sim.turbine.farm_planner import FarmPlan, FleetSettings, PowerCurve, plan_farm
+from sim.turbine.farm_planner import FarmPlan, FleetSettings, PowerCurve, check_fleet, plan_farm
 from sim.turbine.planner import PlanError
 
 POWER_CURVE_SPEEDS_MPS: Final = (0.0, 2.0, 4.0, 6.0, 8.0, 10.0, 11.0, 12.0)
@@ -60,6 +60,37 @@ def power_curve(airframe: str) -> PowerCurve:
     return PowerCurve(speeds, tuple(float(af.level_flight_power_W(s) or 0.0) for s in speeds))
 
 
+def check_farm_mission(
+    m: FarmInspectionMission, airframe: str, source: str | Path | None = None
+) -> None:
+    """The checks of :func:`plan_farm_mission` that take no planning (milliseconds): the
+    envelope (:func:`~missions.turbine_plan.check_turbine_envelope`), the airframe's power
+    model and the fleet's transit layers under the ceiling
+    (:func:`sim.turbine.farm_planner.check_fleet`).
+
+    Raises
+    ------
+    MissionError
+        Naming the field.
+    """
+    env = get_airframe(airframe).envelope
+    check_turbine_envelope(m, env, source)
+    power_curve(airframe)
+    try:
+        check_fleet(float(m.altitude_m), env, fleet_settings(m))
+    except PlanError as e:
+        raise _refusal(e, m, source) from None
+
+
+def _refusal(e: PlanError, m: FarmInspectionMission, source: str | Path | None) -> MissionError:
+    return MissionError(
+        f"cannot be flown safely: {e.reason}",
+        source=None if source is None else str(source),
+        field=e.field,
+        value=getattr(m, e.field, None),
+    )
+
+
 def plan_farm_mission(
     m: FarmInspectionMission, airframe: str, source: str | Path | None = None
 ) -> FarmPlan:
@@ -71,15 +102,10 @@ def plan_farm_mission(
         Envelope violations, or a plan that cannot keep the clearance, the pack or the
         separation (refused before any flight), naming the field.
     """
+    check_farm_mission(m, airframe, source)
     env = get_airframe(airframe).envelope
-    check_turbine_envelope(m, env, source)
     power = power_curve(airframe)
     try:
         return plan_farm(mission_farm(m), mission_settings(m, env), env, fleet_settings(m), power)
     except PlanError as e:
-        raise MissionError(
-            f"cannot be flown safely: {e.reason}",
-            source=None if source is None else str(source),
-            field=e.field,
-            value=getattr(m, e.field, None),
-        ) from None
+        raise _refusal(e, m, source) from None

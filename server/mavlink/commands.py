@@ -6,7 +6,11 @@ Supported (anything else is acknowledged ``MAV_RESULT_UNSUPPORTED``):
 - ``MISSION_START`` (300), ``DO_SET_MODE`` (176) to PX4-style AUTO.MISSION (MAVSDK's
   ``start_mission``): start a live flight of the uploaded plan through the service;
 - ``DO_PAUSE_CONTINUE`` (193), ``DO_SET_MODE`` to AUTO.LOITER: pause / continue
-  (the service freezes and resumes the flight's clock);
+  (the service freezes and resumes the flight's clock; during a farm, the whole farm's);
+- ``DO_FLIGHTTERMINATION`` (185, param1 > 0.5): abort the flight, or the farm, now;
+- a farm (a turbine-inspection plan with ``MIS_FARM_VEH`` >= 2) is started by
+  ``MISSION_START`` as a flight is; during it, land and re-plans of system 1 are
+  ``DENIED`` (its sorties are systems 2, 3, ...: command those), and so is disarming;
 - ``NAV_LAND`` (21), ``NAV_VTOL_LAND`` (85): the service's land-now (smooth stop and a
   vertical landing where the vehicle is);
 - ``SET_MESSAGE_INTERVAL`` (511), ``REQUEST_MESSAGE`` (512), the older
@@ -89,7 +93,7 @@ class CommandHandler:
         if cmd == mav.MAV_CMD_DO_SET_MODE:
             main, sub = round(p[1]), round(p[2])
             if main == PX4_MAIN_AUTO and sub == PX4_SUB_MISSION:
-                if v.flying and v.flight_id is not None:
+                if v.flying:  # a flight or a farm: continue it
                     return self._result(v.pause(False))
                 return self._result(v.start_mission())
             if main == PX4_MAIN_AUTO and sub == PX4_SUB_LOITER:
@@ -97,6 +101,10 @@ class CommandHandler:
             return mav.MAV_RESULT_UNSUPPORTED
         if cmd == mav.MAV_CMD_DO_PAUSE_CONTINUE:
             return self._result(v.pause(p[0] == 0.0))
+        if cmd == mav.MAV_CMD_DO_FLIGHTTERMINATION:
+            if p[0] <= 0.5:
+                return mav.MAV_RESULT_ACCEPTED  # "do not terminate": nothing to do
+            return self._result(v.terminate())
         if cmd in (mav.MAV_CMD_NAV_LAND, mav.MAV_CMD_NAV_VTOL_LAND):
             return self._result(v.land())
         if cmd == mav.MAV_CMD_SET_MESSAGE_INTERVAL:

@@ -19,7 +19,10 @@ WPL/MAVProxy home item at seq 0, i.e. a NAV_WAYPOINT followed by a take-off):
   (:func:`_waypoints`);
 - **turbine inspection**: ``TAKEOFF, DO_SET_ROI_LOCATION`` per turbine (tower base;
   param2 nacelle yaw, param3 rotor lock, param4 standoff), ``LAND`` or
-  ``RETURN_TO_LAUNCH`` -> the ``turbine_inspection`` kind (its planner picks the passes).
+  ``RETURN_TO_LAUNCH`` -> the ``turbine_inspection`` kind (its planner picks the passes),
+  or, with ``MIS_FARM_VEH`` >= 2, the ``farm_inspection`` kind of
+  :mod:`missions.farm_schema` flown by that many vehicles (:func:`_farm`); the surfaces are
+  ``MIS_TURB_SURF``'s.
 
 Also accepted: ``NAV_VTOL_TAKEOFF``/``NAV_VTOL_LAND`` (same as TAKEOFF/LAND),
 ``DO_CHANGE_SPEED`` (param2 m/s; line and circle fly one speed, so two speeds make a
@@ -43,7 +46,10 @@ from typing import Any, Final, Literal
 from pymavlink.dialects.v20 import ardupilotmega as mav
 
 from missions.errors import MissionError
+from missions.farm_plan import check_farm_mission
+from missions.farm_schema import FarmInspectionMission, parse_farm_mission
 from missions.schema import (
+    MISSION_FILE_VERSION,
     CircleMission,
     LineMission,
     TurbineInspectionMission,
@@ -98,7 +104,13 @@ class Converted:
     """A converted plan: the mission; for each nav item's seq, its segment index; and for
     waypoints, the point (ENU, m) and acceptance radius (m) the vehicle must come within."""
 
-    mission: LineMission | CircleMission | TurbineInspectionMission | WaypointsMission
+    mission: (
+        LineMission
+        | CircleMission
+        | TurbineInspectionMission
+        | WaypointsMission
+        | FarmInspectionMission
+    )
     reached_segment: dict[int, int] = field(default_factory=dict)
     targets: dict[int, tuple[tuple[float, float, float], float]] = field(default_factory=dict)
 
@@ -503,18 +515,47 @@ def _turbine_plan(plan: list[MissionItem], home: Home, params: ParamSet) -> Conv
             )
         )
     extra: dict[str, Any] = {} if standoff is None else {"standoff_m": standoff}
+    common: dict[str, Any] = {
+        "altitude_m": first.height_m,
+        "climb_rate_mps": params.value("MIS_CLIMB_MPS"),
+        "descent_rate_mps": params.value("MIS_DESC_MPS"),
+        "max_accel_mps2": params.value("MIS_ACC_MPS2"),
+        "jerk_pulse_s": params.value("MIS_JERK_S"),
+        "surfaces": params.surfaces,
+        **extra,
+    }
+    if params.farm_vehicles >= 2:
+        return Converted(_farm(turbines, common, params))
     try:
         m = TurbineInspectionMission(
-            name="mavlink-turbine-inspection",
-            home_W_m=start,
-            altitude_m=first.height_m,
-            climb_rate_mps=params.value("MIS_CLIMB_MPS"),
-            descent_rate_mps=params.value("MIS_DESC_MPS"),
-            max_accel_mps2=params.value("MIS_ACC_MPS2"),
-            jerk_pulse_s=params.value("MIS_JERK_S"),
-            turbines=tuple(turbines),
-            **extra,
+            name="mavlink-turbine-inspection", home_W_m=start, turbines=tuple(turbines), **common
         )
     except ValueError as e:  # pydantic: e.g. standoff below the safety minimum
         raise PlanRefusedError(mav.MAV_MISSION_INVALID, str(e).splitlines()[0]) from None
     return Converted(m, {})
+
+
+def _farm(
+    turbines: list[TurbineSpec], common: dict[str, Any], params: ParamSet
+) -> FarmInspectionMission:
+    """The turbines as a ``farm_inspection`` of ``MIS_FARM_VEH`` vehicles (every other
+    fleet field at the schema's default; the take-off point is not used: the farm planner
+    puts each vehicle's pad near its turbines, and the take-off height is the lowest
+    transit layer), checked as far as it can be without planning (schema, layout,
+    envelope, power model, transit layers under the ceiling): refused ``INVALID`` with the
+    check's one-line message."""
+    data = {
+        "version": MISSION_FILE_VERSION,
+        "kind": "farm_inspection",
+        "name": "mavlink-farm-inspection",
+        "vehicles": params.farm_vehicles,
+        **common,
+        "surfaces": list(common["surfaces"]),
+        "turbines": [t.model_dump(mode="json") for t in turbines],
+    }
+    try:
+        m = parse_farm_mission(data, "plan")
+        check_farm_mission(m, params.airframe)
+    except MissionError as e:
+        raise PlanRefusedError(mav.MAV_MISSION_INVALID, str(e)) from None
+    return m

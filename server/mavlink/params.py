@@ -3,10 +3,12 @@
 Two kinds of parameters (names at most 16 characters, MAVLink ``PARAM_VALUE`` ids):
 
 - **writable** ones take effect on what the MAVLink vehicle does next: the airframe and
-  options of the next flight it starts (``TWIN_AIRFRAME``, ``TWIN_SPEED_FAC``,
-  ``TWIN_SEED``, ``TWIN_NOISE``, ``TWIN_ALLOC``) and the defaults the mission converter
-  fills in where a MAVLink plan says nothing (cruise speed, climb and descent rates,
-  acceleration, hover time at each stop), and the height and hover time of a live
+  options of the next flight (or farm) it starts (``TWIN_AIRFRAME``, ``TWIN_WIND``,
+  ``TWIN_SPEED_FAC``, ``TWIN_SEED``, ``TWIN_NOISE``, ``TWIN_ALLOC``), the defaults the
+  mission converter fills in where a MAVLink plan says nothing (cruise speed, climb and
+  descent rates, acceleration, hover time at each stop), what a turbine-inspection plan
+  becomes (``MIS_FARM_VEH`` vehicles: 1 one flight, 2..8 a ``farm_inspection`` fleet;
+  ``MIS_TURB_SURF`` the surfaces to inspect), and the height and hover time of a live
   NAV_TAKEOFF command. Out-of-range values are refused.
 - **read-only** ones publish the controller gains of seed 000 Section 3
   (:data:`sim.annular.params.DEFAULT_GAINS`) and the flight envelope of the selected
@@ -23,6 +25,9 @@ import math
 from dataclasses import dataclass
 from typing import Final
 
+from missions.farm_schema import FarmInspectionMission
+from missions.scenarios import scenario_names
+from missions.schema import INSPECTION_SURFACES
 from sim import airframes
 from sim.airframes import Airframe
 from sim.annular.params import DEFAULT_GAINS
@@ -32,6 +37,15 @@ AIRFRAMES: Final = tuple(dict.fromkeys(("white", "blue", *airframes.airframe_nam
 then the other registered airframes by name: 2 delta)."""
 ALLOCATIONS: Final = ("algorithm1", "hover")
 """Allocations, indexed by ``TWIN_ALLOC``."""
+WINDS: Final = tuple(dict.fromkeys(("calm", *scenario_names())))
+"""Wind scenarios, indexed by ``TWIN_WIND`` (0 calm, then ``missions/scenarios/`` by name)."""
+ALL_SURFACES: Final = (1 << len(INSPECTION_SURFACES)) - 1
+"""``MIS_TURB_SURF`` of every surface: bit i is :data:`missions.schema.INSPECTION_SURFACES`
+[i] (1 leading edge, 2 trailing edge, 4 pressure side, 8 suction side, 16 tower)."""
+FARM_MAX_VEHICLES: Final = int(
+    next(c.le for c in FarmInspectionMission.model_fields["vehicles"].metadata if hasattr(c, "le"))
+)
+"""Largest ``MIS_FARM_VEH``: the ``farm_inspection`` schema's ``vehicles`` bound (8)."""
 
 
 @functools.cache
@@ -88,6 +102,16 @@ class ParamSet:
                 False,
                 "sim seconds per wall second of the next flight",
             ),
+            Param(
+                "TWIN_WIND",
+                0,
+                0,
+                len(WINDS) - 1,
+                True,
+                True,
+                "wind of the next flight or farm: "
+                + ", ".join(f"{i} {n}" for i, n in enumerate(WINDS)),
+            ),
             Param("TWIN_SEED", 0, 0, 2**24, True, True, "scenario seed of the next flight"),
             Param("TWIN_NOISE", 1, 0, 1, True, True, "aeroelastic noise (17)-(18) on/off"),
             Param(
@@ -121,6 +145,25 @@ class ParamSet:
                 "hover at each stop when the item's hold time is 0, s",
             ),
             Param("MIS_JERK_S", 1.0, 0.05, 60.0, True, False, "jerk pulse T_j of (70), s"),
+            Param(
+                "MIS_FARM_VEH",
+                1,
+                1,
+                FARM_MAX_VEHICLES,
+                True,
+                True,
+                "vehicles of the next turbine-inspection plan: 1 one flight, 2.. a farm",
+            ),
+            Param(
+                "MIS_TURB_SURF",
+                ALL_SURFACES,
+                1,
+                ALL_SURFACES,
+                True,
+                True,
+                "surfaces of the next turbine-inspection plan (bits): 1 leading edge, "
+                "2 trailing edge, 4 pressure side, 8 suction side, 16 tower",
+            ),
             Param("MIS_TKO_ALT", 5.0, 0.5, 120.0, True, False, "NAV_TAKEOFF height if unset, m"),
             Param(
                 "MIS_TKO_HOVER_S",
@@ -205,3 +248,18 @@ class ParamSet:
     @property
     def allocation(self) -> str:
         return ALLOCATIONS[int(self._rows["TWIN_ALLOC"].value)]
+
+    @property
+    def wind_scenario(self) -> str:
+        return WINDS[int(self._rows["TWIN_WIND"].value)]
+
+    @property
+    def farm_vehicles(self) -> int:
+        """``MIS_FARM_VEH``: 1 flies a turbine-inspection plan as one flight, 2.. as a farm."""
+        return int(self._rows["MIS_FARM_VEH"].value)
+
+    @property
+    def surfaces(self) -> tuple[str, ...]:
+        """``MIS_TURB_SURF`` as surface names, in :data:`INSPECTION_SURFACES` order."""
+        bits = int(self._rows["MIS_TURB_SURF"].value)
+        return tuple(s for i, s in enumerate(INSPECTION_SURFACES) if bits >> i & 1)

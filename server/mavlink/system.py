@@ -223,6 +223,8 @@ class VehicleSystem:
             self._next_update_s = now + self.update_period_s
             for seq in self.vehicle.update():
                 self.broadcast(mav.MAVLink_mission_item_reached_message(seq))
+            for text, severity in self.vehicle.take_notes():
+                self.note(text, severity)
         due = [
             (k, p, self._next_s.get(k, 0.0))
             for k, p in self.intervals_s.items()

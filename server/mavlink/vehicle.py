@@ -6,7 +6,11 @@ calls the REST API makes): an accepted plan is converted
 starts an ordinary live flight of it; land, pause and continue are the service's
 land-now, pause and resume. Progress through the plan (MISSION_CURRENT,
 MISSION_ITEM_REACHED) follows the flight's sim time through the compiled building blocks.
-Not thread-safe: only the endpoint thread calls it.
+A plan converted to a ``farm_inspection`` (``MIS_FARM_VEH`` >= 2) starts a live farm
+instead (:meth:`TwinService.farms`, the call ``POST /api/v1/farms`` makes): its sorties are
+the server's live flights (systems 2, 3, ... of :mod:`server.mavlink.fleet`), this vehicle
+pauses, resumes or aborts the whole farm and reports its state changes as STATUSTEXT
+(:meth:`Vehicle.take_notes`). Not thread-safe: only the endpoint thread calls it.
 """
 
 from __future__ import annotations
@@ -19,6 +23,7 @@ from pymavlink.dialects.v20 import ardupilotmega as mav
 
 from missions.compile import mission_segments
 from missions.errors import MissionError
+from missions.farm_schema import FarmInspectionMission
 from missions.schema import CircleMission, LineMission, WaypointsMission, parse_mission
 from server.mavlink.divert import DivertError, Limits, Tail, divert_reference
 from server.mavlink.frames import Home
@@ -30,6 +35,11 @@ from server.realtime.clock import WALL_CLOCK, Clock
 from server.service import ServiceError, TemporaryConflictError, TwinService
 
 ENDED = frozenset({"landed", "aborted", "crashed"})
+FARM_ENDED = frozenset({"done", "aborted", "failed"})
+FARM_POLL_S = 0.25
+"""Least time between two looks at a running farm's state, s."""
+FARM_BUSY = "farm: command each sortie's own system"
+"""Why land and re-plans of system 1 are refused during a farm (STATUSTEXT)."""
 BATTERY_CAPACITY_MAH = 2500.0
 """Assumed 3S pack (the seeds give none); only drives BATTERY_STATUS remaining/consumed."""
 
@@ -79,6 +89,10 @@ class Vehicle:
         self._last_snap: dict[str, Any] = {}
         self._last_t_s: float | None = None
         self.consumed_mAh = 0.0
+        self.farm_id: str | None = None
+        self.farm_state: str | None = None  # last seen (FarmRunner.status "state")
+        self._next_farm_poll_s = -math.inf
+        self._notes: list[tuple[str, int]] = []
 
     # ------------------------------------------------------------------ plan
     def set_plan(self, items: list[MissionItem]) -> None:
@@ -112,12 +126,26 @@ class Vehicle:
     # ------------------------------------------------------------------ flight
     @property
     def flying(self) -> bool:
+        """A flight of this vehicle is in the air, or its farm has not ended."""
+        if self.farm_active:
+            return True
         return self.flight_id is not None and self._last_snap.get("state") not in ENDED
+
+    @property
+    def farm_active(self) -> bool:
+        return self.farm_id is not None and self.farm_state not in FARM_ENDED
+
+    def take_notes(self) -> list[tuple[str, int]]:
+        """STATUSTEXTs (text, MAV_SEVERITY) queued since the last call (farm states)."""
+        out, self._notes = self._notes, []
+        return out
 
     def arm(self, arm: bool) -> int:
         if arm:
             self.armed = True
             return mav.MAV_RESULT_ACCEPTED
+        if self.farm_active:
+            return mav.MAV_RESULT_DENIED  # a farm is aborted by DO_FLIGHTTERMINATION
         if self.flying and self.view().height_m() > 0.2:
             return mav.MAV_RESULT_DENIED  # disarming in the air would drop it
         if self.flying and self.flight_id is not None:
@@ -135,6 +163,8 @@ class Vehicle:
         if not getattr(self.service, "ready", True):  # kernel still loading: do not block
             return mav.MAV_RESULT_TEMPORARILY_REJECTED, "warming up, try again shortly"
         p = self.params
+        if self.converted is not None and isinstance(self.converted.mission, FarmInspectionMission):
+            return self._start_farm()
         try:  # a slow planner (the delta wing) runs in the background: do not block
             if not self.service.prepare_flight(mission_id=self.mission_id, airframe=p.airframe):
                 return mav.MAV_RESULT_TEMPORARILY_REJECTED, "planning the flight, try again shortly"
@@ -148,11 +178,34 @@ class Vehicle:
                 allocation=p.allocation,
                 aeroelastic_noise=bool(p.value("TWIN_NOISE")),
                 speed_factor=p.value("TWIN_SPEED_FAC"),
+                wind_scenario=p.wind_scenario,
             )
         except ServiceError as e:
             return mav.MAV_RESULT_FAILED, str(e)
         self._started(str(st["id"]), self.converted)
         return mav.MAV_RESULT_ACCEPTED, f"flight {self.flight_id} started"
+
+    def _start_farm(self) -> tuple[int, str]:
+        """Start the stored ``farm_inspection`` plan as a live farm, the call REST's
+        ``POST /api/v1/farms`` makes, with ``TWIN_AIRFRAME``, ``TWIN_WIND``, ``TWIN_SEED``
+        and ``TWIN_SPEED_FAC``. Refusals (an airframe without power model, more vehicles
+        than free flight slots, ...) are ``FAILED`` with the service's message."""
+        p = self.params
+        assert self.mission_id is not None
+        try:
+            st = self.service.farms.start(
+                mission_id=self.mission_id,
+                airframe=p.airframe,
+                wind_scenario=p.wind_scenario,
+                seed=int(p.value("TWIN_SEED")),
+                speed_factor=p.value("TWIN_SPEED_FAC"),
+            )
+        except ServiceError as e:
+            return mav.MAV_RESULT_FAILED, str(e)
+        self.farm_id, self.farm_state = str(st["id"]), None
+        self._next_farm_poll_s = -math.inf
+        self._poll_farm()
+        return mav.MAV_RESULT_ACCEPTED, ""
 
     def adopt(self, flight_id: str, mission_id: str | None) -> None:
         """Take over a live flight started elsewhere (REST, the console): this system
@@ -214,6 +267,7 @@ class Vehicle:
                 allocation=p.allocation,
                 aeroelastic_noise=bool(p.value("TWIN_NOISE")),
                 speed_factor=p.value("TWIN_SPEED_FAC"),
+                wind_scenario=p.wind_scenario,
             )
         except ServiceError as e:
             return mav.MAV_RESULT_DENIED, str(e)
@@ -233,12 +287,16 @@ class Vehicle:
         return mav.MAV_RESULT_ACCEPTED, text or ""
 
     def land(self) -> tuple[int, str]:
+        if self.farm_active:
+            return mav.MAV_RESULT_DENIED, FARM_BUSY
         if not self.flying or self.flight_id is None:
             return mav.MAV_RESULT_DENIED, "not flying"
         return self._call(self.service.land_now, self.flight_id, notice=True)
 
     def divert(self, make_tail: Callable[[Limits], Tail]) -> tuple[int, str]:
         """Re-plan the rest of the flight (:mod:`server.mavlink.divert`) through the service."""
+        if self.farm_active:
+            return mav.MAV_RESULT_DENIED, FARM_BUSY
         if not self.flying or self.flight_id is None:
             return mav.MAV_RESULT_DENIED, "not flying"
         p = self.params
@@ -261,14 +319,55 @@ class Vehicle:
         return self._call(self.service.divert_flight, self.flight_id, build, notice=True)
 
     def pause(self, pause: bool) -> tuple[int, str]:
+        """Pause or continue the flight, or the whole farm (its fleet clock and every
+        flying sortie at once: :meth:`FarmRunner.pause`)."""
+        if self.farm_active and self.farm_id is not None:
+            farms = self.service.farms
+            r = self._call(farms.pause if pause else farms.resume, self.farm_id)
+            self._next_farm_poll_s = -math.inf  # its STATUSTEXT now
+            self._poll_farm()
+            return r
         if not self.flying or self.flight_id is None:
             return mav.MAV_RESULT_DENIED, "not flying"
         fn = self.service.pause_flight if pause else self.service.resume_flight
         return self._call(fn, self.flight_id)
 
+    def terminate(self) -> tuple[int, str]:
+        """DO_FLIGHTTERMINATION: abort the farm (its flying sorties end where they are,
+        the others never start: :meth:`FarmRunner.abort`) or the flight, now."""
+        if self.farm_active and self.farm_id is not None:
+            r = self._call(self.service.farms.abort, self.farm_id)
+            self._next_farm_poll_s = -math.inf
+            self._poll_farm()
+            return r
+        if not self.flying or self.flight_id is None:
+            return mav.MAV_RESULT_DENIED, "not flying"
+        return self._call(self.service.abort_flight, self.flight_id)
+
     # ------------------------------------------------------------------ state
+    def _poll_farm(self) -> None:
+        """Follow the farm's state (every :data:`FARM_POLL_S`); queue a STATUSTEXT per
+        change: planning, flying, paused, done (the fleet report's headline numbers),
+        aborted, failed (the reason). Disarms when the farm has ended."""
+        now = self.clock.now()
+        if self.farm_id is None or self.farm_state in FARM_ENDED or now < self._next_farm_poll_s:
+            return
+        self._next_farm_poll_s = now + FARM_POLL_S
+        try:
+            st = self.service.farms.status(self.farm_id)
+        except ServiceError:
+            st = {"state": "aborted"}
+        state = str(st["state"])
+        if state == self.farm_state or state == "reporting":
+            return
+        self.farm_state = state
+        self._notes += farm_notes(st)
+        if state in FARM_ENDED:
+            self.armed = False
+
     def update(self) -> list[int]:
         """Poll the flight; returns the seqs of the items reached since the last call."""
+        self._poll_farm()
         if self.flight_id is None:
             return []
         try:
@@ -356,3 +455,38 @@ class Vehicle:
             mission_total=len(self.items),
             rest_height_m=rest,
         )
+
+
+def farm_notes(st: dict[str, Any]) -> list[tuple[str, int]]:
+    """STATUSTEXTs (at most 50 characters each, MAV_SEVERITY) of a farm that has just
+    entered ``st["state"]`` (a :meth:`FarmRunner.status`)."""
+    state = st["state"]
+    info, warn = mav.MAV_SEVERITY_INFO, mav.MAV_SEVERITY_WARNING
+    if state == "planning":
+        n = st.get("n_vehicles")
+        return [(f"farm planning: {n} vehicles", info)]
+    if state == "flying":
+        planned = st.get("planned_farm_time_s")
+        return [(f"farm flying: {planned:.0f} s planned" if planned else "farm flying", info)]
+    if state == "paused":
+        return [("farm paused", info)]
+    if state == "failed":
+        why = (st.get("error") or {}).get("detail") or "unknown"
+        return [(f"farm failed: {why}", mav.MAV_SEVERITY_ERROR)]
+    rep = st.get("report") or {}
+    if state == "aborted":
+        return [("farm aborted", warn)]
+    if not rep:
+        return [("farm done", info)]
+    met = rep.get("requirement_met")
+    return [
+        (f"farm done: {rep['farm_time_s']:.0f} s, {rep['crashes']} crashes", info),
+        (f"farm clearance {_num(rep.get('min_clearance_m'))} m", info),
+        (f"farm separation {_num(rep.get('min_separation_flown_m'))} m", info),
+        (f"farm coverage {_num(rep.get('min_coverage_fraction'), 3)}", info),
+        (f"farm requirement {'met' if met else 'NOT met'}", info if met else warn),
+    ]
+
+
+def _num(x: Any, digits: int = 2) -> str:
+    return "-" if x is None else f"{float(x):.{digits}f}"

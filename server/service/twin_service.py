@@ -261,9 +261,10 @@ class TwinService:
         mid = self.missions.add(m.name, m.kind, content, dur)
         return self.get_mission(mid)
 
-    def store_mission_model(self, m: FlightMission) -> dict[str, Any]:
+    def store_mission_model(self, m: StoredMission) -> dict[str, Any]:
         """Store an already validated mission (e.g. converted from a MAVLink plan) with
-        the same envelope and duration checks as an upload; returns the stored record."""
+        the same envelope and duration checks as an upload (a farm: planned when it is
+        started); returns the stored record."""
         return self._store_mission(m)
 
     def add_mission(self, body: bytes, content_type: str | None) -> dict[str, Any]:

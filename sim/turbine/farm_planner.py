@@ -529,6 +529,27 @@ def _timeline(plan: InspectionPlan, dt_s: float) -> FloatArray:
     return np.asarray(p)
 
 
+def check_fleet(altitude_m: float, envelope: FlightEnvelope, fleet: FleetSettings) -> None:
+    """The fleet checks :func:`plan_farm` makes before planning: at least one vehicle, and
+    every vehicle's transit layer (``altitude_m`` + i x ``transit_layer_step_m``, m) under
+    the envelope's ceiling.
+
+    Raises
+    ------
+    PlanError
+        ``vehicles`` or ``transit_layer_step_m``.
+    """
+    if fleet.n_vehicles < 1:
+        raise PlanError("a fleet needs at least one vehicle", field="vehicles")
+    top = altitude_m + (fleet.n_vehicles - 1) * fleet.transit_layer_step_m
+    if top > envelope.max_altitude_m:
+        raise PlanError(
+            f"the highest transit layer {top:g} m is above the ceiling "
+            f"{envelope.max_altitude_m:g} m of airframe '{envelope.airframe_id}'",
+            field="transit_layer_step_m",
+        )
+
+
 def plan_farm(
     farm: Farm,
     settings: InspectionSettings,
@@ -563,15 +584,7 @@ def plan_farm(
         pack), ``transit_layer_step_m`` (a layer above the ceiling), or the clearance
         errors of :func:`~sim.turbine.planner.plan_sortie`.
     """
-    if fleet.n_vehicles < 1:
-        raise PlanError("a fleet needs at least one vehicle", field="vehicles")
-    top = settings.altitude_m + (fleet.n_vehicles - 1) * fleet.transit_layer_step_m
-    if top > envelope.max_altitude_m:
-        raise PlanError(
-            f"the highest transit layer {top:g} m is above the ceiling "
-            f"{envelope.max_altitude_m:g} m of airframe '{envelope.airframe_id}'",
-            field="transit_layer_step_m",
-        )
+    check_fleet(settings.altitude_m, envelope, fleet)
     costs = _costs(farm, settings, envelope, power, rate_hz, fleet.pad_offset_m)
     est = _Estimator(farm, settings, envelope, fleet, power, costs)
     m = len(farm.turbines)

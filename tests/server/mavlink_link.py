@@ -17,6 +17,7 @@ from pymavlink import mavutil
 from pymavlink.dialects.v20 import ardupilotmega as mav
 
 from server.mavlink import EndpointConfig, Home, MavlinkEndpoint
+from server.mavlink.system import Sink
 from server.realtime.clock import ManualClock
 from server.service import TwinService
 from server.settings import TwinSettings
@@ -184,3 +185,61 @@ def download(m: Any, timeout_s: float = 10.0) -> list[Any]:
         out.append(wait(m, "MISSION_ITEM_INT", timeout_s, lambda it, s=seq: it.seq == s))
     m.mav.mission_ack_send(1, 1, 0, 0)
     return out
+
+
+TICK_S = 0.01
+"""Step of :meth:`Gcs.run`: the loop and the endpoint tick every 10 ms of the clock."""
+
+
+class Gcs:
+    """A ground station (system 255) feeding a manually ticked endpoint (its ``feed``) and
+    reading its replies; :meth:`run` advances the shared manual clock."""
+
+    def __init__(self, ep: MavlinkEndpoint, sock: socket.socket, svc: TwinService,
+                 clock: ManualClock) -> None:  # fmt: skip
+        self.ep, self.sock, self.svc, self.clock = ep, sock, svc, clock
+        self.peer = ("127.0.0.1", int(sock.getsockname()[1]))
+        self.sink = Sink()
+        self.enc = mav.MAVLink(self.sink, srcSystem=255, srcComponent=190)
+        self.parser = mav.MAVLink(None)
+        self.seen: list[Any] = []
+
+    def send(self, msg: Any) -> list[Any]:
+        self.sink.buf = b""
+        self.enc.send(msg)
+        self.ep.feed(self.sink.buf, self.peer)
+        got = drain(self.sock, self.parser)
+        self.seen += got
+        return got
+
+    def run(self, seconds: float) -> list[Any]:
+        """Advance the shared clock; tick the loop and the endpoint every 10 ms."""
+        got: list[Any] = []
+        for _ in range(round(seconds / TICK_S)):
+            self.clock.advance(TICK_S)
+            self.svc.loop.tick()
+            self.ep.tick()
+            got += drain(self.sock, self.parser)
+        self.seen += got
+        return got
+
+    def command(self, sysid: int, cmd: int, *p: float) -> int:
+        params = [*p, 0, 0, 0, 0, 0, 0, 0][:7]
+        got = self.send(mav.MAVLink_command_long_message(sysid, 1, cmd, 0, *params))
+        acks = [m for m in got if m.get_type() == "COMMAND_ACK" and m.command == cmd]
+        assert len(acks) == 1 and acks[0].get_srcSystem() == sysid
+        return int(acks[0].result)
+
+    def upload(self, sysid: int, items: list[Any]) -> int:
+        got = self.send(mav.MAVLink_mission_count_message(sysid, 1, len(items), 0))
+        for _ in range(len(items) + 1):
+            for m in got:
+                assert m.get_srcSystem() == sysid or m.get_type() == "HEARTBEAT"
+                if m.get_type() == "MISSION_ACK" and m.get_srcSystem() == sysid:
+                    return int(m.type)
+            req = [m for m in got if m.get_type() == "MISSION_REQUEST_INT"]
+            assert req and req[0].get_srcSystem() == sysid
+            it = items[req[0].seq]
+            it.target_system = sysid
+            got = self.send(it)
+        raise AssertionError("upload did not end")

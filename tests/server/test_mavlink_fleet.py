@@ -11,7 +11,6 @@ ended a plan uploaded to system 2 and started flies a new flight of system 2 alo
 from __future__ import annotations
 
 import math
-import socket
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -19,69 +18,14 @@ from typing import Any
 import pytest
 
 from server.mavlink import EndpointConfig, MavlinkEndpoint
-from server.mavlink.system import Sink
 from server.realtime.clock import ManualClock
 from server.service import TwinService
 from server.settings import TwinSettings
 
-from .mavlink_link import HOME, drain, listener, mav
+from .mavlink_link import HOME, Gcs, listener, mav
 
 pytestmark = pytest.mark.slow
-TICK_S = 0.01
 LAT0, LON0 = HOME.lat_lon_e7()
-
-
-class Gcs:
-    """A ground station (system 255) feeding the endpoint and reading its replies."""
-
-    def __init__(self, ep: MavlinkEndpoint, sock: socket.socket, svc: TwinService,
-                 clock: ManualClock) -> None:  # fmt: skip
-        self.ep, self.sock, self.svc, self.clock = ep, sock, svc, clock
-        self.peer = ("127.0.0.1", int(sock.getsockname()[1]))
-        self.sink = Sink()
-        self.enc = mav.MAVLink(self.sink, srcSystem=255, srcComponent=190)
-        self.parser = mav.MAVLink(None)
-        self.seen: list[Any] = []
-
-    def send(self, msg: Any) -> list[Any]:
-        self.sink.buf = b""
-        self.enc.send(msg)
-        self.ep.feed(self.sink.buf, self.peer)
-        got = drain(self.sock, self.parser)
-        self.seen += got
-        return got
-
-    def run(self, seconds: float) -> list[Any]:
-        """Advance the shared clock; tick the loop and the endpoint every 10 ms."""
-        got: list[Any] = []
-        for _ in range(round(seconds / TICK_S)):
-            self.clock.advance(TICK_S)
-            self.svc.loop.tick()
-            self.ep.tick()
-            got += drain(self.sock, self.parser)
-        self.seen += got
-        return got
-
-    def command(self, sysid: int, cmd: int, *p: float) -> int:
-        params = [*p, 0, 0, 0, 0, 0, 0, 0][:7]
-        got = self.send(mav.MAVLink_command_long_message(sysid, 1, cmd, 0, *params))
-        acks = [m for m in got if m.get_type() == "COMMAND_ACK" and m.command == cmd]
-        assert len(acks) == 1 and acks[0].get_srcSystem() == sysid
-        return int(acks[0].result)
-
-    def upload(self, sysid: int, items: list[Any]) -> int:
-        got = self.send(mav.MAVLink_mission_count_message(sysid, 1, len(items), 0))
-        for _ in range(len(items) + 1):
-            for m in got:
-                assert m.get_srcSystem() == sysid or m.get_type() == "HEARTBEAT"
-                if m.get_type() == "MISSION_ACK" and m.get_srcSystem() == sysid:
-                    return int(m.type)
-            req = [m for m in got if m.get_type() == "MISSION_REQUEST_INT"]
-            assert req and req[0].get_srcSystem() == sysid
-            it = items[req[0].seq]
-            it.target_system = sysid
-            got = self.send(it)
-        raise AssertionError("upload did not end")
 
 
 def _plan(north_m: float) -> list[Any]:
