@@ -126,6 +126,11 @@ class VehicleSystem:
         """STATUSTEXT from this system to every peer."""
         self.broadcast(mav.MAVLink_statustext_message(severity, text[:50].encode(), 0, 0))
 
+    def _flush_notes(self) -> None:
+        """The vehicle's queued STATUSTEXTs (a farm's state changes), to every peer."""
+        for text, severity in self.vehicle.take_notes():
+            self.note(text, severity)
+
     def set_interval(self, msg_id: int, interval_us: float) -> bool:
         """SET_MESSAGE_INTERVAL: -1 stops, 0 restores the default, > 0 sets the period."""
         if msg_id not in BUILDERS:
@@ -175,6 +180,7 @@ class VehicleSystem:
                 self.send_to(self._ack(m, result), peer)
                 raise
             self.send_to(self._ack(m, result), peer)
+            self._flush_notes()  # e.g. "farm planning": right after its ACK
         elif self.missions.handle(m, peer):
             return
         elif t == "PARAM_REQUEST_LIST":
@@ -223,8 +229,7 @@ class VehicleSystem:
             self._next_update_s = now + self.update_period_s
             for seq in self.vehicle.update():
                 self.broadcast(mav.MAVLink_mission_item_reached_message(seq))
-            for text, severity in self.vehicle.take_notes():
-                self.note(text, severity)
+            self._flush_notes()
         due = [
             (k, p, self._next_s.get(k, 0.0))
             for k, p in self.intervals_s.items()

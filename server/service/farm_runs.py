@@ -496,8 +496,8 @@ class FarmRunner:
                     cr.pending.clear()
                 self._drop_pending(pend)
                 break
-            with loop.lock:
-                busy = bool(cr.pending or cr.flying)
+            with loop.lock:  # a sortie that ended while the last ones were handled is
+                busy = bool(cr.pending or cr.flying or cr.launched or cr.ended)  # not done
             if not busy:
                 break
         f.fly_wall_s = loop.now() - (f.fly_started_s or loop.now())

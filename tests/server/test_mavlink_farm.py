@@ -139,7 +139,9 @@ def farm_link(tmp_path: Path) -> Iterator[tuple[Gcs, TestClient]]:
                        tlog_dir=None),
         clock=clock,
     )  # fmt: skip
-    rest = TestClient(create_app(settings, service=svc))  # no lifespan: the test ticks
+    app = create_app(settings, service=svc)
+    app.state.service = svc  # what the lifespan does; without it: the test ticks the loop
+    rest = TestClient(app)
     try:
         yield Gcs(ep, sock, svc, clock), rest
     finally:
@@ -186,9 +188,10 @@ def test_a_farm_flown_over_mavlink_equals_the_same_farm_over_rest(
     # refused plans: MISSION_ACK INVALID with the reason as STATUSTEXT; the plan stays
     assert _param_set(g, "MIS_FARM_VEH", 5) == 5
     assert g.upload(1, _items_msgs(farm_plan())) == mav.MAV_MISSION_INVALID
-    assert any("transit layer" in t for t in _texts(g.seen))
+    assert any("transit_layer_step_m" in t for t in _texts(g.seen))  # the field to change
     assert _param_set(g, "MIS_FARM_VEH", 2) == 2
     assert g.upload(1, _items_msgs(farm_plan(100.0))) == mav.MAV_MISSION_INVALID
+    assert any("turbines[1]" in t for t in _texts(g.seen))
     assert ep.vehicle.mission_id is None
     assert _param_set(g, "MIS_FARM_VEH", 9) == 2  # out of range: unchanged
     # the farm: tower only, 10x
@@ -230,12 +233,13 @@ def test_a_farm_flown_over_mavlink_equals_the_same_farm_over_rest(
     # system 1 lands nobody (its sorties are commanded on their own systems)
     assert g.command(1, mav.MAV_CMD_NAV_RETURN_TO_LAUNCH) == mav.MAV_RESULT_DENIED
     # pause and continue the whole farm: the fleet clock and both sorties hold
+    n2 = len(g.seen)
     assert g.command(1, mav.MAV_CMD_DO_PAUSE_CONTINUE, 0) == mav.MAV_RESULT_ACCEPTED
+    assert "farm paused" in _texts(g.seen[n2:])  # right after the ACK
     held = svc.farms.status(farm_id)
     assert held["state"] == "paused"
     t_held = {f: svc.flight_status(f)["t_s"] for f in sorties}
-    got = g.run(3.0)
-    assert "farm paused" in _texts(got)
+    g.run(3.0)
     assert svc.farms.status(farm_id)["fleet_t_s"] == held["fleet_t_s"]
     assert {f: svc.flight_status(f)["t_s"] for f in sorties} == t_held
     # DO_SET_MODE AUTO.MISSION (MAVSDK's start_mission) continues it
@@ -255,6 +259,8 @@ def test_a_farm_flown_over_mavlink_equals_the_same_farm_over_rest(
     assert a["state"] == b["state"] == "done", (a["error"], b["error"])
     ra, rb = a["report"], b["report"]
     assert ra["crashes"] == rb["crashes"] == 0 and ra["n_vehicles"] == 2
+    assert ra["all_sorties_flown"] and rb["all_sorties_flown"]  # each vehicle its 1 sortie
+    assert [v["sorties_flown"] for v in a["vehicles"]] == [1, 1]
     for ta, tb in zip(ra["turbines"], rb["turbines"], strict=True):
         assert ta["name"] == tb["name"] and ta["vehicle"] == tb["vehicle"]
         assert ta["coverage_tower_fraction"] == tb["coverage_tower_fraction"]
