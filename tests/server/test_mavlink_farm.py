@@ -278,3 +278,45 @@ def test_a_farm_flown_over_mavlink_equals_the_same_farm_over_rest(
     hb1 = [m for m in got if m.get_type() == "HEARTBEAT" and m.get_srcSystem() == 1][-1]
     assert not hb1.base_mode & mav.MAV_MODE_FLAG_SAFETY_ARMED
     assert ep.vehicle.farm_state == "done" and not ep.vehicle.flying
+
+
+@pytest.mark.slow
+def test_flight_termination_aborts_the_farm_and_a_start_the_service_refuses_fails(
+    farm_link: tuple[Gcs, TestClient],
+) -> None:
+    g, _ = farm_link
+    svc, ep = g.svc, g.ep
+    for name, value in (("MIS_FARM_VEH", 2), ("MIS_TURB_SURF", TOWER), ("TWIN_SPEED_FAC", 10)):
+        assert _param_set(g, name, value) == value
+    assert g.upload(1, _items_msgs(farm_plan())) == mav.MAV_MISSION_ACCEPTED
+    assert g.command(1, mav.MAV_CMD_COMPONENT_ARM_DISARM, 1) == mav.MAV_RESULT_ACCEPTED
+    # the delta wing chosen after the upload: the farm runner refuses it (no power model)
+    assert _param_set(g, "TWIN_AIRFRAME", 2) == 2
+    n0 = len(g.seen)
+    assert g.command(1, mav.MAV_CMD_MISSION_START) == mav.MAV_RESULT_FAILED
+    assert any("airframe" in t for t in _texts(g.seen[n0:]))
+    assert ep.vehicle.farm_id is None and not svc.farms.list()
+    assert _param_set(g, "TWIN_AIRFRAME", 0) == 0
+    assert g.command(1, mav.MAV_CMD_MISSION_START) == mav.MAV_RESULT_ACCEPTED
+    farm_id = ep.vehicle.farm_id
+    assert farm_id is not None
+    st = _run_until(
+        g,
+        lambda: (s := svc.farms.status(farm_id))["state"] == "flying"
+        and all(v["state"] == "flying" for v in s["vehicles"]) and s,
+        600, "both sorties flying",
+    )  # fmt: skip
+    sorties = [v["flight_id"] for v in st["vehicles"]]
+    g.run(2.0)
+    # param1 0: "do not terminate"; 1: the farm is aborted, its sorties with it
+    assert g.command(1, mav.MAV_CMD_DO_FLIGHTTERMINATION, 0) == mav.MAV_RESULT_ACCEPTED
+    assert svc.farms.status(farm_id)["state"] == "flying"
+    n1 = len(g.seen)
+    assert g.command(1, mav.MAV_CMD_DO_FLIGHTTERMINATION, 1) == mav.MAV_RESULT_ACCEPTED
+    assert "farm aborted" in _texts(g.seen[n1:])
+    assert svc.farms.status(farm_id)["state"] == "aborted"
+    g.run(1.0)
+    assert all(svc.flight_status(f)["state"] == "aborted" for f in sorties)
+    assert not ep.vehicle.armed and not ep.vehicle.flying
+    # nothing left to terminate
+    assert g.command(1, mav.MAV_CMD_DO_FLIGHTTERMINATION, 1) == mav.MAV_RESULT_DENIED
