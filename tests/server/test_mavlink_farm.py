@@ -96,6 +96,18 @@ def test_mis_farm_veh_makes_the_turbine_plan_a_farm_of_that_many_vehicles() -> N
     assert not p.set("MIS_TURB_SURF", 0) and not p.set("MIS_TURB_SURF", 32)
 
 
+def test_twin_wind_names_a_shipped_scenario_calm_first() -> None:
+    files = sorted(
+        f.stem for f in (Path(__file__).parents[2] / "missions" / "scenarios").glob("*.yaml")
+    )
+    p = ParamSet()
+    assert p.wind_scenario == "calm"  # default 0
+    others = [f for f in files if f != "calm"]
+    for i, name in enumerate(others, start=1):
+        assert p.set("TWIN_WIND", i) and p.wind_scenario == name
+    assert not p.set("TWIN_WIND", len(others) + 1) and p.wind_scenario == others[-1]
+
+
 @pytest.mark.parametrize(
     ("params", "plan", "words"),
     [
