@@ -179,6 +179,12 @@ class AnnularAirframe(ParamsBackedAirframe[AnnularParams]):
     def flight_options(self, requested: FlightOptions) -> FlightOptions:
         return requested
 
+    def trim_report(self, speed_mps: float) -> dict[str, Any]:
+        """Trim of the power model (seed 000 eqs. (28)-(33)) beside Table 1."""
+        from sim.annular.trim_report import trim_report
+
+        return trim_report(self.params, speed_mps)
+
     def envelope_model(self, params: AnnularParams | None = None) -> Any:
         from sim.envelope.annular import airframe_model
 

@@ -336,6 +336,13 @@ class Airframe(Protocol):
         """Airframe-specific summary metrics (scenario errors, inspection metrics)."""
         ...
 
+    def trim_report(self, speed_mps: float) -> dict[str, Any]:
+        """Its steady trim at ``speed_mps`` (0: hover) beside its seed's printed values
+        (``twin trim``): JSON-ready, with ``summary`` (the one line printed) and, where it
+        has one, ``explanation``. Raises ``ValueError`` naming the field for a speed it
+        cannot trim at."""
+        ...
+
     def envelope_model(self, params: Any | None = None) -> Any:
         """What the wind envelope needs of it (:class:`sim.envelope.model.AirframeModel`:
         hover trims, authority, cruise, limits); ``params`` replaces its parameter

@@ -158,6 +158,21 @@ class DeltaAirframe(ParamsBackedAirframe[DeltaParams]):
             record_rate_hz=requested.record_rate_hz, wind=requested.wind,
         )  # fmt: skip
 
+    def trim_report(self, speed_mps: float) -> dict[str, Any]:
+        """Hover or level trim (seed 001 Sec. 4.1) beside the thesis's printed values."""
+        from sim.delta.trim import trim_summary
+
+        out: dict[str, Any] = dict(trim_summary(self.params, speed_mps))
+        th: dict[str, Any] = out["thesis"] or {}
+        where = "hover" if speed_mps == 0 else f"level flight at {speed_mps:g} m/s"
+        out["summary"] = (
+            f"{self.name}: {where}: prop {out['prop_cmd']:.4f} (thesis {th.get('prop_cmd')}), "
+            f"elevons {out['elevon_rad']:.4f} rad (thesis {th.get('elevon_rad')}), "
+            f"alpha {out['alpha_rad']:.4f} rad (thesis {th.get('alpha_rad')}), "
+            f"residual {out['residual']:.1e}"
+        )
+        return out
+
     def envelope_model(self, params: DeltaParams | None = None) -> Any:
         from sim.envelope.delta import airframe_model
 
