@@ -10,7 +10,25 @@ Controller (per control step k, reading row k of the precomputed reference ``ref
    scheduled weight ``s`` (1 in hover, 0 in forward flight);
 3. four PIDs with the real derivative (5.9) on the errors ``(c_pos x_B^T e_p + c_va e_va,
    body-axis attitude error)``, through the scheduled SVD decoupler ``K_raw`` (Sec. 5.1);
-4. actuator limits: elevon deflection and rate, propeller command range.
+4. actuator limits: elevon deflection and rate, propeller command range;
+5. weathervane on the measured air (rows with ``R_WV > 0``, the hover-mode line of
+   :mod:`sim.delta.line_hover`): the reference attitude is turned about its nose axis x_B
+   by ``d`` (controller memory), ``R_ref <- R_ref R_x(d)``; the thrust axis and so the
+   translational feedforward of the hover flatness (3.60)-(3.62) are unchanged, only the
+   wing's heading moves (in hover the nose is vertical: the phi of (3.52)). With the air
+   the vehicle meets ``a = w_hat - v`` (the wind estimate minus the velocity) in the turned
+   reference axes, the span y_B and normal z_B components ``a_y, a_z`` give the angle off
+   edge-on ``e = atan(a_z / a_y)`` (the nearer of the two edge-on headings; turning by
+   ``e`` makes ``a_z = 0``), and the rate of ``d`` follows
+   ``clip(R_WV w_q e, +-WV_RATE_RADPS)`` (a first-order follower of gain ``R_WV`` 1/s,
+   weighted by the dynamic pressure of the air across the nose,
+   ``w_q = min(1, |a|^2 / WV_FULL_AIR_MPS^2)``) with at most :data:`WV_ACCEL_RADPS2` of
+   angular acceleration; the target rate is 0 where ``R_WV = 0`` or the air across the
+   nose is below :data:`WV_MIN_AIR_MPS` (``d`` then comes to rest and is held). The delta
+   session has no wind observer yet: ``w_hat`` is the wind at the vehicle through a
+   first-order lag of :data:`WV_TAU_S` (slower than the 0.3 s convergence time constant of
+   the annular wing's force-residual observer, :mod:`sim.annular.wind_observer`), an
+   idealised measurement: no noise, no model error.
 
 Physics: RK4 on (2.63)-(2.66) with the wind of :func:`sim.wind.kernel.wind_at`, ground
 contact springs at the trailing-edge feet, MRP shadow switch after every step (2.73).
@@ -48,7 +66,8 @@ R_KD = 53
 R_TL = 57
 R_FB = 58
 R_PHASE = 59
-N_REF = 60
+R_WV = 60
+N_REF = 61
 
 # record row layout
 C_T = 0
@@ -71,7 +90,10 @@ M_D = 4
 M_EP = 8
 M_UP = 12
 M_INIT = 16
-N_MEM = 17
+M_WV = 17
+M_WVR = 18
+M_WHAT = 19
+N_MEM = 22
 
 FL_CRASHED = 0
 FL_CRASH_T = 1
@@ -86,6 +108,22 @@ DIVERGED_M = 50.0
 INT_LIMIT = 0.5
 OUTER_ACC_LIMIT_G = 0.5
 DELTA_ATT_LIMIT_RAD = 0.35
+WV_RATE_RADPS = 0.3
+"""Largest rate of the weathervane's roll about the nose, rad/s (below the turbine's
+planned 0.5 rad/s edge-on turns: the weathervane has no rate feedforward)."""
+WV_ACCEL_RADPS2 = 0.5
+"""Largest angular acceleration of the weathervane, rad/s^2 (the re-plan's phi stop,
+:data:`sim.delta.replan.PHI_ACCEL_RADPS2`: a step in the commanded rate saturated both
+elevons through the attitude PID's derivative and diverged, light seed 1 at 95.5 s)."""
+WV_TAU_S = 0.5
+"""Time constant of the wind estimate the weathervane reads, s (module docstring, 5)."""
+WV_MIN_AIR_MPS = 0.3
+"""Air slower than this across the nose (span and normal plane) brings the weathervane's
+rate to zero, m/s (:data:`sim.delta.turbine.EDGE_MIN_AIR_MPS`)."""
+WV_FULL_AIR_MPS = 2.0
+"""Air speed across the nose from which the weathervane has its full gain, m/s; below it
+the gain falls with the dynamic pressure, ``(|a| / WV_FULL_AIR_MPS)^2`` (the face load it
+avoids grows with it, and the direction of slow air is mostly turbulence)."""
 
 
 @nb.njit(cache=True)
@@ -156,9 +194,46 @@ def rk4_step(M: Model, x, u, wind_I, feet, h: float, work) -> None:
 
 
 @nb.njit(cache=True)
-def control_step(M: Model, x, r, dt: float, cs, u, e, Rc, v0) -> None:
+def weathervane(Rr, gain: float, cs, v_N, wind_N, dt: float):
+    """Item 5 of the module docstring: update the wind estimate, the roll about the nose
+    ``d`` and its rate in ``cs``; returns the reference attitude turned by the ``d`` before
+    this step, ``Rr R_x(d)``."""
+    k = dt / (WV_TAU_S + dt)
+    for i in range(3):
+        cs[M_WHAT + i] += k * (wind_N[i] - cs[M_WHAT + i])
+    d = cs[M_WV]
+    rate = cs[M_WVR]
+    if gain <= 0.0 and d == 0.0 and rate == 0.0:
+        return Rr
+    Rt = matmul9(Rr, expm9(d, 0.0, 0.0))
+    target = 0.0
+    if gain > 0.0:
+        a0 = cs[M_WHAT] - v_N[0]
+        a1 = cs[M_WHAT + 1] - v_N[1]
+        a2 = cs[M_WHAT + 2] - v_N[2]
+        ay = Rt[1] * a0 + Rt[4] * a1 + Rt[7] * a2
+        az = Rt[2] * a0 + Rt[5] * a1 + Rt[8] * a2
+        a_sq = ay * ay + az * az
+        if a_sq > WV_MIN_AIR_MPS * WV_MIN_AIR_MPS:
+            err = math.atan2(az, ay)
+            if err > 0.5 * math.pi:
+                err -= math.pi
+            elif err <= -0.5 * math.pi:
+                err += math.pi
+            w_q = min(1.0, a_sq / (WV_FULL_AIR_MPS * WV_FULL_AIR_MPS))
+            target = max(-WV_RATE_RADPS, min(WV_RATE_RADPS, gain * w_q * err))
+    step = WV_ACCEL_RADPS2 * dt
+    rate += max(-step, min(step, target - rate))
+    cs[M_WVR] = rate
+    cs[M_WV] = d + rate * dt
+    return Rt
+
+
+@nb.njit(cache=True)
+def control_step(M: Model, x, r, dt: float, cs, u, e, Rc, v0, wind_N) -> None:
     """Controller of the module docstring; writes u (4), errors e (4), R_cmd (9) and the
-    four PID outputs v0 (4, scratch)."""
+    four PID outputs v0 (4, scratch). ``wind_N``: the wind at the vehicle (NED, m/s), read
+    only through the weathervane's lagged estimate (item 5)."""
     R = mrp_dcm(x[6], x[7], x[8])  # R_o^b
     R_bo = (R[0], R[3], R[6], R[1], R[4], R[7], R[2], R[5], R[8])
     vI0 = R[0] * x[3] + R[3] * x[4] + R[6] * x[5]
@@ -168,6 +243,12 @@ def control_step(M: Model, x, r, dt: float, cs, u, e, Rc, v0) -> None:
     ev0, ev1, ev2 = r[R_V] - vI0, r[R_V + 1] - vI1, r[R_V + 2] - vI2
     Rr = (r[R_RBO], r[R_RBO + 1], r[R_RBO + 2], r[R_RBO + 3], r[R_RBO + 4], r[R_RBO + 5],
           r[R_RBO + 6], r[R_RBO + 7], r[R_RBO + 8])  # fmt: skip
+    if cs[M_INIT] == 0.0:
+        cs[M_WV] = 0.0
+        cs[M_WVR] = 0.0
+        for i in range(3):
+            cs[M_WHAT + i] = wind_N[i]
+    Rr = weathervane(Rr, r[R_WV], cs, (vI0, vI1, vI2), wind_N, dt)
     d0, d1, d2 = 0.0, 0.0, 0.0
     if r[R_KPO] > 0.0:
         a0 = r[R_KPO] * ep0 + r[R_KDO] * ev0
@@ -249,10 +330,10 @@ def run_segment(M: Model, x, cs, ref, feet, k0: int, k1: int, substeps: int, dt:
     last = ref.shape[0] - 1
     for k in range(k0, k1):
         r = ref[max(0, min(last, k - ref_k0))]
-        control_step(M, x, r, dt, cs, u, e, Rc, v0)
-        ut = (u[0], u[1], u[2], u[3])
         wv, _wr = wind_at(wind_mean, wind_seq, k * substeps, -x[2])
         windN = (wv[1], wv[0], -wv[2])
+        control_step(M, x, r, dt, cs, u, e, Rc, v0, windN)
+        ut = (u[0], u[1], u[2], u[3])
         t = k * dt
         _F, _T, n_touch = contact_loads(M, x, feet)
         if k % rec_every == 0:

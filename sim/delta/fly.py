@@ -38,7 +38,7 @@ from sim.delta.plan import CONTROL_RATE_HZ, DeltaPlan, hover_plan, level_plan
 from sim.delta.simulate import simulate_plan
 from sim.delta.wingborne import WINGBORNE_MIN_MPS, wingborne_reference
 from sim.trajectory.reference import ReferenceTrajectory
-from sim.wind.kernel import MEAN_SPEED
+from sim.wind.kernel import MEAN_SPEED, calm_mean
 
 AnyMission = BaseModel
 """Any validated mission model (the union grows with new kinds); unsupported kinds are refused."""
@@ -75,7 +75,8 @@ def build_plan(
 
     ``gust_mps``: the forecast gust increment (m/s, :func:`sim.wind.forecast.
     gust_forecast_mps`). With the twin's controller a wing-borne line whose cruise is not
-    that far above the stall fold is flown in hover mode (:mod:`sim.delta.line_hover`)."""
+    that far above the stall fold is flown in hover mode (:mod:`sim.delta.line_hover`),
+    with or without a mean wind (turbulence alone, e.g. ``light``, is a gust forecast)."""
     twin = controller != "thesis"
     hover_kw: dict[str, Any] = (
         {"pitch_gain_scale": HOVER_PITCH_GAIN_SCALE, "wind_mean": wind_mean} if twin else {}
@@ -96,14 +97,16 @@ def build_plan(
         return level_plan(p, m.speed_start_mps, m.speed_end_mps, m.t_start_s, m.t_end_s,
                           m.duration_s, m.altitude_m, feedback)  # fmt: skip
     if isinstance(mission, LineMission) and mission.top_speed_mps >= WINGBORNE_MIN_MPS:
-        if twin and wind_mean is not None and float(wind_mean[MEAN_SPEED]) > 0.0:
+        windy = wind_mean is not None and float(wind_mean[MEAN_SPEED]) > 0.0
+        if twin and (windy or gust_mps > 0.0):
             from sim.delta.line_hover import plan_line_in_hover, wingborne_holds_gusts
             from sim.delta.line_wind import plan_line_in_wind
 
             if not wingborne_holds_gusts(p, float(mission.top_speed_mps), gust_mps):
-                return plan_line_in_hover(p, mission, feedback, wind_mean, gust_mps)
-
-            return plan_line_in_wind(p, mission, feedback, wind_mean)
+                mean = calm_mean() if wind_mean is None else wind_mean
+                return plan_line_in_hover(p, mission, feedback, mean, gust_mps)
+            if windy:
+                return plan_line_in_wind(p, mission, feedback, wind_mean)
         return wingborne_plan(p, wingborne_reference(p, mission), feedback)
     if isinstance(mission, LineMission):
         ref = mission_reference(p, mission)

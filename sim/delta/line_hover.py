@@ -44,6 +44,7 @@ from numpy.typing import NDArray
 
 from missions.compile import GROUND_IDLE_S, LANDED_S
 from missions.schema import LineMission
+from sim.delta import closed_loop as cl
 from sim.delta.params import DeltaParams
 from sim.delta.plan import CONTROL_RATE_HZ, DeltaPlan
 from sim.delta.trim import stall_speed
@@ -73,6 +74,27 @@ A = NDArray[np.float64]
 LINE_HOVER_MPS: Final = 1.0
 """Top speed of the hover-mode line, m/s (module docstring: the normal air a gust along the
 mean wind brings grows with the crosswind move's speed)."""
+
+
+WEATHERVANE_GAIN_PER_S: Final = 1.0
+"""Gain of the in-flight weathervane on the measured air (1/s: the span follows the air's
+direction with a 1 s time constant, rate-limited to
+:data:`sim.delta.closed_loop.WV_RATE_RADPS`; module docstring)."""
+WEATHERVANE_MIN_HEIGHT_M: Final = 1.0
+"""Reference height above the rest height below which the weathervane holds, m (on and
+near the ground a roll about the nose would turn the feet on the ground)."""
+
+
+def weathervane_gains(height_m: A, phase: NDArray[np.int64], rest_height_m: float) -> A:
+    """Per-row weathervane gain (1/s, ``R_WV`` of :mod:`sim.delta.closed_loop`):
+    :data:`WEATHERVANE_GAIN_PER_S` where the reference is airborne (not ground or landed,
+    at least :data:`WEATHERVANE_MIN_HEIGHT_M` above ``rest_height_m``), else 0 (held)."""
+    air = (
+        (phase != PHASE_GROUND)
+        & (phase != PHASE_LANDED)
+        & (np.asarray(height_m) >= rest_height_m + WEATHERVANE_MIN_HEIGHT_M)
+    )
+    return np.where(air, WEATHERVANE_GAIN_PER_S, 0.0)
 
 
 def stall_margin_mps(p: DeltaParams, cruise_mps: float) -> float:
@@ -124,6 +146,8 @@ def plan_line_in_hover(
     else:
         phi = edge_on_profile(w, pc.V, edge_on_phi(w[0], chi), dt)
     rows, a_I, phase, x_first = hover_block(p, pc.P, pc.V, pc.Acc, phi, pc.phase, feedback, w)
+    if feedback:
+        rows[:, cl.R_WV] = weathervane_gains(-pc.P[:, 2], pc.phase, env.rest_height_m)
     t = np.arange(rows.shape[0], dtype=np.float64) * dt
     return DeltaPlan(
         t, rows, at_rest(x_first), a_I, phase, "mission",
