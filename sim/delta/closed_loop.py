@@ -19,7 +19,8 @@ Controller (per control step k, reading row k of the precomputed reference ``ref
    the vehicle meets ``a = w_hat - v`` (the wind estimate minus the velocity) in the turned
    reference axes, the span y_B and normal z_B components ``a_y, a_z`` give the angle off
    edge-on ``e = atan(a_z / a_y)`` (the nearer of the two edge-on headings; turning by
-   ``e`` makes ``a_z = 0``), and the rate of ``d`` follows
+   ``e`` makes ``a_z = 0``; a turn under way keeps its direction near the fold,
+   :data:`WV_HYSTERESIS_RAD`), and the rate of ``d`` follows
    ``clip(R_WV w_q e, +-WV_RATE_RADPS)`` (a first-order follower of gain ``R_WV`` 1/s,
    weighted by the dynamic pressure of the air across the nose,
    ``w_q = min(1, |a|^2 / WV_FULL_AIR_MPS^2)``) with at most :data:`WV_ACCEL_RADPS2` of
@@ -120,6 +121,10 @@ WV_TAU_S = 0.5
 WV_MIN_AIR_MPS = 0.3
 """Air slower than this across the nose (span and normal plane) brings the weathervane's
 rate to zero, m/s (:data:`sim.delta.turbine.EDGE_MIN_AIR_MPS`)."""
+WV_HYSTERESIS_RAD = math.pi / 4
+"""A turn under way keeps its direction while the other edge-on heading is less than this
+farther (rad): air straight on the belly has both at +-pi/2, and choosing by the sign of a
+vanishing span component flipped the turn every few steps (no progress, crash)."""
 WV_FULL_AIR_MPS = 2.0
 """Air speed across the nose from which the weathervane has its full gain, m/s; below it
 the gain falls with the dynamic pressure, ``(|a| / WV_FULL_AIR_MPS)^2`` (the face load it
@@ -220,6 +225,10 @@ def weathervane(Rr, gain: float, cs, v_N, wind_N, dt: float):
                 err -= math.pi
             elif err <= -0.5 * math.pi:
                 err += math.pi
+            # air near the belly normal: keep turning the way the turn already goes
+            other = err - math.pi if err > 0.0 else err + math.pi
+            if rate * err < 0.0 and abs(other) < abs(err) + WV_HYSTERESIS_RAD:
+                err = other
             w_q = min(1.0, a_sq / (WV_FULL_AIR_MPS * WV_FULL_AIR_MPS))
             target = max(-WV_RATE_RADPS, min(WV_RATE_RADPS, gain * w_q * err))
     step = WV_ACCEL_RADPS2 * dt

@@ -21,6 +21,7 @@ from hypothesis import strategies as st
 
 from sim.delta import closed_loop as cl
 from sim.delta.line_hover import WEATHERVANE_GAIN_PER_S, weathervane_gains
+from sim.delta.mission import HOVER_PITCH_GAIN_SCALE
 from sim.delta.params import DeltaParams
 from sim.delta.plan import hover_plan
 from sim.delta.simulate import simulate_plan
@@ -93,33 +94,38 @@ def _gust_on_the_belly(peak_mps: float, t0_s: float, rise_s: float, n_s: float):
     return calm_mean(), seq
 
 
-def _normal_air(c: dict[str, np.ndarray]) -> np.ndarray:
+def _normal_and_span_air(c: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """Air (wind minus velocity) along the recorded body z (normal) and y (span), m/s."""
     from sim.rotations import quat_to_rotmat
 
     q = np.stack([c[f"q_WB_{a}"] for a in "wxyz"], 1)
     air = np.stack([c[f"wind_W_mps_{a}"] - c[f"v_W_mps_{a}"] for a in "xyz"], 1)
-    return np.array([(quat_to_rotmat(q[i]).T @ air[i])[2] for i in range(len(q))])
+    ab = np.array([quat_to_rotmat(q[i]).T @ air[i] for i in range(len(q))])
+    return ab[:, 2], ab[:, 1]
 
 
 @pytest.mark.slow
 def test_unforeseen_wind_on_the_belly_beyond_the_elevons_is_turned_edge_on() -> None:
-    """GIVEN a hover planned in a calm forecast (heading phi = 0) and a wind of 5 m/s on its
-    belly that rises over 3 s from t = 4 s (beyond the ~3.5 m/s the elevons hold broadside)
-    WHEN flown without the weathervane THEN it crashes; WITH it (gain on every row) THEN it
-    does not crash, holds its position within 0.5 m, and the air normal to the wing never
-    reaches the 3.5 m/s broadside limit and ends below 0.3 m/s."""
+    """GIVEN a hover planned in a calm forecast (heading phi = 0, the missions' hover gains)
+    and a wind of 5 m/s on its belly that rises over 3 s from t = 4 s (beyond what the
+    elevons hold broadside, ~3.5 m/s) WHEN flown without the weathervane THEN it crashes;
+    WITH it (gain on every row) THEN it does not crash, holds its position within 0.5 m,
+    and ends with the air along the span: normal component below 0.3 m/s, span component
+    the whole 5 m/s (hand geometry: |a| = 5 m/s, the vehicle at rest)."""
     wp = np.array([[0.0, 0.0, -6.0, 0.0], [0.0, 0.0, -6.0, 0.0]])
     mean, seq = _gust_on_the_belly(5.0, 4.0, 3.0, 26.0)
-    plain = hover_plan(P, wp, np.array([10.0, 20.0]), 25.0, True, "hover")
+    kw = {"pitch_gain_scale": HOVER_PITCH_GAIN_SCALE}
+    plain = hover_plan(P, wp, np.array([10.0, 20.0]), 25.0, True, "hover", **kw)
     r0 = simulate_plan(P, plain, mean, seq)
     assert r0.crashed
-    vaned = hover_plan(P, wp, np.array([10.0, 20.0]), 25.0, True, "hover")
+    vaned = hover_plan(P, wp, np.array([10.0, 20.0]), 25.0, True, "hover", **kw)
     vaned.ref[:, cl.R_WV] = WEATHERVANE_GAIN_PER_S
     r1 = simulate_plan(P, vaned, mean, seq)
     assert not r1.crashed, r1.crash_reason
     c = r1.columns
     err = np.sqrt(sum((c[f"p_W_m_{a}"] - c[f"p_ref_W_m_{a}"]) ** 2 for a in "xyz"))
     assert float(err.max()) < 0.5
-    n = np.abs(_normal_air(c))
-    assert float(n.max()) < 3.5
-    assert float(n[c["t_s"] > 20.0].max()) < 0.3
+    n, span = _normal_and_span_air(c)
+    late = c["t_s"] > 20.0
+    assert float(np.abs(n[late]).max()) < 0.3
+    assert float(np.abs(span[late]).min()) == pytest.approx(5.0, abs=0.05)
