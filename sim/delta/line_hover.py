@@ -23,7 +23,17 @@ y, z, phi) in the forecast mean wind, as the turbine inspection's hover work
 :data:`sim.delta.turbine.DRIFT_ACCEL_MPS2`, hover, the move back, hover, landing; the span
 kept along the air the vehicle meets, ``w - V`` (:func:`sim.delta.turbine.edge_on_profile`),
 the hover's strong direction (a broadside wind is what the elevons cannot hold,
-docs/delta-model.md "Wind" item 1).
+docs/delta-model.md "Wind" item 1). A forecast of turbulence without a mean wind (``light``)
+is a gust forecast too: the line is then planned with the span along its course (the air
+of the move).
+
+In flight. The plan knows only the mean; a gust 45-50 deg off the mean wind brought 3.8 m/s
+onto the wing face (paper-outdoor seeds 14, 37, 47 of 100). The rows of the airborne
+reference carry the weathervane gain :data:`WEATHERVANE_GAIN_PER_S`
+(:func:`weathervane_gains`, column ``R_WV``), so the closed loop turns the span toward the
+air the vehicle *measures*, rate- and acceleration-limited
+(:func:`sim.delta.closed_loop.weathervane`, module docstring item 5); on and near the ground
+it holds.
 
 Why slower than the 2 m/s hover repositioning. The span follows the *mean* air ``w - V``; a
 gust ``g`` along the mean wind ``w`` (the scenarios draw them around it) turns the air the
@@ -139,10 +149,10 @@ def plan_line_in_hover(
     pc = piece_from_reference(ref)
     w = wind_NED(wind_mean, pc.P)
     chi = math.radians(90.0 - m.heading_deg)  # NED course of the line
-    if w is None:
+    if w is None:  # turbulence without a mean wind: the span along the course
         w = np.zeros_like(pc.P)
-        phi = np.stack([np.full(pc.P.shape[0], -chi), np.zeros(pc.P.shape[0]),
-                        np.zeros(pc.P.shape[0])])  # fmt: skip
+        along = np.array([math.cos(chi), math.sin(chi), 0.0])
+        phi = edge_on_profile(w, pc.V, edge_on_phi(along, chi), dt)
     else:
         phi = edge_on_profile(w, pc.V, edge_on_phi(w[0], chi), dt)
     rows, a_I, phase, x_first = hover_block(p, pc.P, pc.V, pc.Acc, phi, pc.phase, feedback, w)

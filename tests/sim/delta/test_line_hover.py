@@ -157,3 +157,71 @@ def test_calm_line_plan_has_no_notes() -> None:
 
     assert plan_notes({"wingborne": True}) == ()
     assert plan_notes({"hover_mode_line": False}) == ()
+
+
+def test_gust_forecast_of_light_is_the_hand_number_and_picks_hover_mode() -> None:
+    """GIVEN light (MIL-F-8785C W20 = 15 kt, turbulence only, no mean wind) at 10 m WHEN
+    forecast THEN dV = 3 sigma_u = 3 x 0.1 W20 / (0.177 + 0.000823 h)^0.4 = 4.37 m/s, above
+    the 10 m/s cruise's 0.65 m/s margin: the line is not wing-borne."""
+    from sim.delta.line_hover import wingborne_holds_gusts
+    from sim.delta.params import DeltaParams
+
+    h_ft = 10.0 / 0.3048
+    sigma_u = 0.1 * 15.0 * KT_MPS / (0.177 + 0.000823 * h_ft) ** 0.4
+    got = gust_forecast_mps(load_scenario("light"), 10.0, 10.0)
+    assert got == pytest.approx(3.0 * sigma_u, rel=1e-6)
+    assert got == pytest.approx(4.372, abs=1e-3)
+    assert not wingborne_holds_gusts(DeltaParams(), 10.0, got)
+
+
+@pytest.mark.slow
+def test_line_in_light_turbulence_is_planned_in_hover_mode_along_the_line() -> None:
+    """GIVEN line.json in light (no mean wind: the old rule looked only at a mean wind and
+    flew the calm wing-borne line, 10/10 crashes at 14-20 s in the first transition, cruise
+    and flare) WHEN planned for the twin THEN it is the hover-mode line, the span along the
+    line's course (belly north: the line runs east, no forecast air to turn to), the
+    weathervane on where the reference is airborne."""
+    from sim.airframes.registry import get_airframe
+
+    plan = get_airframe("delta").plan(_line(), load_scenario("light"), controller="twin").native
+    assert plan.info["hover_mode_line"] is True
+    R = plan.ref
+    Rbo = R[:, cl.R_RBO : cl.R_RBO + 9].reshape(-1, 3, 3)
+    h = -R[:, cl.R_P + 2]
+    high = h > 2.0
+    z_B = Rbo[high][:, :, 2]
+    assert np.abs(z_B[:, 1]).max() < 0.1  # belly normal has no east (course) component
+    assert (R[high, cl.R_WV] > 0.0).all()
+    assert (R[h < 0.5, cl.R_WV] == 0.0).all()
+
+
+@pytest.mark.slow
+def test_line_in_light_turbulence_flies_where_the_wing_borne_crashed() -> None:
+    """GIVEN line.json in light, seed 1 (wing-borne: crash at 15.2 s; hover mode with a
+    weathervane that stepped its rate: elevons saturated, crash at 99.3 s) WHEN flown with
+    the twin THEN it does not crash and lands within 0.5 m of its start."""
+    from sim.flight import fly
+
+    f = fly(_line(), "delta", seed=1, wind=load_scenario("light"))
+    assert not f.metrics["crashed"], f.metrics.get("crash_reason")
+    c = f.result.columns
+    assert float(np.hypot(c["p_W_m_x"][-1], c["p_W_m_y"][-1])) < 0.5
+
+
+@pytest.mark.slow
+def test_gust_off_the_mean_wind_is_met_edge_on() -> None:
+    """GIVEN line.json in paper-outdoor, seed 14 (a gust toward ~45 deg, 49 deg off the
+    planned edge-on direction: 3.8 m/s of air on the wing face and a crash at 28.3 s with
+    the span held along the mean air) WHEN flown with the twin THEN it does not crash and
+    the air normal to the wing stays below the ~3.5 m/s the elevons hold broadside
+    (docs/delta-model.md "Wind" item 1)."""
+    from sim.flight import fly
+    from sim.rotations import quat_to_rotmat
+
+    f = fly(_line(), "delta", seed=14, wind=load_scenario("paper-outdoor"))
+    assert not f.metrics["crashed"], f.metrics.get("crash_reason")
+    c = f.result.columns
+    q = np.stack([c[f"q_WB_{a}"] for a in "wxyz"], 1)
+    air = np.stack([c[f"wind_W_mps_{a}"] - c[f"v_W_mps_{a}"] for a in "xyz"], 1)
+    normal = np.array([(quat_to_rotmat(q[i]).T @ air[i])[2] for i in range(len(q))])
+    assert float(np.abs(normal).max()) < 3.5
