@@ -25,7 +25,8 @@ kept along the air the vehicle meets, ``w - V`` (:func:`sim.delta.turbine.edge_o
 the hover's strong direction (a broadside wind is what the elevons cannot hold,
 docs/delta-model.md "Wind" item 1). A forecast of turbulence without a mean wind (``light``)
 is a gust forecast too: the line is then planned with the span along its course (the air
-of the move).
+of the move, both ways: one constant heading; ``edge_on_profile`` would flip the wing by
+pi where the air of the move reverses at the far end, 10/10 crashes at ~80 s in light).
 
 In flight. The plan knows only the mean; a gust 45-50 deg off the mean wind brought 3.8 m/s
 onto the wing face (paper-outdoor seeds 14, 37, 47 of 100). The rows of the airborne
@@ -149,10 +150,11 @@ def plan_line_in_hover(
     pc = piece_from_reference(ref)
     w = wind_NED(wind_mean, pc.P)
     chi = math.radians(90.0 - m.heading_deg)  # NED course of the line
-    if w is None:  # turbulence without a mean wind: the span along the course
+    if w is None:  # turbulence without a mean wind: the span along the (straight) course
         w = np.zeros_like(pc.P)
+        n = pc.P.shape[0]
         along = np.array([math.cos(chi), math.sin(chi), 0.0])
-        phi = edge_on_profile(w, pc.V, edge_on_phi(along, chi), dt)
+        phi = np.stack([np.full(n, edge_on_phi(along, chi)), np.zeros(n), np.zeros(n)])
     else:
         phi = edge_on_profile(w, pc.V, edge_on_phi(w[0], chi), dt)
     rows, a_I, phase, x_first = hover_block(p, pc.P, pc.V, pc.Acc, phi, pc.phase, feedback, w)
