@@ -105,7 +105,7 @@ def build_plan(
             if not wingborne_holds_gusts(p, float(mission.top_speed_mps), gust_mps):
                 mean = calm_mean() if wind_mean is None else wind_mean
                 return plan_line_in_hover(p, mission, feedback, mean, gust_mps)
-            if windy:
+            if wind_mean is not None and windy:
                 return plan_line_in_wind(p, mission, feedback, wind_mean)
         return wingborne_plan(p, wingborne_reference(p, mission), feedback)
     if isinstance(mission, LineMission):
