@@ -17,6 +17,9 @@ chosen from the **mean** wind of the scenario (known before the flight, like a f
 the wing normal z_B = (cos phi, -sin phi, 0) in NED is put perpendicular to the wind at
 the middle of the planned phi sweep, ``d = a_w + pi/2 + phi_mid + k pi`` with ``a_w`` the
 wind's azimuth (from north toward east), the ``k`` giving the smallest ``abs(d)``.
+
+This is the plan-time turn on the forecast mean; the hover-mode line's turn in flight, on
+the air the vehicle meets, is :func:`sim.delta.closed_loop.weathervane`.
 """
 
 from __future__ import annotations
