@@ -23,7 +23,18 @@ y, z, phi) in the forecast mean wind, as the turbine inspection's hover work
 :data:`sim.delta.turbine.DRIFT_ACCEL_MPS2`, hover, the move back, hover, landing; the span
 kept along the air the vehicle meets, ``w - V`` (:func:`sim.delta.turbine.edge_on_profile`),
 the hover's strong direction (a broadside wind is what the elevons cannot hold,
-docs/delta-model.md "Wind" item 1).
+docs/delta-model.md "Wind" item 1). A forecast of turbulence without a mean wind (``light``)
+is a gust forecast too: the line is then planned with the span along its course (the air
+of the move, both ways: one constant heading; ``edge_on_profile`` would flip the wing by
+pi where the air of the move reverses at the far end, 10/10 crashes at ~80 s in light).
+
+In flight. The plan knows only the mean; a gust 45-50 deg off the mean wind brought 3.8 m/s
+onto the wing face (paper-outdoor seeds 14, 37, 47 of 100). The rows of the airborne
+reference carry the weathervane gain :data:`WEATHERVANE_GAIN_PER_S`
+(:func:`weathervane_gains`, column ``R_WV``), so the closed loop turns the span toward the
+air the vehicle *measures*, rate- and acceleration-limited
+(:func:`sim.delta.closed_loop.weathervane`, module docstring item 5); on and near the ground
+it holds.
 
 Why slower than the 2 m/s hover repositioning. The span follows the *mean* air ``w - V``; a
 gust ``g`` along the mean wind ``w`` (the scenarios draw them around it) turns the air the
@@ -44,6 +55,7 @@ from numpy.typing import NDArray
 
 from missions.compile import GROUND_IDLE_S, LANDED_S
 from missions.schema import LineMission
+from sim.delta import closed_loop as cl
 from sim.delta.params import DeltaParams
 from sim.delta.plan import CONTROL_RATE_HZ, DeltaPlan
 from sim.delta.trim import stall_speed
@@ -73,6 +85,27 @@ A = NDArray[np.float64]
 LINE_HOVER_MPS: Final = 1.0
 """Top speed of the hover-mode line, m/s (module docstring: the normal air a gust along the
 mean wind brings grows with the crosswind move's speed)."""
+
+
+WEATHERVANE_GAIN_PER_S: Final = 1.0
+"""Gain of the in-flight weathervane on the measured air (1/s: the span follows the air's
+direction with a 1 s time constant, rate-limited to
+:data:`sim.delta.closed_loop.WV_RATE_RADPS`; module docstring)."""
+WEATHERVANE_MIN_HEIGHT_M: Final = 1.0
+"""Reference height above the rest height below which the weathervane holds, m (on and
+near the ground a roll about the nose would turn the feet on the ground)."""
+
+
+def weathervane_gains(height_m: A, phase: NDArray[np.int64], rest_height_m: float) -> A:
+    """Per-row weathervane gain (1/s, ``R_WV`` of :mod:`sim.delta.closed_loop`):
+    :data:`WEATHERVANE_GAIN_PER_S` where the reference is airborne (not ground or landed,
+    at least :data:`WEATHERVANE_MIN_HEIGHT_M` above ``rest_height_m``), else 0 (held)."""
+    air = (
+        (phase != PHASE_GROUND)
+        & (phase != PHASE_LANDED)
+        & (np.asarray(height_m) >= rest_height_m + WEATHERVANE_MIN_HEIGHT_M)
+    )
+    return np.where(air, WEATHERVANE_GAIN_PER_S, 0.0)
 
 
 def stall_margin_mps(p: DeltaParams, cruise_mps: float) -> float:
@@ -117,13 +150,16 @@ def plan_line_in_hover(
     pc = piece_from_reference(ref)
     w = wind_NED(wind_mean, pc.P)
     chi = math.radians(90.0 - m.heading_deg)  # NED course of the line
-    if w is None:
+    if w is None:  # turbulence without a mean wind: the span along the (straight) course
         w = np.zeros_like(pc.P)
-        phi = np.stack([np.full(pc.P.shape[0], -chi), np.zeros(pc.P.shape[0]),
-                        np.zeros(pc.P.shape[0])])  # fmt: skip
+        n = pc.P.shape[0]
+        along = np.array([math.cos(chi), math.sin(chi), 0.0])
+        phi = np.stack([np.full(n, edge_on_phi(along, chi)), np.zeros(n), np.zeros(n)])
     else:
         phi = edge_on_profile(w, pc.V, edge_on_phi(w[0], chi), dt)
     rows, a_I, phase, x_first = hover_block(p, pc.P, pc.V, pc.Acc, phi, pc.phase, feedback, w)
+    if feedback:
+        rows[:, cl.R_WV] = weathervane_gains(-pc.P[:, 2], pc.phase, env.rest_height_m)
     t = np.arange(rows.shape[0], dtype=np.float64) * dt
     return DeltaPlan(
         t, rows, at_rest(x_first), a_I, phase, "mission",
