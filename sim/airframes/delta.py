@@ -9,7 +9,7 @@ air-relative to the forecast mean wind); the session is
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -25,9 +25,11 @@ from sim.airframes.base import (
 from sim.annular.simulate import FlightOptions, FlightResult
 from sim.delta import params as delta_params
 from sim.delta.params import DeltaParams
-from sim.delta.session import DeltaSession
-from sim.delta.simulate import EXTRA_GROUPS
 from sim.recording.schema import ColumnGroup
+
+if TYPE_CHECKING:  # the session and its planner (scipy.linalg, scipy.optimize: ~0.8 s of
+    # imports) load on the delta wing's first flight, not with the registry
+    from sim.delta.session import DeltaSession
 
 MISSION_KINDS: tuple[str, ...] = (
     "line", "turbine_inspection", "hover_climb", "hover_roll", "level_speed_change",
@@ -119,17 +121,22 @@ class DeltaAirframe(ParamsBackedAirframe[DeltaParams]):
     ) -> DeltaSession:
         """The plan's session (deterministic: ``rng`` is not drawn from; the aeroelastic
         noise, allocation and estimator options are the annular wing's)."""
+        from sim.delta.session import DeltaSession
+
         return DeltaSession(
             self._params, plan.native, options.wind, options.record_rate_hz, PHYSICS_RATE_HZ
         )
 
     def column_groups(self, options: FlightOptions) -> tuple[ColumnGroup, ...]:
         """Elevons (applied and feedforward), propeller commands, saturation flag."""
+        from sim.delta.simulate import EXTRA_GROUPS
+
         return EXTRA_GROUPS
 
     def warm_up(self) -> None:
         """A 0.1 s hover plan (Sec. 3.4 flatness, Sec. 5.1.2 design), 10 steps, one row."""
         from sim.delta.plan import hover_plan
+        from sim.delta.session import DeltaSession
 
         wp = np.array([[0.0, 0.0, -4.0, 0.0], [0.0, 0.0, -4.0, 0.0]])
         plan = hover_plan(self._params, wp, np.array([0.0, 0.1]), 0.1, True, "hover")

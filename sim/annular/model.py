@@ -168,15 +168,40 @@ def pack(p: AnnularParams, effects: np.ndarray | None = None) -> Model:
         G_inv=np.ascontiguousarray(np.linalg.inv(G)),
         fx_on=bool(np.any(fx != 0.0)), fx=fx,
     )  # fmt: skip
+    hov_tilt_tab, clear_low_tab = parameter_tables(p, model)
+    return model._replace(hov_tilt_tab=hov_tilt_tab, clear_low_tab=clear_low_tab)
+
+
+_TABLES: dict[int, tuple[AnnularParams, np.ndarray, np.ndarray]] = {}
+"""id(params) -> (params, hover tilt table, ground clearance table): the tables of the
+last few parameter objects :func:`pack` saw (the entry holds its object, so the id is not
+reused while it is kept)."""
+N_TABLES_KEPT = 8
+"""Parameter objects whose tables :func:`parameter_tables` keeps (oldest dropped first)."""
+
+
+def parameter_tables(p: AnnularParams, model: Model) -> tuple[np.ndarray, np.ndarray]:
+    """The steady-hover tilt table and the ground-clearance table of ``p`` (rad, m),
+    computed once per (frozen) parameter object: they depend only on the parameters, not on
+    the plant effects or the flight (``model`` is the packed ``p``, used on a miss).
+
+    The two arrays are shared by every :class:`Model` packed from ``p``; the kernels only
+    read them. A campaign worker used to rebuild them for each flight (~2 ms of its ~10 ms
+    set-up)."""
+    hit = _TABLES.get(id(p))
+    if hit is not None and hit[0] is p:
+        return hit[1], hit[2]
     from sim.annular.gust import (  # local: gust's kernels take a Model
         ground_clearance_low_table,
         hover_trim_tilt_table,
     )
 
-    return model._replace(
-        hov_tilt_tab=hover_trim_tilt_table(model),
-        clear_low_tab=ground_clearance_low_table(model.contact_pts),
-    )
+    hov = hover_trim_tilt_table(model)
+    low = ground_clearance_low_table(model.contact_pts)
+    while len(_TABLES) >= N_TABLES_KEPT:
+        _TABLES.pop(next(iter(_TABLES)))
+    _TABLES[id(p)] = (p, hov, low)
+    return hov, low
 
 
 CONTROLLER_PAPER = 0

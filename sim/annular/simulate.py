@@ -318,8 +318,12 @@ class AnnularSession:
         return {name: float(v) for name, v in zip(self.column_names, row, strict=True)}
 
     def result(self) -> FlightResult:
-        rec = self.rows(0)
-        cols = {name: rec[:, j].copy() for j, name in enumerate(self.column_names)}
+        # one transposed copy: each column is a contiguous row of it (one copy per column
+        # cost ~70 strided copies per flight)
+        n = self.rows_recorded
+        rec = np.hstack([self.rec[:n], self.est.rec[:n]]) if self.est.on else self.rec[:n]
+        rec_T = np.ascontiguousarray(rec.T)
+        cols = dict(zip(self.column_names, rec_T, strict=True))
         return FlightResult(
             columns=cols,
             crashed=self.crashed,

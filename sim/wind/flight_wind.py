@@ -38,12 +38,14 @@ def conditions_from_reference(
     speed = np.linalg.norm(v, axis=1)
     k = int(np.argmax(speed)) if len(speed) else 0
     heading = math.atan2(float(v[k, 1]), float(v[k, 0])) if len(speed) and speed[k] > 0 else 0.0
-    phase = np.asarray(ref.phase)
-    starts: dict[str, float] = {}
-    for code, name in ref.phase_names.items():
-        idx = np.flatnonzero(phase == code)
-        if idx.size:
-            starts[name] = float(idx[0]) / ref.rate_hz
+    # first sample of each phase code, in one pass (a search per phase name cost ~1 ms)
+    codes, first = np.unique(np.asarray(ref.phase), return_index=True)
+    first_of = dict(zip(codes.tolist(), first.tolist(), strict=True))
+    starts: dict[str, float] = {
+        name: float(first_of[code]) / ref.rate_hz
+        for code, name in ref.phase_names.items()
+        if code in first_of
+    }
     return FlightConditions(
         altitude_m=altitude_m,
         airspeed_mps=float(speed.max()) if len(speed) else 0.0,
