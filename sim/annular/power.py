@@ -21,7 +21,6 @@ from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from sim.annular.dynamics import N_BASE, derivative
 from sim.annular.model import pack
@@ -86,7 +85,13 @@ def _holding_voltages(p: AnnularParams, M, x: np.ndarray) -> tuple[np.ndarray, n
 
 
 def solve_trim(p: AnnularParams, speed_mps: float) -> Trim:
-    """Steady level flight at ``speed_mps`` (0 for hover) of the plant model."""
+    """Steady level flight at ``speed_mps`` (0 for hover) of the plant model.
+
+    ``scipy.optimize`` is imported here: the annular wing's parameters call this only when
+    their calibration is not in the memo directory, so a campaign worker does not import it
+    (~0.4 s)."""
+    from scipy.optimize import least_squares
+
     M = pack(p)
     n = p.n_rotors
     om_h = math.sqrt(p.mass_kg * p.g_mps2 / (n * p.rotor.c_PT_0 * M.k_rot * p.rotor_radius_m**2))

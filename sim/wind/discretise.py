@@ -11,6 +11,10 @@ stationary covariance ``P = Ad P Ad^T + Qd`` equals the continuous ``A P + P A^T
 For stiff filters (``max|eig(A)| h > 10``, e.g. the fastest Kaimal terms at a coarse step)
 the same exact pair is computed as ``Ad = exp(A h)``, ``Qd = P - Ad P Ad^T``
 (:func:`lyapunov_form`), because Van Loan's block exponential overflows there.
+
+``scipy.linalg`` is imported by the functions that use it, not with the module: a filter
+already discretised by an earlier process is read from the memo directory
+(:mod:`sim.memo`), so a campaign's workers fly without importing it (~0.3 s).
 """
 
 from __future__ import annotations
@@ -18,8 +22,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import expm, solve_continuous_lyapunov, solve_discrete_lyapunov
 
+from sim.memo import memoized
 from sim.wind.forms import NOISE_INTENSITY, StateSpace
 
 
@@ -64,6 +68,8 @@ class DiscreteFilter:
 
 def van_loan(A: np.ndarray, Qc: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
     """``(Ad, Qd)`` of ``x' = A x + noise(Qc)`` over a step ``h`` (s); see module docstring."""
+    from scipy.linalg import expm
+
     n = A.shape[0]
     M = np.zeros((2 * n, 2 * n))
     M[:n, :n] = -A
@@ -83,7 +89,9 @@ def discretise(ss: StateSpace, dt_s: float) -> DiscreteFilter:
     """Exact discretisation of ``ss`` (noise intensity :data:`NOISE_INTENSITY`) at ``dt_s``.
 
     Results are memoised on the exact bytes of (A, B, C, dt): a campaign's thousands of
-    flights share one filter (a pure cache; it never changes a result)."""
+    flights share one filter (a pure cache; it never changes a result), and in the memo
+    directory (:func:`sim.memo.memoized`: the pickled arrays, bit for bit), so a new
+    process reads it instead of importing ``scipy.linalg`` and solving again."""
     if not dt_s > 0.0:
         raise ValueError("dt_s must be > 0")
     key = (
@@ -105,6 +113,8 @@ def lyapunov_form(A: np.ndarray, Qc: np.ndarray, h: float) -> tuple[np.ndarray, 
     The same exact result as :func:`van_loan` for a stable ``A`` (stationarity of the
     sampled process), and safe for stiff systems with ``|lambda| h >> 1`` where Van Loan's
     block exponential (which contains ``exp(-A h)``) overflows."""
+    from scipy.linalg import expm, solve_continuous_lyapunov
+
     Ad = expm(A * h)
     P = solve_continuous_lyapunov(A, -Qc)
     Qd = P - Ad @ P @ Ad.T
@@ -115,7 +125,10 @@ VAN_LOAN_MAX_STIFFNESS = 10.0
 """Largest ``max|eig(A)| h`` for which Van Loan's exponential is used."""
 
 
+@memoized
 def _discretise(ss: StateSpace, dt_s: float) -> DiscreteFilter:
+    from scipy.linalg import solve_discrete_lyapunov
+
     Qc = NOISE_INTENSITY * ss.B @ ss.B.T
     if np.max(np.abs(np.linalg.eigvals(ss.A))) * dt_s <= VAN_LOAN_MAX_STIFFNESS:
         Ad, Qd = van_loan(ss.A, Qc, dt_s)

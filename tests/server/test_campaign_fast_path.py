@@ -202,3 +202,82 @@ def test_process_start_is_before_now_and_after_the_boot():
     # this test process has run at least its imports, and less than since boot
     age = time.perf_counter() - t
     assert 0.0 < age < time.clock_gettime(time.CLOCK_BOOTTIME)
+
+
+FRESH_FLIGHT = """
+import sys
+import numpy as np
+from missions.scenarios import load_scenario
+from missions.schema import LineMission
+from sim.flight import fly
+line = LineMission(kind="line", name="short", length_m=10.0, altitude_m=3.0, hover_s=0.5)
+f = fly(line, "white", seed=7, wind=load_scenario("paper-outdoor"))
+np.savez(sys.argv[1], **f.result.columns)
+"""
+
+
+@pytest.mark.slow
+def test_a_flight_in_a_warm_worker_is_bit_identical_to_one_in_a_fresh_process(tmp_path):
+    # GIVEN a process whose caches are warm: the parameters' tables, the discretised
+    # turbulence filter (memory and memo directory) and the prepared plan, used by seed 3
+    from missions.schema import LineMission
+    from sim.flight import fly, prepare
+
+    line = LineMission(kind="line", name="short", length_m=10.0, altitude_m=3.0, hover_s=0.5)
+    wind = load_scenario("paper-outdoor")
+    prep = prepare(line, "white", wind)
+    fly(line, "white", seed=3, wind=wind, prepared=prep)
+    warm = fly(line, "white", seed=7, wind=wind, prepared=prep)
+    # WHEN seed 7 is flown in a fresh process with every cache cold and no memo directory
+    out = tmp_path / "fresh.npz"
+    env = {**os.environ, "TWIN_MEMO": "0"}
+    subprocess.run([sys.executable, "-c", FRESH_FLIGHT, str(out)], check=True, env=env)
+    fresh = np.load(out)
+    # THEN every recorded column is the same, bit for bit
+    assert sorted(fresh.files) == sorted(warm.result.columns)
+    for k in fresh.files:
+        assert fresh[k].tobytes() == np.ascontiguousarray(warm.result.columns[k]).tobytes(), k
+
+
+def test_the_workers_import_of_the_twin_leaves_out_the_delta_planner_and_scipy_solvers():
+    # GIVEN a fresh process importing what a campaign worker imports (its forkserver preload)
+    code = (
+        "import json, sys\n"
+        "import sim.flight, server.campaign.worker\n"
+        "print(json.dumps(sorted(m for m in ('scipy.linalg', 'scipy.optimize', 'sim.delta.plan')"
+        " if m in sys.modules)))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    # THEN none of the modules only other airframes or a cold cache need is loaded
+    assert json.loads(out.stdout.strip().splitlines()[-1]) == []
+
+
+@pytest.mark.slow
+def test_workers_started_ahead_are_the_pool_the_campaign_flies_on():
+    # GIVEN the local workers started before any backend exists (what twin campaign does)
+    import multiprocessing as mp
+    import time
+
+    from server.campaign.backends import LocalBackend, start_local_workers
+    from server.campaign.worker import ROW_METRICS, run_flight
+
+    before = {p.pid for p in mp.active_children()}
+    start_local_workers(1)
+    deadline = time.monotonic() + 300.0  # the forkserver imports and loads kernels first
+    forked: set[int] = set()
+    while not forked and time.monotonic() < deadline:
+        forked = {p.pid for p in mp.active_children()} - before
+        time.sleep(0.05)
+    # THEN its worker is forked without a task being submitted
+    assert len(forked) >= 1
+    be = LocalBackend(1)
+    try:
+        # WHEN a campaign of one worker flies a seed
+        (task,) = _spec([2], wind="paper-outdoor").tasks()
+        (row,) = list(be.rows([task]))
+        # THEN it flew on that worker (no other process was started) and gives the row of a
+        # flight in this process
+        assert {p.pid for p in mp.active_children()} - before == forked
+        assert [row[k] for k in ROW_METRICS] == [run_flight(task)[k] for k in ROW_METRICS]
+    finally:
+        be.close()

@@ -317,3 +317,29 @@ def test_moderate_landing_after_a_gust_touches_down_slowly_and_level(seed: int) 
     assert not f.metrics["crashed"]
     assert f.result.max_impact_speed_mps < 2.5
     assert f.result.columns["p_W_m_z"][-1] < 0.2  # on the ground (rest height 0.10 m)
+
+
+def test_parameter_tables_are_made_once_per_parameter_object_and_match_the_geometry() -> None:
+    # GIVEN the white airframe's parameters, packed twice (two flights) and with effects on
+    from dataclasses import replace
+
+    from sim.effects.layout import NFX
+
+    p = white()
+    a, b = pack(p), pack(p, np.full(NFX, 0.01))
+    # THEN both flights share the tables (one computation), which depend on the geometry only
+    assert a.clear_low_tab is b.clear_low_tab and a.hov_tilt_tab is b.hov_tilt_tab
+
+    # AND the clearance table is min_j (r_z cos th - rho sin th) at 0, 1, ... 85 deg,
+    # computed here for every point and tilt at once
+    def lowest(r: np.ndarray) -> np.ndarray:
+        th = np.radians(np.arange(86.0))[:, None]
+        return np.min(r[:, 2] * np.cos(th) - np.hypot(r[:, 0], r[:, 1]) * np.sin(th), axis=1)
+
+    np.testing.assert_allclose(a.clear_low_tab, lowest(p.contact_points_B_m), rtol=0, atol=1e-15)
+    # AND a different parameter object (a wider ring) gets its own tables
+    q = replace(p, wing_diameter_m=1.0)
+    c = pack(q)
+    assert c.clear_low_tab is not a.clear_low_tab
+    np.testing.assert_allclose(c.clear_low_tab, lowest(q.contact_points_B_m), rtol=0, atol=1e-15)
+    assert c.clear_low_tab[45] < a.clear_low_tab[45]  # the wider ring reaches lower when tilted

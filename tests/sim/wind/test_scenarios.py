@@ -104,3 +104,16 @@ def test_scenario_from_a_json_file(tmp_path):
     f = tmp_path / "s.json"
     f.write_text(json.dumps({"version": 1, "name": "mine", "mean": {"speed_mps": 3}}))
     assert load_scenario(f).mean.speed_mps == 3
+
+
+def test_phase_start_times_are_the_first_sample_of_each_phase() -> None:
+    # GIVEN the line mission's reference
+    ref = compile_mission(load_mission("missions/line.json"), white().envelope)
+    cond = conditions_from_reference(ref, 10.0, 0.7, 1e-3)
+    # THEN each phase present starts at its first sample (a plain scan), none other listed
+    expected = {}
+    for k, code in enumerate(np.asarray(ref.phase).tolist()):
+        name = ref.phase_names[code]
+        expected.setdefault(name, k / ref.rate_hz)
+    assert cond.phase_start_s == expected
+    assert list(cond.phase_start_s) == [n for n in ref.phase_names.values() if n in expected]
