@@ -112,6 +112,28 @@ def test_workers_blas_is_limited_to_one_thread():
     assert after.keys() == before.keys() and set(after.values()) == {1}
 
 
+@pytest.mark.slow
+def test_the_forkserver_preload_leaves_every_openblas_it_loaded_at_one_thread():
+    # GIVEN a fresh process doing what the forkserver does before forking workers: import the
+    # twin and load the kernels (which maps scipy's OpenBLAS, numba's BLAS, into it)
+    code = (
+        "import json\n"
+        "import server.campaign.preload\n"
+        "from server.campaign.native_threads import blas_threads\n"
+        "print(json.dumps(blas_threads()))\n"
+    )
+    env = {
+        k: v for k, v in os.environ.items() if k not in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS")
+    }
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
+    assert r.returncode == 0, r.stderr
+    threads = json.loads(r.stdout.strip().splitlines()[-1])
+    if not threads:
+        pytest.skip("no OpenBLAS found in /proc/self/maps (not Linux, or another BLAS)")
+    # THEN numpy's and scipy's OpenBLAS are both there, each limited to one thread
+    assert len(threads) >= 2 and set(threads.values()) == {1}, threads
+
+
 def test_limit_blas_threads_refuses_zero():
     from server.campaign.native_threads import limit_blas_threads
 
