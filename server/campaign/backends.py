@@ -9,9 +9,6 @@ however many seeds a campaign has. ``dask`` (:class:`DaskBackend`):
 :class:`distributed.Client` connected to the scheduler address the user gives; the same
 task function runs on the cluster's workers (which need this package installed).
 
-``twin campaign`` starts the local workers before its own imports and checks
-(:func:`start_local_workers`), so they are forked and idle when the first task comes.
-
 Both yield rows in completion order, and then re-fly the worst runs for the report on the
 same, already warm, workers (:meth:`replay`); a backend that has not started (a resumed
 campaign with nothing left to fly) replays in this process.
@@ -21,7 +18,6 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import os
-import threading
 from collections.abc import Callable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from itertools import islice
@@ -65,48 +61,6 @@ def start_forkserver() -> None:
     forkserver.ensure_running()
 
 
-_STARTED: dict[int, ProcessPoolExecutor] = {}
-"""Pools started ahead by :func:`start_local_workers`, by worker count; the next
-:class:`LocalBackend` of that many workers takes its pool from here."""
-
-
-def _ready() -> int:
-    """A no-op task: makes the pool fork a worker; its process id."""
-    return os.getpid()
-
-
-def _local_pool(workers: int) -> ProcessPoolExecutor:
-    start_forkserver()
-    ctx = mp.get_context("forkserver")
-    return ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=warm_up)
-
-
-def start_local_workers(workers: int) -> None:
-    """Start the ``workers`` processes of the next local campaign now, without waiting.
-
-    ``twin campaign`` calls this first thing (before its own heavy imports and the checks of
-    its inputs): a daemon thread submits one no-op per worker, so each worker is forked as
-    soon as the forkserver has imported the twin and loaded its kernels
-    (:func:`start_forkserver`) and is idle, initialised, when the first flight is submitted
-    (the pool used to be created after the command's checks, and its workers forked then:
-    ~0.5 s before the first flight). The pool does nothing else until a
-    :class:`LocalBackend` of ``workers`` takes it; one already started is kept."""
-    if workers in _STARTED:
-        return
-    ex = _STARTED[workers] = _local_pool(workers)
-
-    def fork_all() -> None:
-        # the pool forks a worker per submitted task while none is idle; each submit
-        # waits for the forkserver's preload, hence the thread
-        try:
-            for _ in range(workers):
-                ex.submit(_ready)
-        except RuntimeError:  # shut down meanwhile (the command stopped on bad input)
-            pass
-
-    threading.Thread(target=fork_all, name="campaign-workers", daemon=True).start()
-
-
 def _in_process(tasks: list[Task]) -> Replays:
     return lambda: [replay_flight(t) for t in tasks]
 
@@ -122,12 +76,15 @@ class LocalBackend:
 
     def __init__(self, workers: int) -> None:
         self.workers = workers
-        # the pool of start_local_workers(workers) if one was started ahead
-        self._ex: ProcessPoolExecutor | None = _STARTED.pop(workers, None)
+        self._ex: ProcessPoolExecutor | None = None
 
     def _pool(self) -> ProcessPoolExecutor:
         if self._ex is None:
-            self._ex = _local_pool(self.workers)
+            start_forkserver()
+            ctx = mp.get_context("forkserver")
+            self._ex = ProcessPoolExecutor(
+                max_workers=self.workers, mp_context=ctx, initializer=warm_up
+            )
         return self._ex
 
     def rows(self, tasks: list[Task]) -> Iterator[dict[str, Any]]:

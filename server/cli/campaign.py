@@ -61,11 +61,10 @@ def register(sub: Any) -> argparse.ArgumentParser:
 def command(args: argparse.Namespace) -> int:
     """Check the input (one line and exit 2 if bad), run or resume the campaign, print the
     aggregate; Ctrl-C exits 130 with every finished run kept."""
-    if args.backend == "local" and (args.workers is None or 1 <= args.workers <= 512):
-        # the workers' imports and kernel load overlap this command's own imports and checks
-        from server.campaign.backends import default_workers, start_local_workers
+    if args.backend == "local":  # the workers' imports overlap this command's own
+        from server.campaign.backends import start_forkserver
 
-        start_local_workers(args.workers if args.workers is not None else default_workers())
+        start_forkserver()
     import sim
     from missions.compile import check_envelope
     from missions.errors import MissionError

@@ -272,34 +272,3 @@ def test_the_workers_import_of_the_twin_leaves_out_the_delta_planner_and_scipy_s
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     # THEN none of the modules only other airframes or a cold cache need is loaded
     assert json.loads(out.stdout.strip().splitlines()[-1]) == []
-
-
-@pytest.mark.slow
-def test_workers_started_ahead_are_the_pool_the_campaign_flies_on():
-    # GIVEN the local workers started before any backend exists (what twin campaign does)
-    import multiprocessing as mp
-    import time
-
-    from server.campaign.backends import LocalBackend, start_local_workers
-    from server.campaign.worker import ROW_METRICS, run_flight
-
-    before = {p.pid for p in mp.active_children()}
-    start_local_workers(1)
-    deadline = time.monotonic() + 300.0  # the forkserver imports and loads kernels first
-    forked: set[int] = set()
-    while not forked and time.monotonic() < deadline:
-        forked = {p.pid for p in mp.active_children()} - before
-        time.sleep(0.05)
-    # THEN its worker is forked without a task being submitted
-    assert len(forked) >= 1
-    be = LocalBackend(1)
-    try:
-        # WHEN a campaign of one worker flies a seed
-        (task,) = _spec([2], wind="paper-outdoor").tasks()
-        (row,) = list(be.rows([task]))
-        # THEN it flew on that worker (no other process was started) and gives the row of a
-        # flight in this process
-        assert {p.pid for p in mp.active_children()} - before == forked
-        assert [row[k] for k in ROW_METRICS] == [run_flight(task)[k] for k in ROW_METRICS]
-    finally:
-        be.close()
