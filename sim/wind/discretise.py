@@ -135,4 +135,8 @@ def _discretise(ss: StateSpace, dt_s: float) -> DiscreteFilter:
     else:
         Ad, Qd = lyapunov_form(ss.A, Qc, dt_s)
     P = solve_discrete_lyapunov(Ad, Qd)
-    return DiscreteFilter(Ad, _sqrt_psd(Qd), ss.C.copy(), _sqrt_psd(P), float(dt_s), ss.outputs)
+    # C order whether computed here or read back from the memo (a pickled non-contiguous
+    # view comes back C-ordered): one compiled specialisation of the propagation
+    return DiscreteFilter(
+        np.ascontiguousarray(Ad), _sqrt_psd(Qd), ss.C.copy(), _sqrt_psd(P), float(dt_s), ss.outputs
+    )

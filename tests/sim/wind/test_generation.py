@@ -162,3 +162,40 @@ def test_a_whole_number_of_steps_gives_its_samples_whatever_the_last_bit(
         d = float(np.nextafter(d, math.inf if n_ulps > 0 else -math.inf))
     w, _ = build_wind(scenario(), FlightConditions(10.0, 10.0, d, dt_s), np.random.default_rng(1))
     assert w.seq.shape[0] == n
+
+
+DISCRETISE_IN_A_NEW_PROCESS = """
+import hashlib, json
+from sim.wind.discretise import discretise
+from sim.wind.forms import DRYDEN_8785C, mil_model
+from sim.wind.mil import scales_8785c
+f = discretise(mil_model(DRYDEN_8785C, scales_8785c(30.0, 7.7), 10.0, 0.7), 1e-3)
+arrays = (f.Ad, f.L, f.C, f.L0)
+print(json.dumps([[a.flags.c_contiguous for a in arrays],
+                  [hashlib.sha256(a.tobytes()).hexdigest() for a in arrays]]))
+"""
+
+
+def test_a_memoized_filter_is_the_computed_one_bit_for_bit(tmp_path):
+    # GIVEN two fresh processes sharing an empty memo directory: the first computes the
+    # filter (scipy.linalg) and stores it, the second reads it back
+    import json
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "TWIN_MEMO_DIR": str(tmp_path)}
+
+    def run() -> list:
+        out = subprocess.run(
+            [sys.executable, "-c", DISCRETISE_IN_A_NEW_PROCESS],
+            capture_output=True, text=True, check=True, env=env,
+        )  # fmt: skip
+        return json.loads(out.stdout.strip().splitlines()[-1])
+
+    computed = run()
+    assert any(tmp_path.iterdir())  # the first process stored it
+    read_back = run()
+    # THEN both give the same matrices, bit for bit, all in C order (one compiled layout)
+    assert read_back == computed
+    assert computed[0] == [True, True, True, True]
