@@ -112,6 +112,28 @@ def test_workers_blas_is_limited_to_one_thread():
     assert after.keys() == before.keys() and set(after.values()) == {1}
 
 
+@pytest.mark.slow
+def test_the_forkserver_preload_leaves_every_openblas_it_loaded_at_one_thread():
+    # GIVEN a fresh process doing what the forkserver does before forking workers: import the
+    # twin and load the kernels (which maps scipy's OpenBLAS, numba's BLAS, into it)
+    code = (
+        "import json\n"
+        "import server.campaign.preload\n"
+        "from server.campaign.native_threads import blas_threads\n"
+        "print(json.dumps(blas_threads()))\n"
+    )
+    env = {
+        k: v for k, v in os.environ.items() if k not in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS")
+    }
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
+    assert r.returncode == 0, r.stderr
+    threads = json.loads(r.stdout.strip().splitlines()[-1])
+    if not threads:
+        pytest.skip("no OpenBLAS found in /proc/self/maps (not Linux, or another BLAS)")
+    # THEN numpy's and scipy's OpenBLAS are both there, each limited to one thread
+    assert len(threads) >= 2 and set(threads.values()) == {1}, threads
+
+
 def test_limit_blas_threads_refuses_zero():
     from server.campaign.native_threads import limit_blas_threads
 
@@ -202,3 +224,51 @@ def test_process_start_is_before_now_and_after_the_boot():
     # this test process has run at least its imports, and less than since boot
     age = time.perf_counter() - t
     assert 0.0 < age < time.clock_gettime(time.CLOCK_BOOTTIME)
+
+
+FRESH_FLIGHT = """
+import sys
+import numpy as np
+from missions.scenarios import load_scenario
+from missions.schema import LineMission
+from sim.flight import fly
+line = LineMission(kind="line", name="short", length_m=10.0, altitude_m=3.0, hover_s=0.5)
+f = fly(line, "white", seed=7, wind=load_scenario("paper-outdoor"))
+np.savez(sys.argv[1], **f.result.columns)
+"""
+
+
+@pytest.mark.slow
+def test_a_flight_in_a_warm_worker_is_bit_identical_to_one_in_a_fresh_process(tmp_path):
+    # GIVEN a process whose caches are warm: the parameters' tables, the discretised
+    # turbulence filter (memory and memo directory) and the prepared plan, used by seed 3
+    from missions.schema import LineMission
+    from sim.flight import fly, prepare
+
+    line = LineMission(kind="line", name="short", length_m=10.0, altitude_m=3.0, hover_s=0.5)
+    wind = load_scenario("paper-outdoor")
+    prep = prepare(line, "white", wind)
+    fly(line, "white", seed=3, wind=wind, prepared=prep)
+    warm = fly(line, "white", seed=7, wind=wind, prepared=prep)
+    # WHEN seed 7 is flown in a fresh process with every cache cold and no memo directory
+    out = tmp_path / "fresh.npz"
+    env = {**os.environ, "TWIN_MEMO": "0"}
+    subprocess.run([sys.executable, "-c", FRESH_FLIGHT, str(out)], check=True, env=env)
+    fresh = np.load(out)
+    # THEN every recorded column is the same, bit for bit
+    assert sorted(fresh.files) == sorted(warm.result.columns)
+    for k in fresh.files:
+        assert fresh[k].tobytes() == np.ascontiguousarray(warm.result.columns[k]).tobytes(), k
+
+
+def test_the_workers_import_of_the_twin_leaves_out_the_delta_planner_and_scipy_solvers():
+    # GIVEN a fresh process importing what a campaign worker imports (its forkserver preload)
+    code = (
+        "import json, sys\n"
+        "import sim.flight, server.campaign.worker\n"
+        "print(json.dumps(sorted(m for m in ('scipy.linalg', 'scipy.optimize', 'sim.delta.plan')"
+        " if m in sys.modules)))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    # THEN none of the modules only other airframes or a cold cache need is loaded
+    assert json.loads(out.stdout.strip().splitlines()[-1]) == []
