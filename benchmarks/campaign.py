@@ -84,7 +84,7 @@ def single_core_rtf(repeats: int = 3) -> float:
     simulate(p, ref, FlightOptions(), np.random.default_rng(0))  # JIT cache load
     rtfs = []
     for i in range(repeats):
-        r = simulate(p, ref, FlightOptions(), np.random.default_rng(i + 1))
+        r = simulate(p, ref, FlightOptions(timer=time.perf_counter), np.random.default_rng(i + 1))
         rtfs.append(r.sim_time_s / r.wall_time_s)
     return statistics.median(rtfs)
 

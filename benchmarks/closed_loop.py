@@ -89,7 +89,7 @@ def main() -> None:
     startup_s = time.perf_counter() - t_start
     rtfs = []
     for i in range(args.repeats):
-        r = simulate(p, ref, FlightOptions(), np.random.default_rng(i + 1))
+        r = simulate(p, ref, FlightOptions(timer=time.perf_counter), np.random.default_rng(i + 1))
         rtfs.append(r.sim_time_s / r.wall_time_s)
         say(
             f"run {i}: {r.sim_time_s:.1f} s simulated in {r.wall_time_s * 1e3:.1f} ms "

@@ -27,6 +27,7 @@ import dataclasses
 import json
 import os
 import sys
+import time
 
 if __package__ in (None, ""):  # run as `python benchmarks/X.py`: make the repo root importable
     sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -39,7 +40,7 @@ from missions.schema import load_mission
 from sim.annular.params import white
 from sim.annular.simulate import FlightOptions, simulate
 
-BASE = FlightOptions()
+BASE = FlightOptions(timer=time.perf_counter)  # the stepping timed (sim reads no clock)
 VARIANTS: dict[str, FlightOptions] = {
     "base (as benchmarks.closed_loop)": BASE,
     "+1 RK4 step per period": dataclasses.replace(BASE, physics_rate_hz=1000.0),

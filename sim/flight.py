@@ -155,6 +155,7 @@ def fly(
     prepared: PreparedMission | None = None,
     wind_observer: bool = True,
     controller: str = "twin",
+    timer: Callable[[], float] | None = None,
 ) -> Flight:
     """Plan ``mission`` for ``airframe`` and fly it; see module docstring.
 
@@ -163,7 +164,9 @@ def fly(
     it as a forecast. ``sensors``: the sensor suite of an ``estimator="ekf"`` flight; None
     takes the scenario's ``sensors`` block (:mod:`sim.sensors.scenario`), else the datasheet
     suite. ``feedback=False`` flies the delta wing's feedforward alone. ``prepared``: the
-    :func:`prepare` of this ``mission`` and ``airframe`` (None: done here)."""
+    :func:`prepare` of this ``mission`` and ``airframe`` (None: done here). ``timer``: a
+    clock of the caller's (``time.perf_counter``) the stepping is timed with, for the
+    ``real_time_factor`` metric (None: not timed, the metric is None)."""
     af = airframes.get_airframe(airframe)
     check_allocation(allocation)
     check_controller(controller, airframe)
@@ -192,6 +195,7 @@ def fly(
             sensors=sensors,
             wind_observer=wind_observer,
             controller=controller,
+            timer=timer,
         )
     )
     rng = np.random.default_rng(seed)
@@ -259,7 +263,7 @@ def flight_metrics(result: FlightResult, mass_kg: float, mission: Mission) -> di
         "max_impact_speed_mps": float(result.max_impact_speed_mps),
         "real_time_factor": float(result.sim_time_s / result.wall_time_s)
         if result.wall_time_s > 0
-        else math.inf,
+        else None,  # not timed (FlightOptions.timer)
     }
     cruise = phase == PHASE_CRUISE
     if isinstance(mission, CircleMission) and cruise.any():

@@ -389,7 +389,7 @@ def run_proof_command(quiet: bool) -> dict[str, Any]:
                       + (f"  unexplained: {', '.join(row['unexplained_axes'])}"
                          if row["unexplained_axes"] else ""))  # fmt: skip
 
-    s = run_proof(progress=show)
+    s = run_proof(progress=show, timer=time.perf_counter)
     s["wall_s"] = time.perf_counter() - t0
     console.print(
         f"concealed cases {s['cases']}: top-1 {100 * s['top1_accuracy']:.0f} %, median held-out "

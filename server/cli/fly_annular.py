@@ -3,6 +3,7 @@ allocation on the same seed (Figure 14), the recordings, the report and the summ
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 from typing import Any, cast
 
@@ -72,6 +73,7 @@ def _fly_one(r: FlyRequest, allocation: str) -> Flight:
         estimator=r.estimator,
         wind_observer=r.wind_observer,
         controller=r.controller,
+        timer=time.perf_counter,  # the summary's real_time_factor
     )
 
 

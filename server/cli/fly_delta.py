@@ -3,6 +3,7 @@ feedforward only against feedforward + feedback (Figures 5.3-5.16)."""
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 from typing import Any, cast
 
@@ -79,9 +80,11 @@ def run_fly_delta(r: FlyRequest) -> dict[str, Any]:
     out = r.out_dir or default_out_dir(name, "delta", alloc, seed, wind)
     out.mkdir(parents=True, exist_ok=True)
     c = r.controller
-    flights = [fly(mission, "delta", seed=seed, wind=wind, feedback=r.feedback, controller=c)]
+    flights = [fly(mission, "delta", seed=seed, wind=wind, feedback=r.feedback, controller=c,
+                   timer=time.perf_counter)]  # fmt: skip
     if r.feedback:
-        flights.append(fly(mission, "delta", seed=seed, wind=wind, feedback=False, controller=c))
+        flights.append(fly(mission, "delta", seed=seed, wind=wind, feedback=False, controller=c,
+                           timer=time.perf_counter))  # fmt: skip
     primary = flights[0]
     paths = []
     for f in flights:

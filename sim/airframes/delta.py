@@ -124,7 +124,8 @@ class DeltaAirframe(ParamsBackedAirframe[DeltaParams]):
         from sim.delta.session import DeltaSession
 
         return DeltaSession(
-            self._params, plan.native, options.wind, options.record_rate_hz, PHYSICS_RATE_HZ
+            self._params, plan.native, options.wind, options.record_rate_hz, PHYSICS_RATE_HZ,
+            options.timer,
         )
 
     def column_groups(self, options: FlightOptions) -> tuple[ColumnGroup, ...]:
@@ -162,7 +163,7 @@ class DeltaAirframe(ParamsBackedAirframe[DeltaParams]):
         delta wing flies on its true state)."""
         return FlightOptions(
             allocation=requested.allocation, aeroelastic_noise=False,
-            record_rate_hz=requested.record_rate_hz, wind=requested.wind,
+            record_rate_hz=requested.record_rate_hz, wind=requested.wind, timer=requested.timer,
         )  # fmt: skip
 
     def trim_report(self, speed_mps: float) -> dict[str, Any]:

@@ -12,7 +12,7 @@ except to report the wall time a call took.
 from __future__ import annotations
 
 import math
-import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -106,6 +106,10 @@ class FlightOptions:
     wind_observer: bool = True
     # "twin": the default controller (sim.annular.gust); "paper": seed 000's cascade
     controller: str = "twin"
+    # seconds of a clock the caller chooses (a benchmark's time.perf_counter): the session
+    # times its stepping with it (FlightResult.wall_time_s); None: not timed (0). The
+    # simulation itself reads no clock.
+    timer: Callable[[], float] | None = field(default=None, compare=False)
 
 
 @dataclass
@@ -242,14 +246,16 @@ class AnnularSession:
         k1 = min(self.n_ctrl, k0 + max(0, n_steps))
         if self.done or k1 <= k0:
             return 0
-        t0 = time.perf_counter()
+        timer = self.opts.timer
+        t0 = timer() if timer is not None else 0.0
         self.k = run_segment(
             self.M, self.G, self.x, self.cs, self.ref_p, self.ref_v, self.ref_a, self.ref_psi,
             self.ref_phase, k0, k1, self.substeps, self.wind_mean, self.wind_seq, self.eta,
             self.eta_normals, self.opts.aeroelastic_noise, ALLOCATIONS[self.opts.allocation],
             self.u, self.rec, self.rec_every, self.flags, self.est,
         )  # fmt: skip
-        self.wall_s += time.perf_counter() - t0
+        if timer is not None:
+            self.wall_s += timer() - t0
         return self.k - k0
 
     def run_to_end(self) -> None:

@@ -16,7 +16,7 @@ between; :mod:`sim.delta.mission`), its direction from the blend's trend.
 
 from __future__ import annotations
 
-import time
+from collections.abc import Callable
 
 import numpy as np
 
@@ -64,6 +64,9 @@ class DeltaSession:
         Rate of the recorded rows, Hz.
     physics_rate_hz : float
         RK4 rate, Hz (an integer multiple of the 500 Hz control rate).
+    timer : callable, optional
+        Seconds of a clock the caller chooses; the stepping is timed with it
+        (``FlightResult.wall_time_s``). None: not timed (0); the session reads no clock.
     """
 
     def __init__(
@@ -73,7 +76,9 @@ class DeltaSession:
         wind: WindInput | None = None,
         record_rate_hz: float = 100.0,
         physics_rate_hz: float = 1000.0,
+        timer: Callable[[], float] | None = None,
     ) -> None:
+        self.timer = timer
         w = wind or WindInput.calm()
         self.wind_mean = np.array(w.mean, dtype=np.float64)
         self.wind_seq = np.ascontiguousarray(w.seq, dtype=np.float64)
@@ -145,7 +150,8 @@ class DeltaSession:
         k1 = min(self.n_ctrl, k0 + max(0, n_steps))
         if self.done or k1 <= k0:
             return 0
-        t0 = time.perf_counter()
+        timer = self.timer
+        t0 = timer() if timer is not None else 0.0
         while self.k < k1 and not self.crashed:
             i = self._part_index(self.k)
             first, part = self._parts[i]
@@ -158,7 +164,8 @@ class DeltaSession:
                     self.flags, first,
                 )
             )  # fmt: skip
-        self.wall_s += time.perf_counter() - t0
+        if timer is not None:
+            self.wall_s += timer() - t0
         return self.k - k0
 
     def _part_index(self, k: int) -> int:

@@ -20,7 +20,6 @@ airframe (``white``, ``blue`` or ``delta``), without being told. Scored:
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -198,18 +197,23 @@ def _same_bias(named: str | None, concealed: str | None, first: dict[str, Any]) 
     return max(b, key=lambda c: b[c]) == concealed[-1]
 
 
-def run_case(case: Case) -> dict[str, Any]:
+def run_case(case: Case, timer: Callable[[], float] | None = None) -> dict[str, Any]:
     """Fly and diagnose one case; the diagnosis sees only the recording and the nominal
-    airframe."""
-    t0 = time.perf_counter()
+    airframe. ``timer``: a clock of the caller's (``time.perf_counter``) for the row's
+    ``fly_s`` and ``diagnose_s`` (None: not timed, both None)."""
+
+    def now() -> float:
+        return timer() if timer is not None else 0.0
+
+    t0 = now()
     af = get_airframe(case.airframe)
     rec = af.fly_concealed(_mission(case.mission), case.effects, case.recording,
                            seed=case.seed, wind=_wind(case.wind), sensors=case.sensors,
                            rotor_log=case.rotor_log)  # fmt: skip
     model, _spec = af.diagnosis_model()
-    t1 = time.perf_counter()
+    t1 = now()
     D = diagnose(rec, model)
-    t2 = time.perf_counter()
+    t2 = now()
     r = D.result
     first = r["findings"][0] if r["findings"] else None
     named = None if first is None else first["effect"]
@@ -245,18 +249,20 @@ def run_case(case: Case) -> dict[str, Any]:
         "nrmse_reduction": r["nrmse_reduction_significant_axes"],
         "unexplained_axes": [u["axis"] for u in r["unexplained"]],
         "unexplained_where": [u["statement"] for u in r["unexplained"]][:2],
-        "fly_s": t1 - t0,
-        "diagnose_s": t2 - t1,
+        "fly_s": t1 - t0 if timer is not None else None,
+        "diagnose_s": t2 - t1 if timer is not None else None,
     }
 
 
 def run_proof(
-    cases: list[Case] | None = None, progress: Callable[[dict[str, Any]], None] | None = None
+    cases: list[Case] | None = None,
+    progress: Callable[[dict[str, Any]], None] | None = None,
+    timer: Callable[[], float] | None = None,
 ) -> dict[str, Any]:
-    """Run the cases and score them (see module docstring)."""
+    """Run the cases and score them (see module docstring); ``timer`` as in :func:`run_case`."""
     rows = []
     for c in cases or proof_cases():
-        row = run_case(c)
+        row = run_case(c, timer)
         rows.append(row)
         if progress is not None:
             progress(row)
