@@ -13,9 +13,12 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
+from pathlib import Path
 
 import numpy as np
 
+from missions.errors import MissionError
 from missions.scenarios.schema import load_scenario
 from missions.schema import load_mission
 from sim import airframes
@@ -24,16 +27,21 @@ from sim.flight import prepare
 from sim.sensors.scenario import suite_from_scenario
 from sim.wind.flight_wind import flight_wind
 
+ROOT = Path(__file__).resolve().parents[1]
+
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--mission", default="missions/turbine_inspection.json")
+    ap.add_argument("--mission", default=str(ROOT / "missions" / "turbine_inspection.json"))
     ap.add_argument("--wind", default="turbine-kaimal")
     ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     ap.add_argument("--until-s", type=float, default=260.0)
     a = ap.parse_args()
-    mission = load_mission(a.mission)
-    wind = load_scenario(a.wind)
+    try:
+        mission = load_mission(a.mission)
+        wind = load_scenario(a.wind)
+    except MissionError as e:
+        sys.exit(f"delta_turbine_kaimal: {e}")
     af = airframes.get_airframe("delta")
     prep = prepare(mission, "delta", wind)
     plan = prep.plan

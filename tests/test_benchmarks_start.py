@@ -22,6 +22,7 @@ ROOT = Path(__file__).resolve().parents[1]
         "realtime_server",
         "fleet_step",
         "farm_live",
+        "delta_turbine_kaimal",
     ],
 )
 def test_benchmark_starts_as_a_script_and_as_a_module(name: str, tmp_path: Path) -> None:
