@@ -15,6 +15,7 @@ from typing import Any
 from fastapi import FastAPI
 from fastapi.middleware.cors import CORSMiddleware
 from fastapi.openapi.utils import get_openapi
+from fastapi.responses import RedirectResponse
 
 import sim
 from server.app import (
@@ -91,6 +92,33 @@ def create_app(settings: TwinSettings, service: TwinService | None = None) -> Fa
         app.include_router(r, prefix=API)
     # /viewer: the browser console (viser's page, files and WebSocket) through this port
     app.include_router(viewer_proxy.make_router(settings.api_token, settings.cors_origins))
+
+    @app.get(API, include_in_schema=False)
+    def api_index() -> dict[str, Any]:
+        """The address ``twin serve`` prints: the API's collections (every documented GET
+        route one level below it, read from the OpenAPI document so the list cannot drift),
+        the docs and the console."""
+        collections = sorted(
+            path
+            for path, ops in app.openapi()["paths"].items()
+            if "get" in ops
+            and path.startswith(f"{API}/")
+            and "/" not in path[len(API) + 1 :]
+            and "{" not in path
+        )
+        return {
+            "name": app.title,
+            "version": app.version,
+            "docs": f"{API}/docs",
+            "openapi": f"{API}/openapi.json",
+            "viewer": "/viewer" if settings.viewer else None,
+            "collections": collections,
+        }
+
+    @app.get("/", include_in_schema=False)
+    def root() -> RedirectResponse:
+        """A browser at the bare address lands in the console (or the API docs without it)."""
+        return RedirectResponse("/viewer" if settings.viewer else f"{API}/docs")
     install_error_handlers(app)
     app.add_middleware(
         GuardMiddleware, api_token=settings.api_token, max_body_bytes=settings.max_upload_bytes

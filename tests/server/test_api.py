@@ -49,6 +49,33 @@ def test_health_names_the_default_mission_and_airframe(client: TestClient) -> No
     assert m["name"] == LINE["name"] and m["content"]["length_m"] == 60
 
 
+def test_the_printed_api_address_lists_where_to_go(client: TestClient) -> None:
+    """GIVEN the server ``twin serve`` prints as http://127.0.0.1:8000/api/v1 WHEN a user
+    opens that address (with or without the slash) or the bare host THEN the API answers
+    with its docs, console and collections (each of which answers 200), and the bare host
+    redirects to the console (to the API docs when the console is off)."""
+    idx = client.get("/api/v1").json()
+    assert idx["docs"] == "/api/v1/docs" and idx["viewer"] == "/viewer"
+    assert {"/api/v1/health", "/api/v1/flights", "/api/v1/missions", "/api/v1/sim"} <= set(
+        idx["collections"]
+    )
+    for path in idx["collections"]:
+        assert client.get(path).status_code == 200, path
+    assert client.get("/api/v1/").json() == idx
+    r = client.get("/", follow_redirects=False)
+    assert r.status_code == 307 and r.headers["location"] == "/viewer"
+
+
+def test_without_the_console_the_bare_host_goes_to_the_api_docs(tmp_path: Path) -> None:
+    """GIVEN a server started with the console off WHEN the bare host or the API address is
+    opened THEN the host redirects to the API docs and the index names no console (the
+    index needs no running service: the app's lifespan is not started here)."""
+    c = TestClient(create_app(_settings(tmp_path, viewer=False)))
+    r = c.get("/", follow_redirects=False)
+    assert r.status_code == 307 and r.headers["location"] == "/api/v1/docs"
+    assert c.get("/api/v1").json()["viewer"] is None
+
+
 def test_mission_upload_json_and_yaml_list_get_delete(client: TestClient) -> None:
     r = client.post("/api/v1/missions", json={**LINE, "name": "short", "length_m": 20})
     assert r.status_code == 201, r.text
