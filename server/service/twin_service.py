@@ -88,6 +88,10 @@ from sim.trajectory.reference import (
 )
 
 log = logging.getLogger("twin.service")
+CLOSE_COMPILE_WAIT_S = 300.0
+"""Longest wait of :meth:`TwinService.close` for a kernel compile in progress, s (one
+airframe's kernels compile in ~1 min on these machines; the wait only ever happens on the
+first start after an edit of sim/ or on a fresh machine)."""
 Run = FlightRun | ReplayRun
 WARM_UP_WAIT_S = 300.0
 _KEEP_FINISHED = 8  # ended runs kept in memory for their last telemetry
@@ -135,6 +139,8 @@ class TwinService:
         self.ready = False
         self._ready = threading.Event()
         self._warm: dict[str, threading.Event] = {}  # airframe -> its kernels are loaded
+        self._closing = threading.Event()  # close() called: warm no further airframe
+        self._warm_thread: threading.Thread | None = None
         self.default_mission_id: str | None = None
         self.interrupted_at_start = self.flights.mark_interrupted()
         self.campaign_store.interrupt_running()
@@ -154,7 +160,10 @@ class TwinService:
         self.gc_pauses.install()
         if loop_thread:
             self.loop.start()
-        threading.Thread(target=self._warm_up_logged, name="twin-warm-up", daemon=True).start()
+        self._warm_thread = threading.Thread(
+            target=self._warm_up_logged, name="twin-warm-up", daemon=True
+        )
+        self._warm_thread.start()
 
     def wait_ready(self, timeout_s: float | None = None) -> bool:
         """Block until the kernel is loaded; returns whether it is."""
@@ -173,6 +182,8 @@ class TwinService:
         the server is ready), then every other airframe (a flight of one waits for it)."""
         names = [self.settings.default_airframe, *airframes.airframe_names()]
         for name in dict.fromkeys(names):
+            if self._closing.is_set():  # shutting down: no further compile
+                break
             try:
                 af = airframes.get_airframe(name)
             except airframes.AirframeError:
@@ -192,8 +203,12 @@ class TwinService:
         with self._lock:
             return self._warm.setdefault(airframe, threading.Event())
 
-    def close(self) -> None:
-        """Abort running flights (their recordings are closed), stop loop and workers."""
+    def close(self, compile_wait_s: float = CLOSE_COMPILE_WAIT_S) -> None:
+        """Abort running flights (their recordings are closed), stop loop and workers, and
+        wait (at most ``compile_wait_s``) for a kernel compile in progress: LLVM compiles
+        without the GIL, so an interpreter that finalises under it aborts the process
+        (an LLVM assertion, exit 134, seen on a fresh machine's first Ctrl-C)."""
+        self._closing.set()
         self.farms.abort_all()
         with self.loop.lock:
             runs = [r for r in self._runs.values() if not r.finished]
@@ -206,6 +221,14 @@ class TwinService:
         self.diagnoses.close()
         self.db.close()
         self.gc_pauses.uninstall()
+        w = self._warm_thread
+        if w is not None and w.is_alive():
+            log.warning(
+                "shutting down: waiting up to %.0f s for the kernel compile in progress "
+                "(first start after an install or an edit of sim/)",
+                compile_wait_s,
+            )
+            w.join(compile_wait_s)
 
     def _ensure_mission_file(self, path: Path, field: str) -> str:
         """Id of the stored copy of mission file ``path`` (stored if not yet there)."""
