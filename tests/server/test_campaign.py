@@ -111,11 +111,19 @@ def test_campaign_cli_json_report_and_paired_allocation(tmp_path: Path):
     assert s2["rms_position_error_m_p95"] == s["rms_position_error_m_p95"]
 
 
+def _interruptible() -> None:
+    """In the campaign's child before exec: SIGINT back to its default action. A test
+    session started as a background job of a non-interactive shell (``scripts/test.sh &``)
+    inherits SIGINT ignored, and Python then installs no KeyboardInterrupt handler: the
+    campaign would rightly ignore the Ctrl-C this test sends, as a background job should."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGINT])
 def test_interrupted_campaign_keeps_rows_and_resumes(tmp_path: Path, sig):
     runs = tmp_path / "runs.jsonl"
-    p = _campaign(tmp_path, 16)
+    p = _campaign(tmp_path, 16, preexec_fn=_interruptible)
     _wait_rows(runs, 3, p)
     os.killpg(p.pid, sig)  # the whole group: the command and its workers
     _out, err = p.communicate(timeout=120)
