@@ -205,9 +205,10 @@ class TwinService:
 
     def close(self, compile_wait_s: float = CLOSE_COMPILE_WAIT_S) -> None:
         """Abort running flights (their recordings are closed), stop loop and workers, and
-        wait (at most ``compile_wait_s``) for a kernel compile in progress: LLVM compiles
-        without the GIL, so an interpreter that finalises under it aborts the process
-        (an LLVM assertion, exit 134, seen on a fresh machine's first Ctrl-C)."""
+        wait (at most ``compile_wait_s``) for a kernel compile in progress: LLVM runs
+        without the GIL (llvmlite calls it through ctypes), so an interpreter that
+        finalises under it can abort the process (an LLVM assertion, seen once on a fresh
+        clone's first Ctrl-C)."""
         self._closing.set()
         self.farms.abort_all()
         with self.loop.lock:
