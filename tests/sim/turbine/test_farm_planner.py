@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -66,19 +67,36 @@ def test_the_delta_wing_has_no_power_model_for_the_planner() -> None:
         plan_farm_mission(load_farm_mission(FAST), "delta")
 
 
+_REFERENCE_SHA256 = """
+import hashlib, sys
+import numpy as np
+from missions.schema import load_mission
+from missions.turbine_plan import plan_mission
+from sim.airframes import get_airframe
+r = plan_mission(load_mission(sys.argv[1]), get_airframe("white").envelope).reference
+h = hashlib.sha256()
+for a in (r.p_W_m, r.v_W_mps, r.a_W_mps2, r.psi_rad, r.phase):
+    h.update(np.ascontiguousarray(a).tobytes())
+print(h.hexdigest())
+"""
+
+
 def test_shipped_single_vehicle_reference_unchanged_by_the_sortie_refactor() -> None:
     # sha256 of the shipped turbine_inspection reference computed on main before
-    # plan_inspection became the all-packages case of plan_sortie
-    import hashlib
+    # plan_inspection became the all-packages case of plan_sortie. Bit-identity is promised
+    # on one machine only (docs/recording-format.md "Determinism": numpy's dispatched SIMD
+    # sin/cos round differently on an AVX-512 host), so the pin is taken in the portable
+    # configuration of scripts/alt_numerics_env.py (no dispatched SIMD, generic-CPU numba),
+    # in a subprocess: the same digest on every x86-64 host.
+    import runpy
+    import subprocess
+    import sys
 
-    from missions.schema import TurbineInspectionMission, load_mission
-    from missions.turbine_plan import plan_mission
-    from sim.airframes import get_airframe
-
-    m = load_mission(ROOT / "missions" / "turbine_inspection.json")
-    assert isinstance(m, TurbineInspectionMission)
-    r = plan_mission(m, get_airframe("white").envelope).reference
-    h = hashlib.sha256()
-    for a in (r.p_W_m, r.v_W_mps, r.a_W_mps2, r.psi_rad, r.phase):
-        h.update(np.ascontiguousarray(a).tobytes())
-    assert h.hexdigest() == "b38001677566fc887e52109763ad425113a65afd680026d29a92217f6ed1535c"
+    ns = runpy.run_path(str(ROOT / "scripts" / "alt_numerics_env.py"))
+    env = {**os.environ, **ns["alt_numerics_env"]()}
+    mission = str(ROOT / "missions" / "turbine_inspection.json")
+    out = subprocess.run(
+        [sys.executable, "-c", _REFERENCE_SHA256, mission],
+        env=env, capture_output=True, text=True, check=True, cwd=ROOT,
+    )  # fmt: skip
+    assert out.stdout.strip() == "b38001677566fc887e52109763ad425113a65afd680026d29a92217f6ed1535c"
