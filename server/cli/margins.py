@@ -1,8 +1,8 @@
-"""``twin margins``: gain and phase margins of each loop of the annular-wing controller.
+"""``twin margins``: gain and phase margins of each control loop of an airframe.
 
-The loops are linearised in still-air hover (:mod:`sim.annular.margins`); the numbers are
-the same for ``--controller twin`` and ``paper`` (the twin's additions are bounds that are
-inactive for small signals, docs/controller.md).
+Through :meth:`sim.airframes.base.Airframe.loop_margins`: the annular wing's cascade
+linearised in still-air hover (:mod:`sim.annular.margins`), the delta wing's four
+decoupled PIDs in hover and cruise (:mod:`sim.delta.margins`).
 """
 
 from __future__ import annotations
@@ -12,6 +12,7 @@ import math
 from typing import Any
 
 from server.cli.output import bad_input, finish, human_console
+from sim.loop_margins import LoopMargins
 
 MIN_GAIN_MARGIN_DB = 6.0
 MIN_PHASE_MARGIN_DEG = 45.0
@@ -24,7 +25,7 @@ def _num(x: float) -> float | None:
 def register(sub: Any) -> argparse.ArgumentParser:
     """Add ``margins`` to the ``twin`` sub-parsers; its parser."""
     mg = sub.add_parser("margins", help="gain and phase margins of each control loop")
-    mg.add_argument("--airframe", default="white", help="white | blue")
+    mg.add_argument("--airframe", default="white", help="white | blue | delta")
     mg.add_argument("--json", action="store_true", help="print JSON")
     return mg
 
@@ -40,44 +41,64 @@ def command(args: argparse.Namespace) -> int:
     return finish(out, args.json)
 
 
+def _row(m: LoopMargins) -> dict[str, Any]:
+    gm = min(m.gain_margin_dB, m.gain_reduction_margin_dB)
+    return {
+        "gain_margin_dB": _num(m.gain_margin_dB),
+        "gain_reduction_margin_dB": _num(m.gain_reduction_margin_dB),
+        "phase_margin_deg": _num(m.phase_margin_deg),
+        "crossover_radps": _num(m.crossover_radps),
+        "meets_6dB_45deg": bool(
+            gm >= MIN_GAIN_MARGIN_DB and m.phase_margin_deg >= MIN_PHASE_MARGIN_DEG
+        ),
+    }
+
+
 def run_margins(airframe: str, quiet: bool) -> dict[str, Any]:
-    """Margins of every loop (JSON-ready; None where a margin is infinite)."""
+    """Margins of every loop at every operating point the airframe linearises
+    (JSON-ready; None where a margin is infinite). ``operating_point`` and ``loops`` are
+    the first operating point's; ``operating_points`` lists all of them."""
     from rich.table import Table
 
     from sim import airframes
-    from sim.annular.margins import all_margins
-    from sim.annular.params import DEFAULT_GAINS
 
     af = airframes.get_airframe(airframe)
-    p = af.params
     if "margins" not in af.analyses:
         raise ValueError(
-            f"field 'airframe': value {airframe!r} has no linearised loop model yet "
-            "(margins are for the annular wing: white, blue)"
+            f"field 'airframe': value {airframe!r} has no linearised loop model yet"
         )
-    loops: dict[str, Any] = {}
-    ok = True
-    for name, m in all_margins(p, DEFAULT_GAINS).items():
-        gm = min(m.gain_margin_dB, m.gain_reduction_margin_dB)
-        passed = gm >= MIN_GAIN_MARGIN_DB and m.phase_margin_deg >= MIN_PHASE_MARGIN_DEG
-        ok = ok and passed
-        loops[name] = {
-            "gain_margin_dB": _num(m.gain_margin_dB),
-            "gain_reduction_margin_dB": _num(m.gain_reduction_margin_dB),
-            "phase_margin_deg": _num(m.phase_margin_deg),
-            "crossover_radps": _num(m.crossover_radps),
-            "meets_6dB_45deg": passed,
+    points: list[dict[str, Any]] = []
+    for op in af.loop_margins():
+        loops = {name: _row(m) for name, m in op.loops.items()}
+        d: dict[str, Any] = {
+            "operating_point": op.operating_point,
+            "loops": loops,
+            "all_meet_6dB_45deg": all(r["meets_6dB_45deg"] for r in loops.values()),
         }
-    out = {"airframe": airframe, "operating_point": "hover, still air", "loops": loops,
-           "all_meet_6dB_45deg": ok}  # fmt: skip
+        if op.spectral_radius is not None:
+            d["closed_loop_spectral_radius"] = round(op.spectral_radius, 6)
+            d["closed_loop_stable"] = op.spectral_radius < 1.0
+            d["neutral_modes"] = op.neutral_modes
+        points.append(d)
+    out = {"airframe": airframe, "operating_point": points[0]["operating_point"],
+           "loops": points[0]["loops"], "operating_points": points,
+           "all_meet_6dB_45deg": all(p["all_meet_6dB_45deg"] for p in points)}  # fmt: skip
     if not quiet:
-        t = Table(title=f"loop margins, {airframe}, linearised in hover")
-        for col in ("loop", "gain margin dB", "gain reduction dB", "phase margin deg",
-                    "crossover rad/s", ">= 6 dB, 45 deg"):  # fmt: skip
-            t.add_column(col)
-        for name, d in loops.items():
-            t.add_row(name, *(("inf" if d[k] is None else f"{d[k]:.1f}") for k in (
-                "gain_margin_dB", "gain_reduction_margin_dB", "phase_margin_deg",
-                "crossover_radps")), "yes" if d["meets_6dB_45deg"] else "NO")  # fmt: skip
-        human_console(quiet).print(t)
+        con = human_console(quiet)
+        for pt in points:
+            t = Table(title=f"loop margins, {airframe}, linearised at {pt['operating_point']}")
+            for col in ("loop", "gain margin dB", "gain reduction dB", "phase margin deg",
+                        "crossover rad/s", ">= 6 dB, 45 deg"):  # fmt: skip
+                t.add_column(col)
+            for name, r in pt["loops"].items():
+                t.add_row(name, *(("inf" if r[k] is None else f"{r[k]:.1f}") for k in (
+                    "gain_margin_dB", "gain_reduction_margin_dB", "phase_margin_deg",
+                    "crossover_radps")), "yes" if r["meets_6dB_45deg"] else "NO")  # fmt: skip
+            con.print(t)
+            if "closed_loop_stable" in pt:
+                con.print(
+                    f"closed loop: spectral radius {pt['closed_loop_spectral_radius']:.5f} "
+                    f"({'stable' if pt['closed_loop_stable'] else 'UNSTABLE'}), "
+                    f"{pt['neutral_modes']} neutral modes (positions the outer loop holds)"
+                )
     return out

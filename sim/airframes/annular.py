@@ -29,6 +29,7 @@ from sim.annular import params as annular_params
 from sim.annular.params import AnnularParams
 from sim.annular.simulate import AnnularSession, FlightOptions, FlightResult, est_column_names
 from sim.estimation.fault_metrics import sensor_fault_metrics
+from sim.loop_margins import OperatingPointMargins
 from sim.recording.schema import ColumnGroup
 from sim.trajectory.reference import ReferenceTrajectory
 
@@ -184,6 +185,15 @@ class AnnularAirframe(ParamsBackedAirframe[AnnularParams]):
         from sim.annular.trim_report import trim_report
 
         return trim_report(self.params, speed_mps)
+
+    def loop_margins(self) -> list[OperatingPointMargins]:
+        """The cascade's five loops in still-air hover (:mod:`sim.annular.margins`); the
+        same for ``--controller twin`` and ``paper`` (the twin's additions are bounds that
+        are inactive for small signals, docs/controller.md)."""
+        from sim.annular.margins import all_margins
+        from sim.annular.params import DEFAULT_GAINS
+
+        return [OperatingPointMargins("hover, still air", all_margins(self.params, DEFAULT_GAINS))]
 
     def envelope_model(self, params: AnnularParams | None = None) -> Any:
         from sim.envelope.annular import airframe_model

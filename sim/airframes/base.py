@@ -22,6 +22,7 @@ import numpy as np
 from missions.scenarios.schema import WindScenario
 from sim.airframe import FlightEnvelope
 from sim.annular.simulate import FlightOptions, FlightResult
+from sim.loop_margins import OperatingPointMargins
 from sim.recording.schema import ColumnGroup
 from sim.trajectory.reference import ReferenceTrajectory
 
@@ -341,6 +342,12 @@ class Airframe(Protocol):
         (``twin trim``): JSON-ready, with ``summary`` (the one line printed) and, where it
         has one, ``explanation``. Raises ``ValueError`` naming the field for a speed it
         cannot trim at."""
+        ...
+
+    def loop_margins(self) -> list[OperatingPointMargins]:
+        """Gain and phase margins of its control loops, linearised at its operating points
+        (``twin margins``; :mod:`sim.loop_margins`); offered where ``"margins"`` is in
+        :attr:`analyses`."""
         ...
 
     def envelope_model(self, params: Any | None = None) -> Any:

@@ -25,6 +25,7 @@ from sim.airframes.base import (
 from sim.annular.simulate import FlightOptions, FlightResult
 from sim.delta import params as delta_params
 from sim.delta.params import DeltaParams
+from sim.loop_margins import OperatingPointMargins
 from sim.recording.schema import ColumnGroup
 
 if TYPE_CHECKING:  # the session and its planner (scipy.linalg, scipy.optimize: ~0.8 s of
@@ -55,8 +56,8 @@ class DeltaAirframe(ParamsBackedAirframe[DeltaParams]):
 
     @property
     def analyses(self) -> tuple[str, ...]:
-        """None yet: no upset campaign and no linearised loop model of the delta wing."""
-        return ()
+        """Loop margins (:mod:`sim.delta.margins`); no upset campaign yet."""
+        return ("margins",)
 
     def level_flight_power_W(self, speed_mps: float) -> float | None:
         """None: the delta's trims give no electrical power (no motor model)."""
@@ -180,6 +181,14 @@ class DeltaAirframe(ParamsBackedAirframe[DeltaParams]):
             f"residual {out['residual']:.1e}"
         )
         return out
+
+    def loop_margins(self) -> list[OperatingPointMargins]:
+        """The four SVD-decoupled PIDs of Sec. 5.1 in discrete time, in hover (the
+        missions' halved pitch gains, the design's own) and in the 20 m/s cruise
+        (:mod:`sim.delta.margins`)."""
+        from sim.delta.margins import delta_margins
+
+        return delta_margins(self.params)
 
     def envelope_model(self, params: DeltaParams | None = None) -> Any:
         from sim.envelope.delta import airframe_model

@@ -17,43 +17,24 @@ The loops of seed 000 Section 3 (Figure 10), linearised about the hover trim of 
 - **vertical position** (36): ``m a = delta T``, the thrust through ``G_m`` and the delay.
 
 Each loop is broken at its actuator input (the classic single-loop margins).
-``loop_margins`` reads the margins off the frequency response (scipy.signal): the phase
-margin at every gain crossover (the smallest), the gain margin at every phase crossover
-above the gain crossover (how much the gain may grow) and below it (how much it may
-shrink, for the conditionally stable position loops with their integrators).
+``loop_margins`` reads the margins off the frequency response (scipy.signal,
+:func:`sim.loop_margins.margins_from_response`): the phase margin at every gain crossover
+(the smallest), the gain margin at every phase crossover above the gain crossover (how
+much the gain may grow) and below it (how much it may shrink, for the conditionally
+stable position loops with their integrators).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 from scipy import signal
 
 from sim.annular.params import AnnularGains, AnnularParams
+from sim.loop_margins import LoopMargins, margins_from_response
 
 Poly = np.ndarray
-
-
-@dataclass(frozen=True)
-class LoopMargins:
-    """Margins of one open loop ``L(s)``.
-
-    Attributes
-    ----------
-    gain_margin_dB : how much the loop gain may grow before instability (dB; inf if the
-        phase never crosses -180 deg above the gain crossover).
-    gain_reduction_margin_dB : how much it may shrink (dB, positive; inf if no phase
-        crossover lies below the gain crossover).
-    phase_margin_deg : smallest phase margin over the gain crossovers (deg).
-    crossover_radps : the gain crossover frequency of that phase margin (rad/s).
-    """
-
-    gain_margin_dB: float
-    gain_reduction_margin_dB: float
-    phase_margin_deg: float
-    crossover_radps: float
 
 
 def _pade_delay(T_s: float) -> tuple[Poly, Poly]:
@@ -118,36 +99,11 @@ def loop_transfer_functions(p: AnnularParams, g: AnnularGains) -> dict[str, tupl
 
 
 def loop_margins(num: Poly, den: Poly, w_radps: np.ndarray | None = None) -> LoopMargins:
-    """Gain and phase margins of ``L(s) = num / den`` from its frequency response."""
+    """Gain and phase margins of ``L(s) = num / den`` from its frequency response
+    (:func:`sim.loop_margins.margins_from_response`)."""
     w = np.logspace(-3, 5, 40000) if w_radps is None else w_radps
     _, H = signal.freqresp(signal.TransferFunction(num, den), w)
-    mag_dB = 20.0 * np.log10(np.abs(H))
-    ph = np.degrees(np.unwrap(np.angle(H)))
-    # gain crossovers: sign changes of mag_dB
-    pm = math.inf
-    w_gc = math.nan
-    for i in np.flatnonzero(np.sign(mag_dB[:-1]) != np.sign(mag_dB[1:])):
-        f = mag_dB[i] / (mag_dB[i] - mag_dB[i + 1])
-        phi = ph[i] + f * (ph[i + 1] - ph[i])
-        margin = (phi + 180.0) % 360.0
-        margin = margin - 360.0 if margin > 180.0 else margin
-        if margin < pm:
-            pm = margin
-            w_gc = float(w[i] + f * (w[i + 1] - w[i]))
-    # phase crossovers: phase through -180 + k 360
-    up = math.inf
-    down = math.inf
-    shifted = (ph + 180.0) / 360.0
-    cells = np.floor(shifted)
-    for i in np.flatnonzero(cells[:-1] != cells[1:]):
-        edge = max(cells[i], cells[i + 1])
-        f = (edge - shifted[i]) / (shifted[i + 1] - shifted[i])
-        m = mag_dB[i] + f * (mag_dB[i + 1] - mag_dB[i])
-        if m < 0.0:
-            up = min(up, -m)
-        else:
-            down = min(down, m)
-    return LoopMargins(up, down, pm, w_gc)
+    return margins_from_response(w, H)
 
 
 def all_margins(p: AnnularParams, g: AnnularGains) -> dict[str, LoopMargins]:

@@ -79,7 +79,7 @@ def test_twin_margins_command() -> None:
         "motor_speed", "tilt", "twist", "position_horizontal", "position_vertical"
     }  # fmt: skip
     bad = subprocess.run(
-        [sys.executable, "-m", "server.cli", "margins", "--airframe", "delta"],
+        [sys.executable, "-m", "server.cli", "margins", "--airframe", "nope"],
         capture_output=True, text=True,
     )  # fmt: skip
     assert bad.returncode == 2
