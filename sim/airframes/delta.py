@@ -184,7 +184,7 @@ class DeltaAirframe(ParamsBackedAirframe[DeltaParams]):
 
     def loop_margins(self) -> list[OperatingPointMargins]:
         """The four SVD-decoupled PIDs of Sec. 5.1 in discrete time, in hover (the
-        missions' halved pitch gains, the design's own) and in the 20 m/s cruise
+        missions' re-tuned pitch PID, the design's own) and in the 20 m/s cruise
         (:mod:`sim.delta.margins`)."""
         from sim.delta.margins import delta_margins
 

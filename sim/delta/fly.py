@@ -26,7 +26,7 @@ from missions.schema import (
 from sim.annular.simulate import FlightResult
 from sim.delta.attitude import vertical_euler
 from sim.delta.mission import (
-    HOVER_PITCH_GAIN_SCALE,
+    HOVER_PITCH_CROSSOVER_SCALE,
     mission_plan,
     mission_reference,
     wingborne_plan,
@@ -68,19 +68,19 @@ def build_plan(
     ``controller``: "thesis" (the default here, so the plant-effect proofs of
     :mod:`sim.effects.delta` keep their plans) flies the Chapter 5 scenarios with the
     thesis's hover design; "twin" (the default of :func:`sim.flight.fly`) flies them as
-    the missions' hovers are flown: the pitch PID scaled by
-    :data:`sim.delta.mission.HOVER_PITCH_GAIN_SCALE` (the thesis's design has about 1 dB of
-    pitch gain margin, docs/delta-model.md "Wind, part 2") and the hover flatness in the
-    forecast mean wind.
+    the missions' hovers are flown: the pitch PID re-tuned for half its crossover
+    (:data:`sim.delta.mission.HOVER_PITCH_CROSSOVER_SCALE`; the thesis's design has about
+    1 dB of rate-limited pitch gain margin, docs/delta-model.md "Wind, part 2") and the hover
+    flatness in the forecast mean wind.
 
     ``gust_mps``: the forecast gust increment (m/s, :func:`sim.wind.forecast.
     gust_forecast_mps`). With the twin's controller a wing-borne line whose cruise is not
     that far above the stall fold is flown in hover mode (:mod:`sim.delta.line_hover`),
     with or without a mean wind (turbulence alone, e.g. ``light``, is a gust forecast)."""
     twin = controller != "thesis"
-    hover_kw: dict[str, Any] = (
-        {"pitch_gain_scale": HOVER_PITCH_GAIN_SCALE, "wind_mean": wind_mean} if twin else {}
-    )
+    hover_kw: dict[str, Any] = {}
+    if twin:
+        hover_kw = {"pitch_crossover_scale": HOVER_PITCH_CROSSOVER_SCALE, "wind_mean": wind_mean}
     if isinstance(mission, HoverClimbMission):
         wp = np.array([[0.0, 0.0, -mission.altitude_start_m, 0.0],
                        [0.0, 0.0, -mission.altitude_end_m, 0.0]])  # fmt: skip

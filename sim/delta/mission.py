@@ -28,7 +28,7 @@ from sim.delta import closed_loop as cl
 from sim.delta.design import design
 from sim.delta.model import Model, body_loads, pack
 from sim.delta.params import DeltaParams
-from sim.delta.plan import DeltaPlan, base_rows, fill_design, scale_pitch_gains
+from sim.delta.plan import DeltaPlan, base_rows, fill_design, retune_pitch
 from sim.delta.transition import (
     course_profile,
     longitudinal_feedforward,
@@ -43,14 +43,19 @@ A = NDArray[np.float64]
 
 SCHEDULE_MPS: Final = (0.0, 2.0, 4.0, 6.0, 8.0)
 """Airspeeds of the gain schedule (all on the thrust-supported branch of the trim family)."""
-HOVER_PITCH_GAIN_SCALE: Final = 0.5
-"""Scale on the pitch PID of the hover-family designs (Sec. 5.1.2 at the thrust-supported
-trims) in missions; the Chapter 5 scenarios keep the thesis's gains. Measured (calm hover,
-0.05 rad/s pitch-rate kick, 500 Hz control, 600 deg/s elevon rate): the thesis's design
-diverges with its pitch gains times 1.2 (~1 dB of gain margin, taken by the elevon rate
-limit: with 6000 deg/s it holds 3x); halved it holds 2x. The other three channels hold 3x,
-the cruise designs 3x in every channel. In paper-outdoor the 1x hover diverged in a 2 m/s
-orbit at 155 m and in the flare of a crosswind transit (docs/delta-model.md "Wind")."""
+HOVER_PITCH_CROSSOVER_SCALE: Final = 0.5
+"""Crossover of the hover-family designs' pitch PID (Sec. 5.1.2 at the thrust-supported
+trims) in missions, as a fraction of the design's w_gc (:func:`sim.delta.plan.
+retune_pitch`: K_P x 0.25, K_D x 0.5, K_I x 0.125); the Chapter 5 scenarios keep the
+thesis's gains. Measured (calm hover, 0.05 rad/s pitch-rate kick, 500 Hz control,
+600 deg/s elevon rate): the thesis's design diverges with its pitch gains times 1.2 (the
+elevon rate limit takes the loop's 27.9 dB of small-signal gain margin: with 6000 deg/s it
+holds 3x); the other three channels hold 3x, the cruise designs 3x in every channel. In
+paper-outdoor the 1x hover diverged in a 2 m/s orbit at 155 m and in the flare of a
+crosswind transit (docs/delta-model.md "Wind"). Until 2026-12-25 the missions halved all
+three pitch gains instead: the same K_D (the rate-limited path) but 34.5 deg of phase
+margin (below the 45 deg of issue 20; the re-tune has 53.1 deg, ``twin margins --airframe
+delta``)."""
 MANOEUVRE_DESIGN_STEP: Final = 25
 """Samples between the designs along a manoeuvre (50 ms at 500 Hz; 0.6 ms per design)."""
 SCHEDULE_BLEND_SAMPLES: Final = 251
@@ -104,7 +109,7 @@ def mission_plan(p: DeltaParams, ref: ReferenceTrajectory, feedback: bool = True
         rows = which == i
         if rows.any():
             fill_design(refrows, design(M, fam.x[i], fam.u[i], 1.0, 0.0), rows)
-            scale_pitch_gains(refrows, HOVER_PITCH_GAIN_SCALE, rows)
+            retune_pitch(refrows, HOVER_PITCH_CROSSOVER_SCALE, rows)
     x0 = x[0].copy()
     x0[3:6] = 0.0
     x0[9:12] = 0.0
@@ -129,7 +134,7 @@ def design_along_manoeuvres(
     10 m/s cruise design there left the flare of a headwind transit in paper-outdoor to
     diverge (turbulence x0.5 already), designed along the flare it held x1.5. ``x`` holds
     the air-relative body velocity (the linearisation sees the air the wing meets); the
-    pitch PID is scaled by :data:`HOVER_PITCH_GAIN_SCALE` where the nose is on the hover
+    pitch PID is re-tuned by :data:`HOVER_PITCH_CROSSOVER_SCALE` where the nose is on the hover
     branch, as the family's designs."""
     idx = np.flatnonzero(fixed)
     if idx.size == 0:
@@ -141,7 +146,7 @@ def design_along_manoeuvres(
         rows[k:end] = True
         rows &= fixed
         fill_design(refrows, design(M, x[k], u[k], 1.0, 0.0), rows)
-        scale_pitch_gains(refrows, HOVER_PITCH_GAIN_SCALE, rows & hover)
+        retune_pitch(refrows, HOVER_PITCH_CROSSOVER_SCALE, rows & hover)
 
 
 def blend_schedule(refrows: A) -> None:
@@ -213,7 +218,7 @@ def wingborne_plan(
         rows = hover_rows & (which == i)
         if rows.any():
             fill_design(refrows, design(M, fam.x[i], fam.u[i], 1.0, 0.0), rows)
-            scale_pitch_gains(refrows, HOVER_PITCH_GAIN_SCALE, rows)
+            retune_pitch(refrows, HOVER_PITCH_CROSSOVER_SCALE, rows)
     cs = np.array(CRUISE_SCHEDULE_MPS)
     which_c = np.argmin(np.abs(speed[:, None] - cs[None, :]), axis=1)
     for i, vc in enumerate(CRUISE_SCHEDULE_MPS):

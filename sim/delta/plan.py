@@ -79,12 +79,12 @@ def hover_plan(
     duration_s: float,
     feedback: bool = True,
     kind: str = "hover",
-    pitch_gain_scale: float = 1.0,
+    pitch_crossover_scale: float = 1.0,
     wind_mean: A | None = None,
 ) -> DeltaPlan:
     """Hover/vertical scenario: min-snap through (N, E, D, phi) waypoints at ``times_s``.
 
-    ``pitch_gain_scale`` and ``wind_mean`` (the forecast mean wind, layout ``MEAN_*`` of
+    ``pitch_crossover_scale`` and ``wind_mean`` (the forecast mean wind, layout ``MEAN_*`` of
     :mod:`sim.wind.kernel`) go to :func:`hover_rows` (defaults: the thesis's plan)."""
     n = round(duration_s * CONTROL_RATE_HZ) + 1
     t = np.arange(n) / CONTROL_RATE_HZ
@@ -95,7 +95,7 @@ def hover_plan(
         from sim.delta.turbine import wind_NED
 
         wind = wind_NED(wind_mean, d[0, :, 0:3])
-    ref, ff = hover_rows(p, d[:, :, 0:3], d[0:3, :, 3], feedback, wind, pitch_gain_scale)
+    ref, ff = hover_rows(p, d[:, :, 0:3], d[0:3, :, 3], feedback, wind, pitch_crossover_scale)
     return DeltaPlan(
         t, ref, ff.x[0].copy(), d[2, :, 0:3].copy(), np.full(n, 2, dtype=np.int64), kind,
         targets={"altitude_ref_m": -d[0, :, 2], "roll_ref_rad": ff.angles[:, 0]},
@@ -109,7 +109,7 @@ def hover_rows(
     phi: A,
     feedback: bool = True,
     wind_NED: A | None = None,
-    pitch_gain_scale: float = 1.0,
+    pitch_crossover_scale: float = 1.0,
 ) -> tuple[A, FlatSample]:
     """Reference rows of the hover flatness (Sec. 3.4, flat outputs x, y, z, phi) with the
     hover design of Sec. 5.1.2 and the missions' outer position loop.
@@ -117,8 +117,9 @@ def hover_rows(
     ``d``: (5, n, 3) position (NED) and its derivatives up to snap; ``phi``: (3, n) the
     vertical-Euler roll (minus the heading of the belly z_B, NED) and two derivatives;
     ``wind_NED`` (n, 3): the forecast mean wind at the reference (None: still air).
-    ``pitch_gain_scale`` multiplies the pitch PID (channel 2: KP, KI, KD) of the Sec. 5.1.2
-    design (1: the thesis's design, used by the Chapter 5 scenarios).
+    ``pitch_crossover_scale`` re-tunes the pitch PID (channel 2) of the Sec. 5.1.2 design for
+    that fraction of its crossover (:func:`retune_pitch`; 1: the thesis's design, used by the
+    Chapter 5 scenarios).
 
     The outer loop's pitch gain is ``1 / n_theta`` with ``n_theta`` the normal-acceleration
     sensitivity of the reference (:func:`sim.delta.transition.normal_sensitivity_R`) in the
@@ -144,17 +145,28 @@ def hover_rows(
     ref[:, cl.R_INVN] = np.maximum(n_th, 0.0) / np.maximum(n_th, p.g_mps2) ** 2
     ref[:, cl.R_BLEND] = 1.0
     fill_design(ref, design(M, trim.x, trim.u, 1.0, 0.0))
-    scale_pitch_gains(ref, pitch_gain_scale)
+    retune_pitch(ref, pitch_crossover_scale)
     return ref, ff
 
 
-def scale_pitch_gains(ref: A, scale: float, rows: slice | NDArray[np.bool_] | None = None) -> None:
-    """Multiply the pitch PID (channel 2: KP, KI, KD) of ``ref`` rows by ``scale``."""
+def retune_pitch(ref: A, scale: float, rows: slice | NDArray[np.bool_] | None = None) -> None:
+    """Re-tune the pitch PID (channel 2) of ``ref`` rows for a gain crossover ``scale``
+    times the design's: (5.13)-(5.16) at ``scale w_gc`` on the decoupled plant, which near
+    ``w_gc`` is an inertia (``|G| ~ 1 / w^2``, docs/controller.md "Loop margins"), so
+    ``K_P x scale^2``, ``K_D x scale`` (``T_D ~ 1 / w_gc``), ``K_I x scale^3``
+    (``T_I = alpha T_D``); the same phase margin at the lower crossover. Scales compose:
+    re-tuning by ``a`` then ``b`` is re-tuning by ``a b``."""
     if scale == 1.0:
         return
     sel = slice(None) if rows is None else rows
-    for col in (cl.R_KP, cl.R_KI, cl.R_KD):
-        ref[sel, col + 2] *= scale
+    for col, factor in zip((cl.R_KP, cl.R_KI, cl.R_KD), pitch_retune_factors(scale), strict=True):
+        ref[sel, col + 2] *= factor
+
+
+def pitch_retune_factors(scale: float) -> tuple[float, float, float]:
+    """Factors on (K_P, K_I, K_D) of the re-tune of :func:`retune_pitch` for a crossover
+    ``scale`` times the design's."""
+    return scale**2, scale**3, scale
 
 
 def level_plan(

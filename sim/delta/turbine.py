@@ -49,7 +49,7 @@ from numpy.typing import NDArray
 from missions.errors import MissionError
 from missions.schema import TurbineInspectionMission
 from missions.turbine_plan import plan_mission
-from sim.delta.mission import HOVER_PITCH_GAIN_SCALE, wingborne_plan
+from sim.delta.mission import HOVER_PITCH_CROSSOVER_SCALE, wingborne_plan
 from sim.delta.params import DeltaParams
 from sim.delta.plan import CONTROL_RATE_HZ, DeltaPlan, hover_rows
 from sim.delta.wingborne import (
@@ -247,7 +247,9 @@ def hover_block(
     mean wind ``wind``, (n, 3) NED at the samples, from :func:`wind_NED`), its
     acceleration, phases and first flat state."""
     dt = 1.0 / CONTROL_RATE_HZ
-    rows, ff = hover_rows(p, _derivs(P, V, Acc, dt), phi, feedback, wind, HOVER_PITCH_GAIN_SCALE)
+    rows, ff = hover_rows(
+        p, _derivs(P, V, Acc, dt), phi, feedback, wind, HOVER_PITCH_CROSSOVER_SCALE
+    )
     return rows, Acc, phase, ff.x[0]
 
 

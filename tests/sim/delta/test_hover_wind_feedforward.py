@@ -15,10 +15,10 @@ import numpy as np
 import pytest
 
 import sim.delta.closed_loop as cl
-from sim.delta.mission import HOVER_PITCH_GAIN_SCALE
+from sim.delta.mission import HOVER_PITCH_CROSSOVER_SCALE
 from sim.delta.model import loads, mrp_dcm, pack
 from sim.delta.params import DeltaParams
-from sim.delta.plan import DeltaPlan
+from sim.delta.plan import DeltaPlan, retune_pitch
 from sim.delta.simulate import simulate_plan
 from sim.delta.transition import R_ob_course_pitch, normal_sensitivity, normal_sensitivity_R
 from sim.delta.trim import solve_hover
@@ -31,16 +31,19 @@ N = 20 * 500 + 1
 
 
 def _hover(wind_toward_ENU: tuple[float, float, float], forecast: bool, scale: float = 1.0,
-           kick_radps: float = 0.0) -> tuple[bool, float]:  # fmt: skip
+           kick_radps: float = 0.0, crossover: float = 1.0) -> tuple[bool, float]:  # fmt: skip
     """Hold (N, E, D) = (0, 0, -60) with the belly facing north (phi = 0) for 20 s in a
-    constant wind, the pitch PID ``scale`` times the missions' (HOVER_PITCH_GAIN_SCALE
-    times the thesis's); returns (crashed, max position error after 1 s)."""
+    constant wind, the missions' pitch PID (the thesis's re-tuned for HOVER_PITCH_CROSSOVER_SCALE
+    of its crossover) re-tuned again by ``crossover`` (retune_pitch: 1 / the scale gives the
+    thesis's), then all three gains times ``scale``; returns (crashed, max position error
+    after 1 s)."""
     pos = np.tile([0.0, 0.0, -60.0], (N, 1))
     z = np.zeros((N, 3))
     m, seq = constant_wind(wind_toward_ENU)
     phase = np.full(N, 2, dtype=np.int64)
     r, a, ph, x0 = hover_block(P, pos, z, z, np.zeros((3, N)), phase, True,
                                 wind_NED(m, pos) if forecast else None)  # fmt: skip
+    retune_pitch(r, crossover)
     r[:, cl.R_KP + 2] *= scale
     r[:, cl.R_KI + 2] *= scale
     r[:, cl.R_KD + 2] *= scale
@@ -58,12 +61,13 @@ def test_face_on_wind_is_held_with_the_wind_force_tilt(toward_north: bool) -> No
     # the belly when blowing south), at the ~3.5 m/s the elevons balance without tilting;
     # WHEN the hover is planned with the forecast (air-relative inputs and the thrust axis
     # tilted against the wing's normal force) THEN it holds within a centimetre; planned
-    # for still air it does not hold (measured: diverges within 20 s)
+    # for still air the feedback alone leaves it 20x further off (measured 0.22 m with the
+    # re-tuned pitch PID; the earlier halved gains diverged within 20 s)
     v = (0.0, 3.5 if toward_north else -3.5, 0.0)
     crashed, err = _hover(v, forecast=True)
     assert not crashed and err < 0.01
     crashed_calm_plan, err_calm_plan = _hover(v, forecast=False)
-    assert crashed_calm_plan or err_calm_plan > 1.0
+    assert crashed_calm_plan or err_calm_plan > 0.1
 
 
 def test_spanwise_flow_has_no_side_force_jump() -> None:
@@ -141,12 +145,13 @@ def test_edge_on_profile_keeps_the_span_along_the_air_met() -> None:
 def test_mission_pitch_gains_leave_a_gain_margin() -> None:
     # GIVEN a calm hover kicked by 0.05 rad/s of pitch rate (500 Hz control, 600 deg/s
     # elevons); WHEN the pitch PID of the thesis's hover design is raised by 20 % it
-    # diverges (about 1 dB of gain margin); the missions' scaled gains still hold at twice
-    # their value (6 dB)
-    thesis = 1.0 / HOVER_PITCH_GAIN_SCALE
-    crashed_thesis, _e = _hover((0.0, 0.0, 0.0), False, scale=thesis, kick_radps=0.05)
+    # diverges (about 1 dB of rate-limited gain margin); the missions' re-tuned gains hold
+    # at twice their value (6 dB)
+    thesis = 1.0 / HOVER_PITCH_CROSSOVER_SCALE
+    crashed_thesis, _e = _hover((0.0, 0.0, 0.0), False, crossover=thesis, kick_radps=0.05)
     assert not crashed_thesis
-    crashed_thesis_up, _e = _hover((0.0, 0.0, 0.0), False, scale=1.2 * thesis, kick_radps=0.05)
+    crashed_thesis_up, _e = _hover((0.0, 0.0, 0.0), False, scale=1.2, crossover=thesis,
+                                   kick_radps=0.05)  # fmt: skip
     assert crashed_thesis_up
     crashed_mission, err = _hover((0.0, 0.0, 0.0), False, scale=2.0, kick_radps=0.05)
     assert not crashed_mission and err < 0.05

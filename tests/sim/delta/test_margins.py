@@ -196,17 +196,19 @@ def test_delta_loops_in_hover_and_cruise() -> None:
             assert m.crossover_radps == pytest.approx(ref_w, rel=0.03), (op.operating_point, ch)
             assert min(m.gain_margin_dB, m.gain_reduction_margin_dB) >= 6.0
             assert m.phase_margin_deg >= 45.0
-    # the missions halve the hover pitch PID (sim.delta.mission.HOVER_PITCH_GAIN_SCALE):
-    # the crossover moves down to where |L| of the design's loop is 2, where the PID's lead
-    # is smaller and its integrator's lag larger, so the phase margin drops below 45 deg
+    # the missions re-tune the hover pitch PID for half the crossover (sim.delta.mission.
+    # HOVER_PITCH_CROSSOVER_SCALE): by hand, (5.13)-(5.16) at w_gc / 2 on the inertia, with
+    # the same real derivative and hold, crosses over near w_gc / 2 with phi_m minus less
+    # filter lag than at w_gc, so above 45 deg
     pitch = hov_missions.loops["pitch"]
     d2 = double_integrators((1.0,) * 4, 1 / (5 * W_GC))
-    for g in (d2.kp, d2.ki, d2.kd):
-        g *= 0.5
+    for i in range(4):
+        d2.kp[i], d2.ki[i], d2.kd[i] = bode_pid(complex(-1.0 / (W_GC / 2) ** 2), W_GC / 2, PHI_M)
     half_pm, half_w = sampled_margin(d2, 0, 2e-3)
     assert pitch.crossover_radps == pytest.approx(half_w, rel=0.03)
     assert pitch.phase_margin_deg == pytest.approx(half_pm, abs=2.0)
-    assert pitch.phase_margin_deg < 45.0
+    assert pitch.phase_margin_deg >= 45.0
+    assert min(pitch.gain_margin_dB, pitch.gain_reduction_margin_dB) >= 6.0
     assert hov_missions.loops["roll"] == hov_design.loops["roll"]
 
 
@@ -221,7 +223,4 @@ def test_twin_margins_command_for_the_delta() -> None:
     for pt in doc["operating_points"]:
         assert set(pt["loops"]) == set(CHANNELS)
         assert pt["closed_loop_stable"] is True
-    # the missions' hover pitch loop is below 45 deg (test above): the command says so
-    first = doc["operating_points"][0]
-    assert first["loops"]["pitch"]["meets_6dB_45deg"] is False
-    assert doc["all_meet_6dB_45deg"] is False
+    assert doc["all_meet_6dB_45deg"] is True

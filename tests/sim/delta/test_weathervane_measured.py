@@ -21,7 +21,7 @@ from hypothesis import strategies as st
 
 from sim.delta import closed_loop as cl
 from sim.delta.line_hover import WEATHERVANE_GAIN_PER_S, weathervane_gains
-from sim.delta.mission import HOVER_PITCH_GAIN_SCALE
+from sim.delta.mission import HOVER_PITCH_CROSSOVER_SCALE
 from sim.delta.params import DeltaParams
 from sim.delta.plan import hover_plan
 from sim.delta.simulate import simulate_plan
@@ -114,7 +114,7 @@ def test_unforeseen_wind_on_the_belly_beyond_the_elevons_is_turned_edge_on() -> 
     the whole 5 m/s (hand geometry: |a| = 5 m/s, the vehicle at rest)."""
     wp = np.array([[0.0, 0.0, -6.0, 0.0], [0.0, 0.0, -6.0, 0.0]])
     mean, seq = _gust_on_the_belly(5.0, 4.0, 3.0, 26.0)
-    kw = {"pitch_gain_scale": HOVER_PITCH_GAIN_SCALE}
+    kw = {"pitch_crossover_scale": HOVER_PITCH_CROSSOVER_SCALE}
     plain = hover_plan(P, wp, np.array([10.0, 20.0]), 25.0, True, "hover", **kw)
     r0 = simulate_plan(P, plain, mean, seq)
     assert r0.crashed
