@@ -9,10 +9,12 @@ from __future__ import annotations
 
 import argparse
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from server.cli.output import bad_input, finish, human_console
-from sim.loop_margins import LoopMargins
+
+if TYPE_CHECKING:  # the CLI package imports no numerics until a command runs
+    from sim.loop_margins import LoopMargins
 
 MIN_GAIN_MARGIN_DB = 6.0
 MIN_PHASE_MARGIN_DEG = 45.0

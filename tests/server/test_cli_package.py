@@ -91,3 +91,16 @@ def test_module_form_runs_main() -> None:
     assert r.returncode == 0, r.stderr
     for option in ("--airframe", "--feedback", "--wind-observer", "--compare-allocation"):
         assert option in r.stdout
+
+
+def test_the_command_table_imports_no_numerics() -> None:
+    # GIVEN a fresh interpreter; WHEN the twin package and its parser load (what `twin
+    # --help` and every command pay before they run) THEN numba, scipy and the simulator
+    # are not imported: they cost ~0.6 s of start-up (issue 22) and load when a command runs
+    code = (
+        "import sys, server.cli; server.cli.build_parser(); "
+        "print(sorted(m for m in ('numba', 'scipy', 'sim') if m in sys.modules))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True, cwd=ROOT)  # fmt: skip
+    assert out.stdout.strip() == "[]"
