@@ -79,3 +79,26 @@ def test_closed_loop_json_without_rotorpy(
     assert d["rotorpy_rtf_same_run"] is None and d["ratio_to_rotorpy_same_run"] is None
     assert d["rotorpy"] == "not installed: no ratio"
     assert d["real_time_factor"] > 0
+
+
+def test_interleaved_ratio_brackets_each_rotorpy_flight(monkeypatch: pytest.MonkeyPatch) -> None:
+    # GIVEN a host that slows down during the run: the twin flies 300x, then 200x around
+    # RotorPy's first flight (0.5x), then 200x and 100x around its second (0.25x)
+    from types import SimpleNamespace
+
+    monkeypatch.setattr(closed_loop, "rotorpy_missing", lambda: None)
+    monkeypatch.setattr(closed_loop.metadata, "version", lambda name: "test")
+    walls = iter([30.0, 60.0])  # 15 s simulated each: 0.5x, 0.25x
+    monkeypatch.setattr(
+        closed_loop,
+        "fly_single",
+        lambda task, seed: SimpleNamespace(sim_s=15.0, wall_s=next(walls),
+                                           max_position_error_m=0.0, exit_status="ok"),
+    )  # fmt: skip
+    twin = iter([300.0, 200.0, 200.0, 100.0])
+    peer = closed_loop.rotorpy_figures(2, lambda line: None, lambda: next(twin))
+    # THEN each flight's ratio is the mean of its brackets over its factor: 250 / 0.5 = 500
+    # and 150 / 0.25 = 600, the median 550 (best over best would say 300 / 0.5 = 600)
+    assert peer["ratio_to_rotorpy_interleaved_runs"] == pytest.approx([500.0, 600.0])
+    assert peer["ratio_to_rotorpy_interleaved"] == pytest.approx(550.0)
+    assert peer["rotorpy_rtf_same_run"] == pytest.approx(0.5)
