@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import json
 import os
-import runpy
 import subprocess
 import sys
 from pathlib import Path
@@ -26,6 +25,8 @@ from typing import Any
 
 import numpy as np
 import pytest
+
+from tests.alt_numerics import alt_numerics_env
 
 ROOT = Path(__file__).resolve().parents[1]
 SEEDS = (1, 2, 3)
@@ -62,12 +63,6 @@ with open(out + ".json", "w") as fh:
 """
 
 
-def _alt_env() -> dict[str, str]:
-    ns = runpy.run_path(str(ROOT / "scripts" / "alt_numerics_env.py"))
-    env: dict[str, str] = ns["alt_numerics_env"]()
-    return env
-
-
 def _fly(out: Path, env: dict[str, str]) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
     subprocess.run(
         [sys.executable, "-c", FLY, str(out), ",".join(map(str, SEEDS))],
@@ -80,7 +75,7 @@ def _fly(out: Path, env: dict[str, str]) -> tuple[dict[str, np.ndarray], dict[st
 
 @pytest.fixture(scope="module")
 def flights(tmp_path_factory: pytest.TempPathFactory):  # type: ignore[no-untyped-def]
-    alt = _alt_env()
+    alt = alt_numerics_env()
     base = {k: v for k, v in os.environ.items() if k not in alt}  # the default configuration
     d = tmp_path_factory.mktemp("determinism")
     return _fly(d / "default", base), _fly(d / "alt", {**base, **alt})
@@ -89,7 +84,7 @@ def flights(tmp_path_factory: pytest.TempPathFactory):  # type: ignore[no-untype
 @pytest.mark.slow
 def test_second_configuration_really_differs() -> None:
     # the configuration switches numba to another CPU and numpy off its SIMD levels
-    env = _alt_env()
+    env = alt_numerics_env()
     assert env["NUMBA_CPU_NAME"] == "generic"
     assert env["NPY_DISABLE_CPU_FEATURES"]
     out = subprocess.run(

@@ -61,12 +61,15 @@ def twin_vehicle(
 
 @contextmanager
 def manual_vehicle(
-    tmp_path: Path, target_ports: tuple[int, ...] = ()
+    tmp_path: Path, target_ports: tuple[int, ...] = (), settings: TwinSettings | None = None
 ) -> Iterator[tuple[TwinService, MavlinkEndpoint, ManualClock]]:
     """Service and endpoint on one manual clock, neither thread started: the test advances
-    the clock and calls ``ep.tick()`` (and ``svc.loop.tick()``) itself."""
+    the clock and calls ``ep.tick()`` (and ``svc.loop.tick()``) itself. ``settings``: the
+    service's (default: a data directory under ``tmp_path``)."""
     clock = ManualClock(1000.0)
-    svc = TwinService(TwinSettings(data_dir=tmp_path / "data"), clock=clock)
+    if settings is None:
+        settings = TwinSettings(data_dir=tmp_path / "data")
+    svc = TwinService(settings, clock=clock)
     svc.start(loop_thread=False)
     assert svc.wait_ready(600), "the flight kernel did not load"
     ep = MavlinkEndpoint(

@@ -19,6 +19,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Iterator
+from contextlib import closing
 from pathlib import Path
 from typing import Any
 
@@ -29,15 +30,12 @@ from missions.errors import MissionError
 from missions.farm_plan import check_farm_mission
 from missions.farm_schema import FarmInspectionMission
 from server.app import create_app
-from server.mavlink import EndpointConfig, MavlinkEndpoint
 from server.mavlink.mission_convert import PlanRefusedError, convert_plan
 from server.mavlink.mission_items import MissionItem
 from server.mavlink.params import ParamSet
-from server.realtime.clock import ManualClock
-from server.service import TwinService
 from server.settings import TwinSettings
 
-from .mavlink_link import HOME, Gcs, listener, mav
+from .mavlink_link import HOME, Gcs, listener, manual_vehicle, mav
 
 ROI = mav.MAV_CMD_DO_SET_ROI_LOCATION
 REL = mav.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT
@@ -139,27 +137,14 @@ def test_four_vehicles_at_40_m_stay_under_the_ceiling_at_50_m_they_do_not() -> N
 # ----------------------------------------------------------------------- end to end
 @pytest.fixture
 def farm_link(tmp_path: Path) -> Iterator[tuple[Gcs, TestClient]]:
-    clock = ManualClock(1000.0)
     settings = TwinSettings(data_dir=tmp_path / "data", viewer=False)
-    svc = TwinService(settings, clock=clock)
-    svc.start(loop_thread=False)
-    assert svc.wait_ready(600)
-    sock = listener()
-    ep = MavlinkEndpoint(
-        svc,
-        EndpointConfig(bind_port=0, target_ports=(sock.getsockname()[1],), home=HOME,
-                       tlog_dir=None),
-        clock=clock,
-    )  # fmt: skip
-    app = create_app(settings, service=svc)
-    app.state.service = svc  # what the lifespan does; without it: the test ticks the loop
-    rest = TestClient(app)
-    try:
-        yield Gcs(ep, sock, svc, clock), rest
-    finally:
-        ep.stop()
-        svc.close()
-        sock.close()
+    with (
+        closing(listener()) as sock,
+        manual_vehicle(tmp_path, (sock.getsockname()[1],), settings) as (svc, ep, clock),
+    ):
+        app = create_app(settings, service=svc)
+        app.state.service = svc  # what the lifespan does; without it: the test ticks the loop
+        yield Gcs(ep, sock, svc, clock), TestClient(app)
 
 
 def _items_msgs(plan: list[MissionItem]) -> list[Any]:

@@ -12,17 +12,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterator
+from contextlib import closing
 from pathlib import Path
 from typing import Any
 
 import pytest
 
-from server.mavlink import EndpointConfig, MavlinkEndpoint
-from server.realtime.clock import ManualClock
-from server.service import TwinService
-from server.settings import TwinSettings
-
-from .mavlink_link import HOME, Gcs, listener, mav
+from .mavlink_link import HOME, Gcs, listener, manual_vehicle, mav
 
 pytestmark = pytest.mark.slow
 LAT0, LON0 = HOME.lat_lon_e7()
@@ -47,23 +43,11 @@ def _plan(north_m: float) -> list[Any]:
 
 @pytest.fixture
 def link(tmp_path: Path) -> Iterator[Gcs]:
-    clock = ManualClock(1000.0)
-    svc = TwinService(TwinSettings(data_dir=tmp_path / "data"), clock=clock)
-    svc.start(loop_thread=False)
-    assert svc.wait_ready(600)
-    sock = listener()
-    ep = MavlinkEndpoint(
-        svc,
-        EndpointConfig(bind_port=0, target_ports=(sock.getsockname()[1],), home=HOME,
-                       tlog_dir=None),
-        clock=clock,
-    )  # fmt: skip
-    try:
+    with (
+        closing(listener()) as sock,
+        manual_vehicle(tmp_path, (sock.getsockname()[1],)) as (svc, ep, clock),
+    ):
         yield Gcs(ep, sock, svc, clock)
-    finally:
-        ep.stop()
-        svc.close()
-        sock.close()
 
 
 def test_three_flights_three_systems_each_its_own(link: Gcs) -> None:

@@ -15,6 +15,7 @@ import json
 import math
 import subprocess
 import sys
+from collections.abc import Callable
 
 import numpy as np
 import pytest
@@ -52,10 +53,9 @@ def double_integrators(b: tuple[float, ...], T_L: float) -> Design:
     return Design(np.eye(4), np.eye(4), kp, ki, kd, T_L, W_GC, A, B, C)
 
 
-def _margin_by_bisection(L: object) -> tuple[float, float]:
+def _margin_by_bisection(L: Callable[[float], complex]) -> tuple[float, float]:
     """(phase margin deg, crossover rad/s) of the loop ``L(w)``; |L| falls through 1 once
     between 1 and 1000 rad/s (a PID on a double integrator)."""
-    assert callable(L)
     lo, hi = 1.0, 1000.0
     for _ in range(200):
         mid = math.sqrt(lo * hi)

@@ -88,12 +88,12 @@ def test_shipped_single_vehicle_reference_unchanged_by_the_sortie_refactor() -> 
     # sin/cos round differently on an AVX-512 host), so the pin is taken in the portable
     # configuration of scripts/alt_numerics_env.py (no dispatched SIMD, generic-CPU numba),
     # in a subprocess: the same digest on every x86-64 host.
-    import runpy
     import subprocess
     import sys
 
-    ns = runpy.run_path(str(ROOT / "scripts" / "alt_numerics_env.py"))
-    env = {**os.environ, **ns["alt_numerics_env"]()}
+    from tests.alt_numerics import alt_numerics_env
+
+    env = {**os.environ, **alt_numerics_env()}
     mission = str(ROOT / "missions" / "turbine_inspection.json")
     out = subprocess.run(
         [sys.executable, "-c", _REFERENCE_SHA256, mission],
