@@ -674,18 +674,33 @@ class TwinService:
         run.refusal = None
 
     def land_now(self, flight_id: str) -> dict[str, Any]:
-        """Replace the rest of the flight by a smooth stop and a vertical landing."""
+        """Replace the rest of the flight by a smooth stop and a vertical landing.
+
+        The loop's lock is held from reading the reference at the splice step to installing
+        the new one, so the loop cannot fly past the splice meanwhile (a loop faster than
+        real time, e.g. at 10x, would otherwise have the stop and the landing cut off)."""
+        self._live(flight_id)  # 404 first
+        mission_id = (self.flights.get(flight_id) or {}).get("mission_id")
+        stored = self.missions.get(mission_id) if mission_id else None
+        content = stored["content"] if stored else {}
+        # the Chapter 5 scenarios of the delta wing have no landing parameters: the line's
+        stored_m = validate_stored_mission(content) if content else LineMission()
+        m = stored_m if isinstance(stored_m, FlightMission) else LineMission()
+        with self.loop.lock:
+            run = self._land_now_locked(flight_id, m)
+        if run is not None:
+            self.flights.update(flight_id, state="landing", duration_s=run.duration_s)
+        return self.flight_status(flight_id)
+
+    def _land_now_locked(self, flight_id: str, m: FlightMission) -> FlightRun | None:
+        """Install the land-now reference (the caller holds the loop's lock); the run, or
+        None if it is already on its way down."""
         run, k0, p0, v0, a0, psi, phase, deferred = self._reference_now(
             flight_id, "a replay cannot land", "land now"
         )
         s = run.session
         if phase in (PHASE_LANDING, PHASE_LANDED) or run.landing_now:
-            return self.flight_status(flight_id)  # already on its way down
-        stored = self.missions.get(self.flights.get(flight_id)["mission_id"])  # type: ignore[index]
-        content = stored["content"] if stored else {}
-        # the Chapter 5 scenarios of the delta wing have no landing parameters: the line's
-        stored_m = validate_stored_mission(content) if content else LineMission()
-        m = stored_m if isinstance(stored_m, FlightMission) else LineMission()
+            return None  # already on its way down
         rest = s.params.envelope.rest_height_m
         if phase == PHASE_GROUND:
             from sim.trajectory.reference import hold
@@ -700,13 +715,11 @@ class TwinService:
                 jerk_pulse_s=m.jerk_pulse_s,
                 rate_hz=1.0 / s.dt_s,
             )  # fmt: skip
-        with self.loop.lock:
-            self._replace(run, ref, k0)
-            run.landing_now = True
-            if deferred:
-                run.notice = f"landing after the back-transition, at t = {k0 * s.dt_s:.1f} s"
-        self.flights.update(flight_id, state="landing", duration_s=run.duration_s)
-        return self.flight_status(flight_id)
+        self._replace(run, ref, k0)
+        run.landing_now = True
+        if deferred:
+            run.notice = f"landing after the back-transition, at t = {k0 * s.dt_s:.1f} s"
+        return run
 
     def divert_flight(
         self, flight_id: str, build: Callable[..., ReferenceTrajectory]
@@ -714,7 +727,17 @@ class TwinService:
         """Replace the rest of a flying flight by ``build(p0, v0, a0, psi, rate_hz)`` (a
         reference from the current reference state that ends on the ground; e.g. the
         MAVLink return/reposition/orbit of server/mavlink/divert.py). Refused on the ground,
-        while landing, or if it does not fit in the steps the flight has left."""
+        while landing, or if it does not fit in the steps the flight has left. The loop's
+        lock is held from reading the reference to installing the new one (as in
+        :meth:`land_now`)."""
+        with self.loop.lock:
+            run = self._divert_locked(flight_id, build)
+        self.flights.update(flight_id, duration_s=run.duration_s)
+        return self.flight_status(flight_id)
+
+    def _divert_locked(
+        self, flight_id: str, build: Callable[..., ReferenceTrajectory]
+    ) -> FlightRun:
         run, k0, p0, v0, a0, psi, phase, deferred = self._reference_now(
             flight_id, "a replay cannot be re-planned", "divert"
         )
@@ -725,23 +748,21 @@ class TwinService:
             ref = build(p0, v0, a0, psi, 1.0 / s.dt_s)
         except ValueError as e:
             raise BadInputError(str(e), field="command", reason=str(e)) from None
-        with self.loop.lock:
-            k_from = max(s.k, k0)
-            if k_from + len(ref) > s.n_ctrl:
-                raise ConflictError(
-                    f"the new plan needs {len(ref) * s.dt_s:.0f} s from t = "
-                    f"{k_from * s.dt_s:.1f} s, more than the "
-                    f"{(s.n_ctrl - k_from) * s.dt_s:.0f} s this flight has left then",
-                    field="command",
-                )
-            self._replace(run, ref, k0)
-            run.notice = (
-                f"diverting after the back-transition, at t = {k0 * s.dt_s:.1f} s"
-                if deferred
-                else None
+        k_from = max(s.k, k0)
+        if k_from + len(ref) > s.n_ctrl:
+            raise ConflictError(
+                f"the new plan needs {len(ref) * s.dt_s:.0f} s from t = "
+                f"{k_from * s.dt_s:.1f} s, more than the "
+                f"{(s.n_ctrl - k_from) * s.dt_s:.0f} s this flight has left then",
+                field="command",
             )
-        self.flights.update(flight_id, duration_s=run.duration_s)
-        return self.flight_status(flight_id)
+        self._replace(run, ref, k0)
+        run.notice = (
+            f"diverting after the back-transition, at t = {k0 * s.dt_s:.1f} s"
+            if deferred
+            else None
+        )
+        return run
 
     def telemetry(self, flight_id: str) -> dict[str, Any]:
         """Latest snapshot of a running (or recently ended) flight or replay; ``estimator``
