@@ -130,7 +130,7 @@ def control_step(
         rx, ry = landing_horizontal_reference(G, xhat[0], xhat[1], xhat[2], rx, ry)
     takeoff = G.ctrl == CONTROLLER_TWIN and phase == PHASE_TAKEOFF
     if takeoff:  # no descent toward the ground while taking off (gust.py)
-        rz, rvz = takeoff_vertical_reference(xhat[2], rz, rvz)
+        rz, rvz = takeoff_vertical_reference(M, xhat[2], rz, rvz)
     # (36) position PID
     ax = _pid_axis(G, cs, 0, rx - xhat[0], ref_v[0] - xhat[3], dt)
     ay = _pid_axis(G, cs, 1, ry - xhat[1], ref_v[1] - xhat[4], dt)

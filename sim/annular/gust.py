@@ -325,18 +325,34 @@ def landing_tilt_bound(M, G, z_m: float, wind_h_mps: float, k_W):
 
 
 @nb.njit(cache=True)
+def ground_layer_height_m(M) -> float:
+    """Height (m) of the c.o.m. above which no tilt brings a wing contact point of
+    ``M.contact_pts`` within ``TAKEOFF_GROUND_MARGIN_M`` of flat ground: the margin minus
+    the lowest point over the 0-85 deg grid of ``M.clear_low_tab`` (white 0.41 m: the
+    ring's lowest point, tilted 74 deg, is 0.36 m below the c.o.m.)."""
+    return TAKEOFF_GROUND_MARGIN_M - float(np.min(M.clear_low_tab))
+
+
+@nb.njit(cache=True)
 def takeoff_vertical_reference(
-    z_m: float, ref_z_m: float, ref_vz_mps: float
+    M, z_m: float, ref_z_m: float, ref_vz_mps: float
 ) -> tuple[float, float]:
     """Gust-aware take-off: the vertical reference (m, m/s) the position PID (36) tracks.
 
-    The vehicle never descends toward the ground while it takes off: one that the rotors'
-    spin-up lifted above its reference holds its height (``ref_z`` raised to ``z``, the
-    reference's climb rate not below 0) until the reference catches up. `moderate` seed 34
-    descended at 0.36 m/s from 0.3 m, tilted 35 deg, into the ground.
+    The vehicle never descends toward the ground while it is in the ground layer
+    (:func:`ground_layer_height_m`): one that the rotors' spin-up or the climb of
+    :func:`takeoff_tilt_limit` lifted above its reference holds its height (``ref_z``
+    raised to ``z``, the reference's climb rate not below 0) until the reference catches
+    up. `moderate` seed 34 descended at 0.36 m/s from 0.3 m, tilted 35 deg, into the ground.
+    Above the layer the floor stays at the layer's height, so the vehicle comes back to its
+    reference there (continuous at the layer's top): held at its own height all the way
+    up, a vehicle lifted 0.45 m early climbed the whole take-off 0.45 m above the reference
+    (`paper-outdoor`, 0.37-0.42 m of RMS height error in the take-off, twice the paper
+    cascade's whole-flight RMS).
     """
-    if ref_z_m < z_m:
-        return z_m, max(ref_vz_mps, 0.0)
+    floor = min(z_m, ground_layer_height_m(M))
+    if ref_z_m < floor:
+        return floor, max(ref_vz_mps, 0.0)
     return ref_z_m, ref_vz_mps
 
 

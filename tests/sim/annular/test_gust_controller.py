@@ -194,6 +194,33 @@ def test_ground_clearance_tilt_keeps_the_ring_off_the_ground(z: float, axis: flo
         assert _lowest_point_m(z, th, axis) >= TAKEOFF_GROUND_MARGIN_M - 1e-9
 
 
+def test_takeoff_height_hold_ends_at_the_top_of_the_ground_layer_by_hand() -> None:
+    from sim.annular.gust import (
+        TAKEOFF_GROUND_MARGIN_M,
+        ground_layer_height_m,
+        takeoff_vertical_reference,
+    )
+
+    p = white()
+    r, c = 0.5 * p.wing_diameter_m, p.wing_chord_m
+    # GIVEN the ring's trailing edge, 0.75 c cos(theta) + r sin(theta) below the c.o.m. when
+    # tilted theta in its own plane: at most hypot(0.75 c, r), at theta = atan(r / 0.75 c)
+    # (inside the 0-85 deg search; the 1 deg grid costs < 1e-4 relative)
+    theta = math.degrees(math.atan2(r, 0.75 * c))
+    assert 0.0 < theta < 85.0
+    h = TAKEOFF_GROUND_MARGIN_M + math.hypot(0.75 * c, r)
+    # THEN the ground layer (no tilt reaches the ground margin above it) ends at h
+    assert ground_layer_height_m(M) == pytest.approx(h, rel=1e-3)
+    # WHEN lifted 0.45 m above a reference climbing at 2 m/s, above the layer; THEN the floor
+    # stays at the layer's top (the PID brings the vehicle back down to its reference)
+    assert takeoff_vertical_reference(M, h + 0.45, 0.2, 2.0) == (pytest.approx(h), 2.0)
+    # ... and a reference already above the layer is tracked as it is
+    assert takeoff_vertical_reference(M, h + 0.45, h + 0.1, 2.0) == (h + 0.1, 2.0)
+    # ... and the floor is continuous at the layer's top: just below it, the vehicle's height
+    z = h - 1e-6
+    assert takeoff_vertical_reference(M, z, 0.2, 2.0) == (z, 2.0)
+
+
 def test_takeoff_limits_by_hand() -> None:
     from sim.annular.gust import (
         TAKEOFF_CLIMB_ACCEL_G,
@@ -203,9 +230,9 @@ def test_takeoff_limits_by_hand() -> None:
     )
 
     # lifted 0.2 m above a reference at 0.1 m that climbs at 0.3 m/s: hold the height
-    assert takeoff_vertical_reference(0.3, 0.1, 0.3) == (0.3, 0.3)
-    assert takeoff_vertical_reference(0.3, 0.1, -0.5) == (0.3, 0.0)
-    assert takeoff_vertical_reference(0.3, 0.5, 1.0) == (0.5, 1.0)  # below it: unchanged
+    assert takeoff_vertical_reference(M, 0.3, 0.1, 0.3) == (0.3, 0.3)
+    assert takeoff_vertical_reference(M, 0.3, 0.1, -0.5) == (0.3, 0.0)
+    assert takeoff_vertical_reference(M, 0.3, 0.5, 1.0) == (0.5, 1.0)  # below it: unchanged
     # 0.3 m up, climbing at 1 m/s (the climb-rate floor k_d (1 - v_z) is 0), 6 m/s^2
     # sideways asked: a_z is raised to 0.3 g and the thrust direction tilts exactly the
     # clearance bound, the direction of the command kept
