@@ -117,6 +117,28 @@ def test_default_beats_the_papers_cascade_on_the_same_gusty_seed(light_seed2) ->
     assert twin["max_tilt_deg"] < paper["max_tilt_deg"]
 
 
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_in_mild_wind_the_default_costs_nothing_against_the_papers_cascade(seed: int) -> None:
+    # GIVEN the line in the paper's own outdoor conditions, seeds 0-2: with the take-off
+    # height hold kept all the way up, the ground-clearance climb left the twin 0.45 m
+    # above its reference for the whole climb (take-off RMS height error 0.37-0.42 m, the
+    # paper's cascade 0.013-0.025 m) and 7-8 cm worse than the paper over the flight
+    from sim.trajectory.reference import PHASE_TAKEOFF
+
+    wind = load_scenario("paper-outdoor")
+    f = {c: fly(LINE, "white", seed=seed, wind=wind, controller=c) for c in ("twin", "paper")}
+    col = f["twin"].result.columns
+    up = col["phase"] == PHASE_TAKEOFF
+    ez = (col["p_W_m_z"] - col["p_ref_W_m_z"])[up]
+    # THEN the take-off follows its climb (the hold ends at the top of the 0.41 m ground
+    # layer: what is left is the climb out of it and the way back, well below 0.37 m)
+    assert float(np.sqrt(np.mean(ez**2))) < 0.2
+    # and over the whole flight the twin is within 1 cm of the paper's cascade
+    twin, paper = (f[c].metrics["rms_position_error_m"] for c in ("twin", "paper"))
+    assert not f["twin"].metrics["crashed"]
+    assert twin <= paper + 0.01
+
+
 def test_gust_aware_landing_by_hand() -> None:
     from sim.annular.gust import landing_descent_floor, landing_vertical_reference
 
