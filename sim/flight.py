@@ -265,6 +265,7 @@ def flight_metrics(result: FlightResult, mass_kg: float, mission: Mission) -> di
         if result.wall_time_s > 0
         else None,  # not timed (FlightOptions.timer)
     }
+    m["ended_on_ground"] = ended_on_ground(result)
     cruise = phase == PHASE_CRUISE
     if isinstance(mission, CircleMission) and cruise.any():
         center = np.array([*mission.center_W_m])
@@ -290,6 +291,29 @@ def flight_metrics(result: FlightResult, mass_kg: float, mission: Mission) -> di
         m["cruise_speed_mean_mps"] = float(speed[cruise].mean())
     m.update(estimation_metrics(c))
     return m
+
+
+LANDED_HEIGHT_TOLERANCE_M = 0.1
+"""A flight whose reference ends landed is on the ground if its last recorded height is
+within this of the reference's (the rest height on the ground), m."""
+
+
+def ended_on_ground(result: FlightResult) -> bool | None:
+    """Whether a flight whose reference ends on the ground (``landed``: a line, a circle, a
+    turbine inspection) is on the ground at its last recorded row: not crashed and within
+    :data:`LANDED_HEIGHT_TOLERANCE_M` of the reference's height. A gust-aware landing that
+    waited too long (the white's, docs/controller.md) is still in the air when the
+    recording ends: not a crash, but not a finished mission either. (Its speed is not
+    asked: in 7-9 m/s of wind a ring standing on its tail is pushed along the ground at
+    0.3-1 m/s, `moderate` seeds 6, 37, 142, 153.) None for a reference that ends in the air
+    (the thesis's hover scenarios)."""
+    c = result.columns
+    if len(c["t_s"]) == 0 or int(c["phase"][-1]) != PHASE_LANDED:
+        return None
+    if result.crashed:
+        return False
+    dz = abs(float(c["p_W_m_z"][-1]) - float(c["p_ref_W_m_z"][-1]))
+    return dz <= LANDED_HEIGHT_TOLERANCE_M
 
 
 def phase_names() -> dict[int, str]:

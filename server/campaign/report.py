@@ -69,7 +69,8 @@ def crash_verdict_html(summary: dict[str, Any]) -> list[str]:
             f"inside the envelope (controller): {agg.get('crashes_inside_envelope', 0)}, "
             f"outside the envelope (the air exceeded what the airframe can hold): "
             f"{agg.get('crashes_outside_envelope', 0)} of {agg.get('crashes', 0)} crashes "
-            "(twin envelope; docs/envelope.md)</p>"
+            "(twin envelope; docs/envelope.md); not crashed but still in the air when the "
+            f"recording ended (landing not finished): {agg.get('runs_ended_in_air', 0)}</p>"
         )
         if not crashes:
             continue

@@ -51,6 +51,12 @@ def aggregate(rows: list[dict[str, Any]]) -> dict[str, Any]:
         "crashes_outside_envelope": sum(
             1 for r in rows if r["crashed"] and r.get("envelope_verdict") == "outside_envelope"
         ),
+        # not crashed but still in the air at the end of a mission that ends landed (a
+        # landing that waited out the gusts too long); rows stored before the key existed
+        # count as landed
+        "runs_ended_in_air": sum(
+            1 for r in rows if not r["crashed"] and r.get("ended_on_ground") is False
+        ),
     }
     clear = _finite([r for r in rows if r.get("min_clearance_m") is not None], "min_clearance_m")
     if clear.size:  # turbine inspections: the worst clearance of any run, and how many broke it

@@ -77,6 +77,7 @@ ROW_METRICS = (
     "energy_Wh",
     "flight_time_s",
     "crash_reason",
+    "ended_on_ground",
 )
 
 INSPECTION_ROW_METRICS = ("min_clearance_m", "clearance_required_m", "clearance_violation")

@@ -168,6 +168,11 @@ def _print_summary(con: Console, s: dict[str, Any]) -> None:
             tab.add_row(m, *(f"{a[f'{m}_{c}']:.4g}" for c in ("mean", "median", "p95", "max")))
         con.print(tab)
         con.print(f"crashes {a['crashes']}/{a['runs']} (95 % CI {100 * lo:.1f}-{100 * hi:.1f} %)")
+        if a.get("runs_ended_in_air"):
+            con.print(
+                f"  not landed: {a['runs_ended_in_air']} runs did not crash but were still in "
+                "the air when the recording ended"
+            )
         if a["crashes"]:
             con.print(
                 f"  against the wind envelope: {a['crashes_inside_envelope']} inside "

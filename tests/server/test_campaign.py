@@ -64,6 +64,18 @@ def test_aggregate_of_turbine_rows_reports_the_worst_clearance():
     assert "min_clearance_m_min" not in aggregate(rows[3:])  # a line campaign: no clearance
 
 
+def test_aggregate_counts_runs_that_ended_in_the_air():
+    """GIVEN five runs: two landed, one crashed (its row also says not on the ground), one
+    still in the air at the end, one stored before the key existed WHEN aggregated THEN
+    one run ended in the air (the crash is a crash, the old row counts as landed)."""
+    rows = [_row(s, 0.1) for s in range(5)]
+    for r, on_ground in zip(rows, (True, True, False, False), strict=False):
+        r["ended_on_ground"] = on_ground
+    rows[2]["crashed"] = True
+    g = aggregate(rows)
+    assert g["crashes"] == 1 and g["runs_ended_in_air"] == 1
+
+
 def _campaign(out: Path, seeds: int, *extra: str, **kw) -> subprocess.Popen:
     args = ["campaign", "missions/line.json", "--airframe", "white", "--wind", "paper-outdoor",
             "--seeds", str(seeds), "--workers", "2", "--out", str(out), "--json",
