@@ -21,13 +21,13 @@ _PREPARED: dict[str, Any] = {}
 
 def _parsed(task: dict[str, Any]) -> tuple[Any, Any]:
     from missions.scenarios.schema import parse_scenario
-    from missions.schema import parse_mission
+    from missions.schema import parse_any_mission
 
     key = json.dumps([task["mission"], task["wind"]], sort_keys=True)
     if _PARSED.get("key") != key:
         _PARSED["key"] = key
         _PARSED["value"] = (
-            parse_mission(task["mission"], "<campaign mission>"),
+            parse_any_mission(task["mission"], "<campaign mission>"),
             parse_scenario(task["wind"], "<campaign wind>"),
         )
         _PREPARED.clear()

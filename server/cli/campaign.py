@@ -69,14 +69,21 @@ def command(args: argparse.Namespace) -> int:
     from missions.compile import check_envelope
     from missions.errors import MissionError
     from missions.scenarios import load_scenario
-    from missions.schema import load_mission
+    from missions.schema import (
+        CircleMission,
+        LineMission,
+        TurbineInspectionMission,
+        WaypointsMission,
+        load_any_mission,
+    )
     from server.campaign.backends import BACKENDS, default_workers
     from server.campaign.runner import CampaignMismatchError, run_campaign
     from server.campaign.spec import CampaignSpec, Variant
-    from sim.flight import AirframeError, check_allocation, check_controller, get_airframe
+    from sim import airframes
+    from sim.flight import AirframeError, check_allocation, check_controller
 
     try:
-        mission = load_mission(args.mission)
+        mission = load_any_mission(args.mission)  # the Chapter 5 scenarios too (delta)
         wind = load_scenario(args.wind)
         wo = args.wind_observer == "on"
         ctrl = check_controller(args.controller, args.airframe)
@@ -91,8 +98,16 @@ def command(args: argparse.Namespace) -> int:
         if args.compare_controller:
             other = check_controller(args.compare_controller, args.airframe)
             variants.append(Variant(args.airframe, args.allocation, wo, other))
+        kinds = LineMission | CircleMission | TurbineInspectionMission | WaypointsMission
         for v in variants:
-            check_envelope(mission, get_airframe(v.airframe).envelope)
+            af = airframes.get_airframe(v.airframe)
+            if mission.kind not in af.mission_kinds:
+                raise ValueError(
+                    f"field 'airframe': airframe {v.airframe!r} does not fly missions of kind "
+                    f"{mission.kind!r} (it flies {', '.join(af.mission_kinds)})"
+                )
+            if isinstance(mission, kinds):
+                check_envelope(mission, af.envelope)
     except MissionError as e:
         bad_mission(e, args.mission)
     except (AirframeError, ValueError) as e:

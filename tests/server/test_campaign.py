@@ -223,3 +223,44 @@ def test_campaign_bad_input_is_one_line_exit_2(tmp_path: Path, extra, needles):
     assert len(lines) == 1 and "Traceback" not in r.stderr, r.stderr
     for n in needles:
         assert n in lines[0], lines[0]
+
+
+@pytest.mark.parametrize(
+    "mission,airframe,kind",
+    [
+        ("missions/thesis/hover_roll_45deg.json", "white", "hover_roll"),
+        ("missions/circle.json", "delta", "circle"),
+    ],
+)
+def test_campaign_of_a_kind_the_airframe_does_not_fly_is_one_line_exit_2(
+    tmp_path: Path, mission: str, airframe: str, kind: str
+):
+    r = subprocess.run(
+        [*TWIN, "campaign", mission, "--airframe", airframe, "--out", str(tmp_path / "o")],
+        capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert r.returncode == 2, r.stderr
+    lines = [ln for ln in r.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and "Traceback" not in r.stderr, r.stderr
+    assert "field 'airframe'" in lines[0] and repr(kind) in lines[0], lines[0]
+    assert not (tmp_path / "o").exists()  # refused before anything was written
+
+
+def test_campaign_flies_a_thesis_scenario_on_the_delta(tmp_path: Path):
+    # GIVEN the thesis's 4 -> 8 m hover climb (a Chapter 5 scenario, delta only) in still air
+    # WHEN campaigned over 2 seeds; THEN both fly it without a crash, and its reference ends
+    # in the air (at 8 m), so no run counts as "ended in the air" (nothing to land)
+    out = tmp_path / "climb"
+    r = subprocess.run(
+        [*TWIN, "campaign", "missions/thesis/climb_4_to_8m.json", "--airframe", "delta",
+         "--seeds", "2", "--workers", "1", "--out", str(out), "--json"],
+        capture_output=True, text=True, timeout=900,
+    )  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    s = json.loads(r.stdout.strip().splitlines()[-1])
+    assert s["runs"] == 2 and s["crashes"] == 0 and s["runs_ended_in_air"] == 0
+    rows = [json.loads(ln) for ln in _lines(out / "runs.jsonl")]
+    assert [r["ended_on_ground"] for r in rows] == [None, None]
+    # 60 s scenario: the flight time is the scenario's duration
+    climb = json.loads(Path("missions/thesis/climb_4_to_8m.json").read_text())
+    assert all(abs(r["flight_time_s"] - climb.get("duration_s", 60.0)) < 0.05 for r in rows)
