@@ -33,7 +33,9 @@ from missions.envelope import check_envelope as _check_kind_envelope
 from missions.errors import MissionError
 from missions.schema import (
     CircleMission,
+    FlightMission,
     LineMission,
+    ThesisScenario,
     TurbineInspectionMission,
     WaypointsMission,
 )
@@ -100,7 +102,7 @@ def _circle_manoeuvre(m: CircleMission, center: Vec3, psi_rad: float) -> list[Se
 
 
 def check_envelope(
-    mission: LineMission | CircleMission | TurbineInspectionMission | WaypointsMission,
+    mission: FlightMission | ThesisScenario,
     envelope: FlightEnvelope,
     source: str | Path | None = None,
 ) -> None:
@@ -109,7 +111,11 @@ def check_envelope(
     :func:`missions.envelope.check_envelope` for ``line``, ``circle`` and
     ``turbine_inspection``; :func:`missions.waypoints_plan.check_waypoints_envelope` for
     ``waypoints``. The :class:`MissionError` names the field, the value and the limit.
+    The delta wing's Chapter 5 scenarios (:data:`missions.schema.ThesisScenario`) have no
+    field the envelope bounds: nothing to check (their plan is the airframe's own).
     """
+    if not isinstance(mission, FlightMission):
+        return
     if isinstance(mission, WaypointsMission):
         from missions.waypoints_plan import check_waypoints_envelope
 

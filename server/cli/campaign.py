@@ -69,13 +69,7 @@ def command(args: argparse.Namespace) -> int:
     from missions.compile import check_envelope
     from missions.errors import MissionError
     from missions.scenarios import load_scenario
-    from missions.schema import (
-        CircleMission,
-        LineMission,
-        TurbineInspectionMission,
-        WaypointsMission,
-        load_any_mission,
-    )
+    from missions.schema import load_any_mission
     from server.campaign.backends import BACKENDS, default_workers
     from server.campaign.runner import CampaignMismatchError, run_campaign
     from server.campaign.spec import CampaignSpec, Variant
@@ -98,7 +92,6 @@ def command(args: argparse.Namespace) -> int:
         if args.compare_controller:
             other = check_controller(args.compare_controller, args.airframe)
             variants.append(Variant(args.airframe, args.allocation, wo, other))
-        kinds = LineMission | CircleMission | TurbineInspectionMission | WaypointsMission
         for v in variants:
             af = airframes.get_airframe(v.airframe)
             if mission.kind not in af.mission_kinds:
@@ -106,8 +99,7 @@ def command(args: argparse.Namespace) -> int:
                     f"field 'airframe': airframe {v.airframe!r} does not fly missions of kind "
                     f"{mission.kind!r} (it flies {', '.join(af.mission_kinds)})"
                 )
-            if isinstance(mission, kinds):
-                check_envelope(mission, af.envelope)
+            check_envelope(mission, af.envelope)
     except MissionError as e:
         bad_mission(e, args.mission)
     except (AirframeError, ValueError) as e:

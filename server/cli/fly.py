@@ -87,12 +87,6 @@ def command(args: argparse.Namespace) -> int:
     """Check the input (one line and exit 2 if bad), fly, print the summary."""
     from missions.compile import check_envelope
     from missions.errors import MissionError
-    from missions.schema import (
-        CircleMission,
-        LineMission,
-        TurbineInspectionMission,
-        WaypointsMission,
-    )
     from sim.flight import AirframeError, check_allocation, check_controller, get_airframe
 
     try:
@@ -101,9 +95,7 @@ def command(args: argparse.Namespace) -> int:
         check_controller(args.controller, args.airframe)
         mission = fly_path(args.airframe).load_mission(args.mission)
         # a turbine inspection is planned here, so an unsafe plan is refused before flight
-        kinds = LineMission | CircleMission | TurbineInspectionMission | WaypointsMission
-        if isinstance(mission, kinds):
-            check_envelope(mission, envelope)
+        check_envelope(mission, envelope)
     except MissionError as e:
         bad_mission(e, args.mission)
     except (AirframeError, ValueError) as e:
