@@ -10,7 +10,10 @@ Controller (per control step k, reading row k of the precomputed reference ``ref
    scheduled weight ``s`` (1 in hover, 0 in forward flight);
 3. four PIDs with the real derivative (5.9) on the errors ``(c_pos x_B^T e_p + c_va e_va,
    body-axis attitude error)``, through the scheduled SVD decoupler ``K_raw`` (Sec. 5.1);
-4. actuator limits: elevon deflection and rate, propeller command range;
+4. actuator limits: elevon deflection and rate, propeller command range, and a floor
+   under each propeller command at ``R_TFLOOR`` times its feedforward (the twin's mission
+   plans on the hover branch, :func:`sim.delta.mission.twin_feedback`: the feedback may not
+   take away the slipstream the elevons need, PX4's ``MPC_THR_MIN`` idea; 0 elsewhere);
 5. weathervane on the measured air (rows with ``R_WV > 0``, the hover-mode line of
    :mod:`sim.delta.line_hover`): the reference attitude is turned about its nose axis x_B
    by ``d`` (controller memory), ``R_ref <- R_ref R_x(d)``; the thrust axis and so the
@@ -68,7 +71,8 @@ R_TL = 57
 R_FB = 58
 R_PHASE = 59
 R_WV = 60
-N_REF = 61
+R_TFLOOR = 61
+N_REF = 62
 
 # record row layout
 C_T = 0
@@ -312,8 +316,9 @@ def control_step(M: Model, x, r, dt: float, cs, u, e, Rc, v0, wind_N) -> None:
         lo = cs[M_UP + i] - M.de_rate * dt
         hi = cs[M_UP + i] + M.de_rate * dt
         u[i] = max(-M.de_max, min(M.de_max, max(lo, min(hi, u[i]))))
-    for i in range(2, 4):
-        u[i] = max(M.w_min, min(M.w_max, u[i]))
+    for i in range(2, 4):  # the propeller floor (item 4) holds back the feedback only
+        floor = r[R_TFLOOR] * r[R_UFF + i]
+        u[i] = max(M.w_min, min(M.w_max, max(u[i], floor)))
     for i in range(4):
         cs[M_UP + i] = u[i]
 

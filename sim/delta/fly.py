@@ -29,6 +29,7 @@ from sim.delta.mission import (
     HOVER_PITCH_CROSSOVER_SCALE,
     mission_plan,
     mission_reference,
+    twin_feedback,
     wingborne_plan,
 )
 from sim.delta.model import mrp_dcm
@@ -76,7 +77,26 @@ def build_plan(
     ``gust_mps``: the forecast gust increment (m/s, :func:`sim.wind.forecast.
     gust_forecast_mps`). With the twin's controller a wing-borne line whose cruise is not
     that far above the stall fold is flown in hover mode (:mod:`sim.delta.line_hover`),
-    with or without a mean wind (turbulence alone, e.g. ``light``, is a gust forecast)."""
+    with or without a mean wind (turbulence alone, e.g. ``light``, is a gust forecast).
+
+    The twin's controller also changes the feedback of every plan with feedback
+    (:func:`sim.delta.mission.twin_feedback`: the thrust channel's crossover and the
+    propeller floor); "thesis" flies the design's."""
+    plan = _plan_of(p, mission, feedback, wind_mean, controller, gust_mps)
+    if controller != "thesis" and feedback:
+        return twin_feedback(plan)
+    return plan
+
+
+def _plan_of(
+    p: DeltaParams,
+    mission: AnyMission,
+    feedback: bool,
+    wind_mean: np.ndarray | None,
+    controller: str,
+    gust_mps: float,
+) -> DeltaPlan:
+    """:func:`build_plan` before the twin's feedback changes."""
     twin = controller != "thesis"
     hover_kw: dict[str, Any] = {}
     if twin:

@@ -21,8 +21,10 @@ command with the other three closed (the loop-at-a-time margins):
 ``z = exp(j w T)`` up to the Nyquist frequency and read by
 :func:`sim.loop_margins.margins_from_response`. Gains as flown: the missions re-tune the
 hover pitch PID for half the crossover (:data:`sim.delta.mission.
-HOVER_PITCH_CROSSOVER_SCALE`, :func:`sim.delta.plan.retune_pitch`); the thesis's own
-manoeuvres with ``--controller thesis`` fly the design's gains.
+HOVER_PITCH_CROSSOVER_SCALE`, :func:`sim.delta.plan.retune_pitch`) and, with the twin's
+controller, the thrust PID for a fifth of it (:data:`sim.delta.mission.
+THRUST_CROSSOVER_SCALE`); the thesis's own manoeuvres with ``--controller thesis`` fly the
+design's gains.
 
 The closed loop of all four channels is also checked directly: the spectral radius of its
 24-state transition matrix (plant, integrators, derivative filters, previous errors) over
@@ -42,10 +44,10 @@ from numpy.typing import NDArray
 from scipy.linalg import expm
 
 from sim.delta.design import Design, design
-from sim.delta.mission import HOVER_PITCH_CROSSOVER_SCALE
+from sim.delta.mission import HOVER_PITCH_CROSSOVER_SCALE, THRUST_CROSSOVER_SCALE
 from sim.delta.model import pack
 from sim.delta.params import DeltaParams
-from sim.delta.plan import CONTROL_RATE_HZ, pitch_retune_factors
+from sim.delta.plan import CONTROL_RATE_HZ, retune_factors
 from sim.delta.trim import solve_hover, solve_level
 from sim.loop_margins import OperatingPointMargins, margins_from_response
 
@@ -109,15 +111,21 @@ def closed_loop_matrix(d: Design, kp: A, ki: A, kd: A, T_s: float) -> A:
 
 
 def operating_point_margins(
-    d: Design, name: str, pitch_crossover_scale: float = 1.0, T_s: float = 1.0 / CONTROL_RATE_HZ
+    d: Design,
+    name: str,
+    pitch_crossover_scale: float = 1.0,
+    T_s: float = 1.0 / CONTROL_RATE_HZ,
+    thrust_crossover_scale: float = 1.0,
 ) -> OperatingPointMargins:
-    """Margins of the four loops of design ``d`` (module docstring), the pitch PID re-tuned
-    for ``pitch_crossover_scale`` of its crossover as the plans do."""
+    """Margins of the four loops of design ``d`` (module docstring), the pitch and thrust
+    PIDs re-tuned for ``pitch_crossover_scale`` and ``thrust_crossover_scale`` of their
+    crossovers as the plans do (:func:`sim.delta.plan.retune_channel`)."""
     kp, ki, kd = d.kp.copy(), d.ki.copy(), d.kd.copy()
-    fp, fi, fd = pitch_retune_factors(pitch_crossover_scale)
-    kp[2] *= fp
-    ki[2] *= fi
-    kd[2] *= fd
+    for ch, scale in ((2, pitch_crossover_scale), (0, thrust_crossover_scale)):
+        fp, fi, fd = retune_factors(scale)
+        kp[ch] *= fp
+        ki[ch] *= fi
+        kd[ch] *= fd
     Ad, Bd = discretise(d.A, d.B, T_s)
     w = np.logspace(-2, math.log10(0.999 * math.pi / T_s), 6000)
     z = np.exp(1j * w * T_s)
@@ -133,15 +141,21 @@ def operating_point_margins(
 
 
 def delta_margins(p: DeltaParams, cruise_mps: float = 20.0) -> list[OperatingPointMargins]:
-    """The four loops in still-air hover (with the missions' re-tuned pitch PID and with
-    the design's own) and in level cruise at ``cruise_mps`` (the turbine transit speed)."""
+    """The four loops in still-air hover and in level cruise at ``cruise_mps`` (the turbine
+    transit speed), each with the gains the twin's missions fly (pitch re-tuned in hover,
+    thrust re-tuned everywhere) and with the design's own."""
     M = pack(p)
     hov = solve_hover(p)
     dh = design(M, hov.x, hov.u, 1.0, 0.0)
     cru = solve_level(p, cruise_mps)
     dc = design(M, cru.x, cru.u, 1.0, 0.0)  # the missions' cruise channel: along-x_B position
+    th = THRUST_CROSSOVER_SCALE
+    cruise = f"cruise {cruise_mps:g} m/s"
     return [
-        operating_point_margins(dh, "hover, missions' gains", HOVER_PITCH_CROSSOVER_SCALE),
+        operating_point_margins(
+            dh, "hover, missions' gains", HOVER_PITCH_CROSSOVER_SCALE, thrust_crossover_scale=th
+        ),
         operating_point_margins(dh, "hover, design gains (thesis manoeuvres)"),
-        operating_point_margins(dc, f"cruise {cruise_mps:g} m/s"),
+        operating_point_margins(dc, f"{cruise}, missions' gains", thrust_crossover_scale=th),
+        operating_point_margins(dc, f"{cruise}, design gains"),
     ]

@@ -16,6 +16,7 @@ and gain-scheduled SVD-PID (Sec. 5.1) plus an outer position loop.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from typing import Final
 
 import numpy as np
@@ -28,7 +29,7 @@ from sim.delta import closed_loop as cl
 from sim.delta.design import design
 from sim.delta.model import Model, body_loads, pack
 from sim.delta.params import DeltaParams
-from sim.delta.plan import DeltaPlan, base_rows, fill_design, retune_pitch
+from sim.delta.plan import DeltaPlan, base_rows, fill_design, retune_channel, retune_pitch
 from sim.delta.transition import (
     course_profile,
     longitudinal_feedforward,
@@ -56,6 +57,26 @@ crosswind transit (docs/delta-model.md "Wind"). Until 2026-12-25 the missions ha
 three pitch gains instead: the same K_D (the rate-limited path) but 34.5 deg of phase
 margin (below the 45 deg of issue 20; the re-tune has 53.1 deg, ``twin margins --airframe
 delta``)."""
+THRUST_CROSSOVER_SCALE: Final = 0.2
+"""Crossover of the thrust channel's PID (the position along the nose axis, Sec. 5.1.2) in
+the twin's mission plans, as a fraction of the design's w_gc (:func:`sim.delta.plan.
+retune_channel`: K_P x 0.04, K_D x 0.2, K_I x 0.008), on every row. The design puts all
+four loops at ~36 rad/s (``twin margins --airframe delta``): along the nose that is ~20
+propeller-command units per metre in hover (5 cm takes the whole hover thrust away), so in
+``turbine-kaimal`` the cruise props banged between 0 and 0.94 (std 0.28, 18 % of the time
+at 0, thrust 14.5 N rms at 3-8 Hz) and a 0.6 m climb overshoot at the top of a flare took
+both props to 0 for 1.5 s: no slipstream on the elevons, the wing tumbled (seed 0, 94 s;
+docs/turbine-inspection.md). Measured with :data:`PROP_FLOOR_OF_FF`, the first 200 s of
+the inspection in ``turbine-kaimal``, seeds 0-9: crashes 7 (design) -> 3 (scale 0.5 ... 0.3
+without the floor: 7, 7) -> 1 (0.3) -> 0 (0.2 and 0.15)."""
+PROP_FLOOR_OF_FF: Final = 0.8
+"""Floor under each propeller command on the hover branch of the twin's mission plans, as
+a fraction of its feedforward (times the blend weight: 0 in wing-borne flight). The
+elevons of a hover, and of a flare's top at 2-4 m/s of air, act in the propellers'
+slipstream only; the floor keeps 0.8 of the planned one (a thrust margin down of
+1 - 0.8^2 = 0.36 of the planned thrust, PX4's ``MPC_THR_MIN`` idea). Seeds 0-9 to 200 s as
+:data:`THRUST_CROSSOVER_SCALE`, at scale 0.3: floor 0.6 -> 3 crashes, 0.7 -> 3, 0.8 -> 1,
+0.9 -> 4 (two in the drift ramp at 42-44 s)."""
 MANOEUVRE_DESIGN_STEP: Final = 25
 """Samples between the designs along a manoeuvre (50 ms at 500 Hz; 0.6 ms per design)."""
 SCHEDULE_BLEND_SAMPLES: Final = 251
@@ -73,6 +94,18 @@ flight) to yaw about z_B (hover)."""
 
 def _ned(a: np.ndarray) -> np.ndarray:
     return np.stack([a[:, 1], a[:, 0], -a[:, 2]], axis=1)
+
+
+def twin_feedback(plan: DeltaPlan) -> DeltaPlan:
+    """The plan with the twin's changes to the feedback (``--controller twin``): the thrust
+    channel re-tuned for :data:`THRUST_CROSSOVER_SCALE` of its crossover on every row and
+    the propeller floor :data:`PROP_FLOOR_OF_FF` on the hover branch; a new plan, ``plan``
+    is not changed. The pitch re-tune of the hovers (:data:`HOVER_PITCH_CROSSOVER_SCALE`)
+    is the plans' own."""
+    ref = plan.ref.copy()
+    retune_channel(ref, 0, THRUST_CROSSOVER_SCALE)
+    ref[:, cl.R_TFLOOR] = PROP_FLOOR_OF_FF * np.clip(ref[:, cl.R_BLEND], 0.0, 1.0)
+    return replace(plan, ref=ref)
 
 
 def mission_reference(p: DeltaParams, mission: LineMission) -> ReferenceTrajectory:

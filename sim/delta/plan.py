@@ -156,15 +156,24 @@ def retune_pitch(ref: A, scale: float, rows: slice | NDArray[np.bool_] | None = 
     ``K_P x scale^2``, ``K_D x scale`` (``T_D ~ 1 / w_gc``), ``K_I x scale^3``
     (``T_I = alpha T_D``); the same phase margin at the lower crossover. Scales compose:
     re-tuning by ``a`` then ``b`` is re-tuning by ``a b``."""
+    retune_channel(ref, 2, scale, rows)
+
+
+def retune_channel(
+    ref: A, channel: int, scale: float, rows: slice | NDArray[np.bool_] | None = None
+) -> None:
+    """Re-tune the PID of decoupled ``channel`` (0 thrust: the position along the nose
+    axis, 1 roll, 2 pitch, 3 yaw) as :func:`retune_pitch` does the pitch: every channel's
+    decoupled plant is an inertia near its crossover (a mass along the nose axis)."""
     if scale == 1.0:
         return
     sel = slice(None) if rows is None else rows
-    for col, factor in zip((cl.R_KP, cl.R_KI, cl.R_KD), pitch_retune_factors(scale), strict=True):
-        ref[sel, col + 2] *= factor
+    for col, factor in zip((cl.R_KP, cl.R_KI, cl.R_KD), retune_factors(scale), strict=True):
+        ref[sel, col + channel] *= factor
 
 
-def pitch_retune_factors(scale: float) -> tuple[float, float, float]:
-    """Factors on (K_P, K_I, K_D) of the re-tune of :func:`retune_pitch` for a crossover
+def retune_factors(scale: float) -> tuple[float, float, float]:
+    """Factors on (K_P, K_I, K_D) of the re-tune of :func:`retune_channel` for a crossover
     ``scale`` times the design's."""
     return scale**2, scale**3, scale
 

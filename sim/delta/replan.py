@@ -219,6 +219,7 @@ def hover_tail_rows(
     rows, _ff = hover_rows(p, d_NED, phi, bool(old_row[cl.R_FB] > 0.5), wind)
     rows[:, GAIN_COLUMNS] = old_row[GAIN_COLUMNS]
     rows[:, cl.R_FB] = old_row[cl.R_FB]
+    rows[:, cl.R_TFLOOR] = old_row[cl.R_TFLOOR]  # the plan's propeller floor (hover: its own)
     rows[:, cl.R_PHASE] = old_row[cl.R_PHASE]
     crossfade(old_row, rows, FADE_COLUMNS, n_fade)
     return rows

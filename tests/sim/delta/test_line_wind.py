@@ -136,9 +136,10 @@ def test_cruise_rows_are_air_relative_on_the_ground_line(windy_plan) -> None:
 @pytest.mark.slow
 def test_calm_and_thesis_keep_the_ground_line() -> None:
     """GIVEN calm air (mean speed 0) with the twin's controller, and paper-outdoor with the
-    thesis's WHEN planned THEN both are today's ground-referenced line, bit for bit."""
+    thesis's WHEN planned THEN both are today's ground-referenced line, bit for bit (the
+    twin's with its feedback changes, sim.delta.mission.twin_feedback)."""
     from sim.delta.fly import build_plan
-    from sim.delta.mission import wingborne_plan
+    from sim.delta.mission import twin_feedback, wingborne_plan
     from sim.delta.params import DeltaParams
     from sim.delta.wingborne import wingborne_reference
     from sim.wind.build import mean_parameters
@@ -149,8 +150,8 @@ def test_calm_and_thesis_keep_the_ground_line() -> None:
     today = wingborne_plan(p, wingborne_reference(p, m), True)
     calm = build_plan(p, m, True, calm_mean(), "twin")
     thesis = build_plan(p, m, True, mean_parameters(load_scenario("paper-outdoor")), "thesis")
-    for plan in (calm, thesis):
-        assert np.array_equal(plan.ref, today.ref)
+    for plan, expected in ((calm, twin_feedback(today)), (thesis, today)):
+        assert np.array_equal(plan.ref, expected.ref)
         assert np.array_equal(plan.phase, today.phase)
         assert np.array_equal(plan.x0, today.x0)
 

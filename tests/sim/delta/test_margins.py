@@ -183,7 +183,7 @@ def test_gain_margins_agree_with_the_closed_loop_poles(hover_design: Design, ch:
 
 def test_delta_loops_in_hover_and_cruise() -> None:
     # GIVEN the delta's designs (Sec. 5.1) at the hover trim and the 20 m/s cruise trim
-    hov_missions, hov_design, cruise = delta_margins(DeltaParams())
+    hov_missions, hov_design, cruise_missions, cruise = delta_margins(DeltaParams())
     # THEN with the design's own gains every loop is close to the bode-tuned double
     # integrator with the real derivative and the 500 Hz hold (the hover plant seen by the
     # decoupled PIDs at w_gc is an inertia; the cruise adds aerodynamic stiffness and
@@ -210,6 +210,25 @@ def test_delta_loops_in_hover_and_cruise() -> None:
     assert pitch.phase_margin_deg >= 45.0
     assert min(pitch.gain_margin_dB, pitch.gain_reduction_margin_dB) >= 6.0
     assert hov_missions.loops["roll"] == hov_design.loops["roll"]
+    # and the twin's missions re-tune the thrust PID (the position along the nose axis, a
+    # mass 1 / m in both trims) for a fifth (sim.delta.mission.THRUST_CROSSOVER_SCALE): by
+    # hand the same rule at w_gc / 5, where the 2 ms hold and the filter take still less
+    for op in (hov_missions, cruise_missions):
+        thrust = op.loops["thrust"]
+        d5 = double_integrators((1.0,) * 4, 1 / (5 * W_GC))
+        for i in range(4):
+            g5 = complex(-1.0 / (W_GC / 5) ** 2)
+            d5.kp[i], d5.ki[i], d5.kd[i] = bode_pid(g5, W_GC / 5, PHI_M)
+        fifth_pm, fifth_w = sampled_margin(d5, 0, 2e-3)
+        assert thrust.crossover_radps == pytest.approx(fifth_w, rel=0.05), op.operating_point
+        assert thrust.phase_margin_deg >= 45.0 and fifth_pm >= 45.0
+        assert min(thrust.gain_margin_dB, thrust.gain_reduction_margin_dB) >= 6.0
+        assert op.spectral_radius is not None and op.spectral_radius < 1.0
+    # the other loops barely see it (cruise couples the thrust and pitch channels a little)
+    for ch in ("roll", "pitch", "yaw"):
+        a, b = cruise_missions.loops[ch], cruise.loops[ch]
+        assert a.phase_margin_deg == pytest.approx(b.phase_margin_deg, abs=0.01), ch
+        assert a.gain_margin_dB == pytest.approx(b.gain_margin_dB, abs=0.01), ch
 
 
 def test_twin_margins_command_for_the_delta() -> None:
@@ -219,7 +238,7 @@ def test_twin_margins_command_for_the_delta() -> None:
     )  # fmt: skip
     doc = json.loads(out.stdout.strip().splitlines()[-1])
     names = [p["operating_point"] for p in doc["operating_points"]]
-    assert len(names) == 3 and names[-1] == "cruise 20 m/s"
+    assert len(names) == 4 and names[-1] == "cruise 20 m/s, design gains"
     for pt in doc["operating_points"]:
         assert set(pt["loops"]) == set(CHANNELS)
         assert pt["closed_loop_stable"] is True
