@@ -17,7 +17,7 @@ import pytest
 
 from tests.tools import ABSENT_DATA, MISSING_TOOL, TOOLS, find_tool, in_ci
 
-_MEMO_DIR_CREATED: list[str] = []
+_TEMP_DIRS_CREATED: list[str] = []
 
 
 def pytest_configure(config: pytest.Config) -> None:
@@ -25,12 +25,18 @@ def pytest_configure(config: pytest.Config) -> None:
     # run and the processes they start, and computed afresh by every run
     if not os.environ.get("TWIN_MEMO_DIR"):
         path = tempfile.mkdtemp(prefix="twin-memo-")
-        _MEMO_DIR_CREATED.append(path)
+        _TEMP_DIRS_CREATED.append(path)
         os.environ["TWIN_MEMO_DIR"] = path
+    # a `twin pool` the developer keeps running must not fly the suite's campaigns: every
+    # `twin campaign` of the tests looks for a pool where none is (tests/server/test_pool.py
+    # starts its own, on sockets of its own)
+    pool_dir = tempfile.mkdtemp(prefix="twin-no-pool-")
+    _TEMP_DIRS_CREATED.append(pool_dir)
+    os.environ["TWIN_POOL_SOCKET"] = os.path.join(pool_dir, "pool.sock")
 
 
 def pytest_unconfigure(config: pytest.Config) -> None:
-    for path in _MEMO_DIR_CREATED:
+    for path in _TEMP_DIRS_CREATED:
         shutil.rmtree(path, ignore_errors=True)
 
 

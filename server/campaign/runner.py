@@ -60,6 +60,9 @@ def run_campaign(
     on_row: Callable[[int, int], None] | None = None,
     on_summary: Callable[[dict[str, Any]], None] | None = None,
     started_at: float | None = None,
+    pool: LocalBackend | None = None,
+    cancel: threading.Event | None = None,
+    extra: dict[str, Any] | None = None,
 ) -> dict[str, Any]:
     """Fly every (variant, seed) of ``spec`` not yet in ``out_dir``; returns the summary.
 
@@ -77,6 +80,13 @@ def run_campaign(
     the new runs' simulated seconds over the wall time until the result;
     ``flights_vehicle_seconds_per_wall_second`` the same from the start of the workers to
     the last row (what this field meant before issue 22).
+
+    ``pool``: fly on these already started workers (``twin pool``'s warm backend, which
+    this call leaves open; ``backend`` and ``workers`` are then ignored); the summary
+    says ``pool`` true and ``backend`` ``"local (pool)"``. ``cancel``: an event that, once
+    set, stops the flights (:class:`~server.campaign.backends.CampaignCancelledError`;
+    the finished runs are in ``runs.jsonl``). ``extra``: fields added to the summary
+    (the pool's ``pool_client_s``, its client's own time from its start to its request).
     """
     if started_at is None:
         started_at = process_start_perf_counter()
@@ -87,14 +97,14 @@ def run_campaign(
     done = skipped
     if on_row:
         on_row(done, total)
-    be = make_backend(backend, workers, scheduler)
+    be = pool if pool is not None else make_backend(backend, workers, scheduler)
     # the report's modules (matplotlib, scipy.stats: ~0.8 s) load while the workers start
     threading.Thread(target=_import_report_modules, daemon=True).start()
     first_flight_at: float | None = None
     try:
         t0 = time.perf_counter()
         new_sim_s = 0.0
-        rows: Iterator[dict[str, Any]] = be.rows(tasks)
+        rows: Iterator[dict[str, Any]] = be.rows(tasks, cancel)
         try:
             for row in rows:
                 if first_flight_at is None:
@@ -128,8 +138,12 @@ def run_campaign(
                 "flights_vehicle_seconds_per_wall_second": (
                     new_sim_s / wall if tasks and wall > 0 else None
                 ),
-                "backend": backend,
-                "workers": workers if backend == "local" else None,
+                "backend": "local (pool)" if pool is not None else backend,
+                "pool": pool is not None,
+                "workers": (
+                    pool.workers if pool is not None else workers if backend == "local" else None
+                ),
+                **(extra or {}),
             }
         )
         _write_aggregate(out_dir, summary)
@@ -137,7 +151,8 @@ def run_campaign(
             on_summary(summary)
         draw()
     finally:
-        be.close()
+        if pool is None:
+            be.close()
     summary["report_wall_s"] = time.perf_counter() - t_result
     _write_aggregate(out_dir, summary)
     return summary

@@ -12,6 +12,8 @@ once. None of this changes a row: a flight is a pure function of its task.
 from __future__ import annotations
 
 import json
+import os
+import signal
 import time
 from typing import Any
 
@@ -53,6 +55,22 @@ def warm_up() -> None:
     from server.campaign.native_threads import limit_blas_threads
 
     limit_blas_threads(1)
+
+
+def warm_up_ignoring_interrupt() -> None:
+    """Initializer of a ``twin pool`` worker: :func:`warm_up`, and SIGINT ignored. A Ctrl-C
+    at the pool's terminal reaches its whole process group; the pool stops its workers
+    itself (they finish their flight and exit), so they must not die of it mid-task."""
+    warm_up()
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def worker_pid(hold_s: float = 0.0) -> int:
+    """This worker's process id, after holding the worker ``hold_s`` seconds (the task
+    :meth:`LocalBackend.start <server.campaign.backends.LocalBackend.start>` submits to
+    start every worker)."""
+    time.sleep(hold_s)
+    return os.getpid()
 
 
 def load_kernels() -> None:

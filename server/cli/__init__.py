@@ -16,7 +16,9 @@ the last line of stdout is one JSON object):
 - ``twin wind-check SCENARIO`` turbulence statistics against the analytic spectra
   (:mod:`server.cli.wind_check`);
 - ``twin campaign MISSION --wind SCENARIO --seeds N`` Monte Carlo flights (local or Dask;
-  :mod:`server.cli.campaign`);
+  :mod:`server.cli.campaign`; through a running ``twin pool`` when one answers);
+- ``twin pool [--workers N] [--socket PATH] [--idle-exit-s S]`` warm campaign workers that
+  outlive the command (a foreground daemon; :mod:`server.cli.pool`);
 - ``twin envelope --airframe A [--json] [--out DIR]`` steady-wind and gust envelope
   (:mod:`server.cli.envelope`);
 - ``twin diagnose RECORDING [--airframe A|FILE] [--heldout F ...] [--out D]`` model-mismatch
@@ -37,6 +39,7 @@ forkserver start do not wait for numba or the server.
 from __future__ import annotations
 
 import argparse
+import sys
 from collections.abc import Sequence
 
 from server.cli import (
@@ -47,6 +50,7 @@ from server.cli import (
     farm,
     fly,
     margins,
+    pool,
     serve,
     trim,
     upsets,
@@ -55,7 +59,7 @@ from server.cli import (
 from server.cli.output import TwinParser
 
 COMMANDS = (
-    fly, trim, margins, upsets, serve, wind_check, campaign, envelope, diagnose,
+    fly, trim, margins, upsets, serve, wind_check, campaign, pool, envelope, diagnose,
     airframe_from_log, farm,
 )  # fmt: skip
 """The command modules, in the order ``twin --help`` lists them."""
@@ -71,6 +75,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run ``twin`` with ``argv`` (default: the process's arguments); the exit code."""
-    args = build_parser().parse_args(argv)
+    """Run ``twin`` with ``argv`` (default: the process's arguments); the exit code.
+
+    The command gets the arguments themselves too (``args.argv``: ``twin campaign`` hands
+    them to a running ``twin pool``)."""
+    line = list(sys.argv[1:] if argv is None else argv)
+    args = build_parser().parse_args(line)
+    args.argv = line
     return int(args.func(args))

@@ -1,5 +1,11 @@
-"""``twin campaign MISSION --airframe A --wind SCENARIO --seeds N``: argument parsing and
-the progress bar; the logic is in :mod:`server.campaign.runner`.
+"""``twin campaign MISSION --airframe A --wind SCENARIO --seeds N``: argument parsing, the
+input checks and the progress bar; the logic is in :mod:`server.campaign.runner`.
+
+With the local backend the command first looks for a running ``twin pool`` (warm workers
+that outlive the command, :mod:`server.campaign.pool_server`): if one answers and flies
+this very code, the campaign runs there and this process only draws it
+(:mod:`server.cli.campaign_client`); else (no pool, a stale socket, other code,
+``--no-pool``, ``--backend dask``) it runs here as it always did.
 
 Ctrl-C stops the campaign after cancelling the queued runs; every finished run is already
 in ``runs.jsonl`` and the same command resumes where it stopped.
@@ -17,10 +23,19 @@ from server.cli.options import (
     add_mission_options,
     add_wind_observer_option,
 )
-from server.cli.output import bad_input, bad_mission, finish, human_console, progress_bar
+from server.cli.output import (
+    BadInputError,
+    bad_input,
+    finish,
+    human_console,
+    mission_error_line,
+    progress_bar,
+)
 
 if TYPE_CHECKING:
     from rich.console import Console
+
+    from server.campaign.spec import CampaignSpec
 
 EXIT_INTERRUPTED = 130
 
@@ -55,23 +70,30 @@ def register(sub: Any) -> argparse.ArgumentParser:
     c.add_argument("--scheduler", default=None, help="Dask scheduler address (tcp://host:port)")
     c.add_argument("--out", default=None, help="output directory (default out/campaign-...)")
     c.add_argument("--json", action="store_true", help="last stdout line is the aggregate")
+    c.add_argument(
+        "--no-pool",
+        action="store_true",
+        help="do not use a running 'twin pool' (fly on this command's own workers)",
+    )
     return c
 
 
-def command(args: argparse.Namespace) -> int:
-    """Check the input (one line and exit 2 if bad), run or resume the campaign, print the
-    aggregate; Ctrl-C exits 130 with every finished run kept."""
-    if args.backend == "local":  # the workers' imports overlap this command's own
-        from server.campaign.backends import start_forkserver
+def checked_campaign(args: argparse.Namespace) -> tuple[CampaignSpec, Path, int]:
+    """The campaign ``args`` ask for: its spec, output directory and local worker count,
+    after checking every input (relative paths against the current directory).
 
-        start_forkserver()
+    Raises
+    ------
+    BadInputError
+        One line naming the field (the mission, the wind, an airframe, a compared
+        variant, the seeds, the backend, the scheduler, the workers).
+    """
     import sim
     from missions.compile import check_envelope
     from missions.errors import MissionError
     from missions.scenarios import load_scenario
     from missions.schema import load_any_mission
     from server.campaign.backends import BACKENDS, default_workers
-    from server.campaign.runner import CampaignMismatchError, run_campaign
     from server.campaign.spec import CampaignSpec, Variant
     from sim import airframes
     from sim.flight import AirframeError, check_allocation, check_controller
@@ -101,22 +123,26 @@ def command(args: argparse.Namespace) -> int:
                 )
             check_envelope(mission, af.envelope)
     except MissionError as e:
-        bad_mission(e, args.mission)
+        raise BadInputError(mission_error_line(e, args.mission)) from e
     except (AirframeError, ValueError) as e:
-        bad_input(str(e))
+        raise BadInputError(str(e)) from e
     if len(set(variants)) != len(variants):
-        bad_input("field 'compare-*': the compared variant equals the primary one")
+        raise BadInputError("field 'compare-*': the compared variant equals the primary one")
     if not 1 <= args.seeds <= 1_000_000:
-        bad_input(f"field 'seeds': value {args.seeds} must be within [1, 1000000]")
+        raise BadInputError(f"field 'seeds': value {args.seeds} must be within [1, 1000000]")
     if args.first_seed < 0:
-        bad_input(f"field 'first-seed': value {args.first_seed} must be >= 0")
+        raise BadInputError(f"field 'first-seed': value {args.first_seed} must be >= 0")
     if args.backend not in BACKENDS:
-        bad_input(f"field 'backend': value {args.backend!r} must be one of {', '.join(BACKENDS)}")
+        raise BadInputError(
+            f"field 'backend': value {args.backend!r} must be one of {', '.join(BACKENDS)}"
+        )
     if args.backend == "dask" and not args.scheduler:
-        bad_input("field 'scheduler': required with --backend dask (e.g. tcp://host:8786)")
+        raise BadInputError(
+            "field 'scheduler': required with --backend dask (e.g. tcp://host:8786)"
+        )
     workers = args.workers if args.workers is not None else default_workers()
     if not 1 <= workers <= 512:
-        bad_input(f"field 'workers': value {workers} must be within [1, 512]")
+        raise BadInputError(f"field 'workers': value {workers} must be within [1, 512]")
     spec = CampaignSpec(
         mission=mission.model_dump(mode="json"),
         mission_file=str(args.mission),
@@ -131,6 +157,29 @@ def command(args: argparse.Namespace) -> int:
         else Path("out")
         / (f"campaign-{mission.name}-{wind.name}-{args.airframe}-{args.allocation}")
     )
+    return spec, out, workers
+
+
+def command(args: argparse.Namespace) -> int:
+    """Run the campaign in a running ``twin pool`` if one answers (and flies this code);
+    else check the input (one line and exit 2 if bad), run or resume the campaign here,
+    print the aggregate; Ctrl-C exits 130 with every finished run kept."""
+    if args.backend == "local" and not args.no_pool:
+        from server.cli.campaign_client import run_through_pool
+
+        code = run_through_pool(args)  # stdlib only until a pool has answered
+        if code is not None:
+            return code
+    if args.backend == "local":  # the workers' imports overlap this command's own
+        from server.campaign.backends import start_forkserver
+
+        start_forkserver()
+    from server.campaign.runner import CampaignMismatchError, run_campaign
+
+    try:
+        spec, out, workers = checked_campaign(args)
+    except BadInputError as e:
+        bad_input(str(e))
     try:
         with progress_bar("campaign") as update:
             update(0, len(spec.tasks()))
@@ -142,21 +191,26 @@ def command(args: argparse.Namespace) -> int:
                 scheduler=args.scheduler,
                 on_row=update,
                 # the result is printed as soon as it is complete, before the report
-                on_summary=lambda s: _deliver(s, args.json),
+                on_summary=lambda s: deliver(s, args.json),
             )
     except CampaignMismatchError as e:
         bad_input(str(e))
     except KeyboardInterrupt:
-        human_console(True).print(
-            f"interrupted: finished runs are in {out / 'runs.jsonl'}; "
-            "run the same command again to resume"
-        )
+        print_interrupted(out)
         return EXIT_INTERRUPTED
     human_console(args.json).print(f"report: {summary['report']}")
     return 0
 
 
-def _deliver(summary: dict[str, Any], as_json: bool) -> None:
+def print_interrupted(out: Path | str) -> None:
+    """The Ctrl-C line: where the finished runs are, and how to resume."""
+    human_console(True).print(
+        f"interrupted: finished runs are in {Path(out) / 'runs.jsonl'}; "
+        "run the same command again to resume"
+    )
+
+
+def deliver(summary: dict[str, Any], as_json: bool) -> None:
     """The result, printed as soon as it is complete (before the report is drawn)."""
     _print_summary(human_console(as_json), summary)
     finish(summary, as_json)

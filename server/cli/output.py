@@ -39,15 +39,26 @@ class TwinParser(argparse.ArgumentParser):
         raise SystemExit(EXIT_BAD_INPUT)
 
 
+class BadInputError(Exception):
+    """Bad input found by a check whose caller reports it: ``str(e)`` is the one line
+    after ``error: `` (``twin campaign`` exits 2 with it through :func:`bad_input`; a
+    ``twin pool`` sends it to its client, which does the same)."""
+
+
 def bad_input(message: str) -> NoReturn:
     """Print ``error: <message>`` (one line naming the field) and exit with code 2."""
     print(f"error: {message}", file=sys.stderr)
     raise SystemExit(EXIT_BAD_INPUT)
 
 
+def mission_error_line(e: MissionError, mission_file: str) -> str:
+    """The one line of a mission error, naming ``mission_file`` if the error does not."""
+    return str(e) if e.source is not None else str(e.with_source(mission_file))
+
+
 def bad_mission(e: MissionError, mission_file: str) -> NoReturn:
     """:func:`bad_input` for a mission error, naming ``mission_file`` if the error does not."""
-    bad_input(str(e) if e.source is not None else str(e.with_source(mission_file)))
+    bad_input(mission_error_line(e, mission_file))
 
 
 def _json_default(o: Any) -> Any:
@@ -71,6 +82,14 @@ def _finite(v: Any) -> Any:
 def json_text(obj: dict[str, Any], indent: int | None = None) -> str:
     """``obj`` as JSON text (NaN and infinities as ``null``, arrays as lists, paths as text)."""
     return json.dumps(_finite(obj), default=_json_default, sort_keys=False, indent=indent)
+
+
+def plain(obj: dict[str, Any]) -> dict[str, Any]:
+    """``obj`` as plain Python data (dicts, lists, str, int, float, bool, None: arrays and
+    numpy scalars as lists and numbers, paths as text), non-finite floats kept: what
+    ``twin pool`` sends its client, which prints it as ``obj`` would have printed."""
+    out: dict[str, Any] = json.loads(json.dumps(obj, default=_json_default, allow_nan=True))
+    return out
 
 
 def print_json(obj: dict[str, Any]) -> None:

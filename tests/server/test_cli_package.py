@@ -64,7 +64,7 @@ def test_every_command_registered_once_in_help_order() -> None:
     sub = next(a for a in build_parser()._actions if a.dest == "command")
     names = list(sub.choices)  # type: ignore[union-attr]
     assert names == ["fly", "trim", "margins", "upsets", "serve", "wind-check", "campaign",
-                     "envelope", "diagnose", "airframe-from-log", "farm"]  # fmt: skip
+                     "pool", "envelope", "diagnose", "airframe-from-log", "farm"]  # fmt: skip
     assert len(COMMANDS) == len(names)
     for name in names:  # each sub-parser runs its own module's command
         takes_file = name in ("fly", "campaign", "wind-check", "airframe-from-log", "farm")
