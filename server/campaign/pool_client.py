@@ -13,6 +13,7 @@ Stdlib only: ``twin campaign`` imports this before anything heavy.
 from __future__ import annotations
 
 import threading
+import time
 from multiprocessing.connection import Client, Connection
 from pathlib import Path
 from types import TracebackType
@@ -128,8 +129,6 @@ class PoolConnection:
         """Ask the pool to stop the campaign and wait up to ``timeout_s`` for it to end
         (the running flights finish, the finished runs are in ``runs.jsonl``); the pool's
         last message, or None if it did not come in time or the pool went away."""
-        import time
-
         deadline = time.monotonic() + timeout_s
         try:
             self._conn.send(message("cancel"))
@@ -171,9 +170,10 @@ def connect(
         key is not private, it speaks another protocol, flies other code or does not
         answer in time (``note``: one line saying so).
     """
-    if not socket_path.exists():
-        raise PoolUnavailableError(None)
-    problem = private_dir_problem(socket_path.parent)
+    try:
+        problem = private_dir_problem(socket_path.parent)
+    except OSError as e:  # gone meanwhile
+        raise PoolUnavailableError(None) from e
     if problem:
         raise PoolUnavailableError(f"note: not using the pool at {socket_path}: {problem}")
     try:

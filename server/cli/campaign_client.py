@@ -15,18 +15,14 @@ import argparse
 import os
 import sys
 import time
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from server.campaign.pool_client import (
-    PoolConnection,
-    PoolGoneError,
-    PoolUnavailableError,
-    connect,
-)
 from server.campaign.pool_protocol import TERMINAL, default_socket_path, message
 from server.campaign.process_clock import process_start_time
-from server.campaign.source_stamp import source_identity
 from server.cli.output import bad_input, human_console, progress_bar
+
+if TYPE_CHECKING:
+    from server.campaign.pool_client import PoolConnection
 
 EXIT_INTERRUPTED = 130
 EXIT_FAILED = 1
@@ -49,7 +45,10 @@ def run_through_pool(args: argparse.Namespace) -> int | None:
     argv = getattr(args, "argv", None)
     socket_path = default_socket_path()
     if argv is None or not socket_path.exists():
-        return None
+        return None  # the common case without a pool: nothing more is imported
+    from server.campaign.pool_client import PoolUnavailableError, connect
+    from server.campaign.source_stamp import source_identity
+
     try:
         pool = connect(socket_path, source_identity())
     except PoolUnavailableError as e:
@@ -69,6 +68,7 @@ def run_through_pool(args: argparse.Namespace) -> int | None:
 def _follow(
     pool: PoolConnection, args: argparse.Namespace, argv: list[str], started_at: float | None
 ) -> int | None:
+    from server.campaign.pool_client import PoolGoneError
     from server.cli.campaign import deliver, print_interrupted
 
     out: str | None = None
