@@ -10,6 +10,7 @@ cancelled with its finished runs kept) and removes its socket.
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -60,3 +61,6 @@ def command(args: argparse.Namespace) -> int:
         return run_pool(socket_path, workers, idle)
     except BadInputError as e:
         bad_input(str(e))
+    except RuntimeError as e:  # the sources changed while it started
+        print(f"error: {e}", file=sys.stderr)
+        return 1
