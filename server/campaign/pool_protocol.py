@@ -25,8 +25,9 @@ summary        pool    ``summary``: the result (what ``--json`` prints)
 done           pool    ``report``: the report's path; the campaign is complete (exit 0)
 error          pool    ``message`` (one line, after ``error: ``), ``exit``: bad input
 failed         pool    ``text`` (a traceback), ``exit``: the campaign failed in the pool
-interrupted    pool    ``out`` (None if the campaign never started): cancelled, or the pool
-                       stopped; the finished runs are in ``out/runs.jsonl``
+interrupted    pool    ``out`` (None if the campaign never started), ``pool_stopped``:
+                       cancelled, or the pool stopped; the finished runs are in
+                       ``out/runs.jsonl``
 =============  ======  ======================================================================
 
 Stdlib only: the ``twin campaign`` client imports this before anything heavy.

@@ -208,6 +208,7 @@ class PoolServer:
         self._runner: threading.Thread | None = None
         self._last_active = time.monotonic()
         self._served = 0
+        self._key_written = False
         self._listening = False
 
     # -- start and stop ---------------------------------------------------------------------
@@ -243,6 +244,7 @@ class PoolServer:
             self._backend.close()
             raise RuntimeError(f"{changed} while the pool was starting; start it again")
         key = write_key(key_path(self.socket_path))
+        self._key_written = True
         self._listener = Listener(str(self.socket_path), family="AF_UNIX", authkey=key)
         self._listening = True
         self.log(
@@ -274,27 +276,42 @@ class PoolServer:
             return time.monotonic() - self._last_active
 
     def stop(self) -> None:
-        """Cancel the running campaign (its finished runs are kept), stop the workers,
-        remove the socket and its key."""
+        """Cancel the running campaign (its finished runs are kept) and wait for it, stop
+        the workers, remove the socket and its key. A second Ctrl-C skips the waits; the
+        socket and the key are removed all the same."""
         self._stopping.set()
-        with self._state_lock:
-            current, runner = self._current, self._runner
-        if current is not None:
-            current.cancel.set()
-        if runner is not None:
-            runner.join(STOP_WAIT_S)
-        if self._listener is not None:
-            self._wake_acceptor()
-            self._listener.close()
-            self._listener = None
-        if self._backend is not None:
-            self._backend.close()
-            self._backend = None
-        if self._listening:  # only our own socket: never another pool's
+        try:
+            with self._state_lock:
+                current, runner = self._current, self._runner
+            if current is not None:
+                current.cancel.set()
+            if runner is not None:
+                runner.join(STOP_WAIT_S)
+        except KeyboardInterrupt:
+            self.log("twin pool: not waiting for the running campaign")
+        finally:
+            try:
+                if self._listener is not None:
+                    self._wake_acceptor()
+                    self._listener.close()
+                    self._listener = None
+                if self._backend is not None:
+                    backend, self._backend = self._backend, None
+                    backend.close()
+            finally:
+                self._remove_socket()
+
+    def _remove_socket(self) -> None:
+        """Remove the key and the socket this pool wrote (never another pool's)."""
+        if self._key_written:
             key_path(self.socket_path).unlink(missing_ok=True)
+            self._key_written = False
+        if self._listening:
             self.socket_path.unlink(missing_ok=True)
             self._listening = False
-        self.log(f"twin pool: stopped after {self._served} campaigns; removed {self.socket_path}")
+            self.log(
+                f"twin pool: stopped after {self._served} campaigns; removed {self.socket_path}"
+            )
 
     def _wake_acceptor(self) -> None:
         """Connect once to our own socket so a blocked ``accept`` returns and sees the stop."""
@@ -449,8 +466,9 @@ class PoolServer:
             link.send(message("error", message=str(e), exit=EXIT_BAD_INPUT))
             return EXIT_BAD_INPUT, f"bad input: {e}"
         except CampaignCancelledError:
-            link.send(message("interrupted", out=str(out)))
-            why = "the pool stopped" if self._stopping.is_set() else "the client cancelled"
+            stopped = self._stopping.is_set()
+            link.send(message("interrupted", out=str(out), pool_stopped=stopped))
+            why = "the pool stopped" if stopped else "the client cancelled"
             return EXIT_INTERRUPTED, f"cancelled ({why}); finished runs kept in {out}"
         except Exception as e:
             link.send(message("failed", text=traceback.format_exc(), exit=EXIT_FAILED))

@@ -135,6 +135,8 @@ def _ending(msg: dict[str, Any], args: argparse.Namespace, out: str | None) -> i
     if kind == "error":
         bad_input(msg["message"])
     if kind == "interrupted":
+        if msg.get("pool_stopped"):
+            note(f"note: the pool at {default_socket_path()} stopped during the campaign")
         where = msg.get("out") or out
         if where is not None:
             print_interrupted(where)

@@ -327,3 +327,27 @@ def test_twin_pool_stops_by_itself_when_idle(tmp_path: Path):
     p = _start_pool(tmp_path, "--idle-exit-s", "1")
     assert p.proc.wait(timeout=120) == 0, p.log.read_text()
     assert "no client" in p.log.read_text() and not p.socket.exists()
+
+
+def test_a_pool_stopped_mid_campaign_keeps_the_rows_and_removes_its_socket(tmp_path: Path):
+    (tmp_path / "p").mkdir()
+    p = _start_pool(tmp_path / "p")
+    out = tmp_path / "o"
+    runs = out / "runs.jsonl"
+    client = subprocess.Popen(
+        _campaign_args(out, 16, mission="missions/line.json"), cwd=ROOT, env=p.env,
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    wait_until(lambda: runs.exists() and len(runs.read_text().splitlines()) >= 2, 600,
+               "2 rows", poll_s=0.05)  # fmt: skip
+    # WHEN the pool is stopped (SIGTERM) while it flies the campaign
+    p.proc.send_signal(signal.SIGTERM)
+    _, err = client.communicate(timeout=120)
+    # THEN the client says so and exits 130, the finished rows kept; the pool exits 0
+    # having removed its socket and key
+    assert client.returncode == 130, err
+    assert "stopped during the campaign" in err and "resume" in err
+    assert p.proc.wait(timeout=120) == 0, p.log.read_text()
+    assert not p.socket.exists() and not key_path(p.socket).exists()
+    kept = [json.loads(ln) for ln in runs.read_text().splitlines()]
+    assert 2 <= len(kept) < 16
