@@ -96,11 +96,12 @@ class DeltaAirframe(ParamsBackedAirframe[DeltaParams]):
         the plan is not changed afterwards. ``padding_s`` of the plan's last row are
         appended (spare steps for a land-now or a divert); ``reference`` is the plan
         without them, ``padded`` with them."""
+        from sim.delta.authority import elevon_note, elevon_peak
         from sim.delta.fly import build_plan, reference_of
         from sim.delta.weathervane import weathervane_hover
         from sim.wind.build import mean_parameters
         from sim.wind.forecast import gust_forecast_mps
-        from sim.wind.kernel import calm_mean
+        from sim.wind.kernel import MEAN_SPEED, calm_mean
 
         mean = None if wind_forecast is None else mean_parameters(wind_forecast)
         alt = float(getattr(mission, "altitude_m", getattr(mission, "altitude_start_m", 10.0)))
@@ -110,6 +111,12 @@ class DeltaAirframe(ParamsBackedAirframe[DeltaParams]):
         weathervane_hover(plan, calm_mean() if mean is None else mean)
         ref = reference_of(plan)
         notes = plan_notes(plan.info)
+        if gust > 0.0 or (mean is not None and float(mean[MEAN_SPEED]) > 0.0):
+            # a windy forecast: what the plan leaves of the elevon for its turbulence
+            insp = plan.info.get("inspection")
+            acts = getattr(insp, "activities", None)
+            note = elevon_note(elevon_peak(plan, self._params.elevon_max_rad, acts))
+            notes += (note,) if note else ()
         if padding_s <= 0.0:
             return FlightPlan(ref, plan, alt, plan.info.get("inspection"), feedback, notes=notes)
         flown = padded_plan(plan, padding_s)

@@ -39,6 +39,9 @@ def test_the_first_flare_in_turbine_kaimal_survives_with_the_twins_feedback() ->
     thesis = prepare(load_mission("missions/turbine_inspection.json"), "delta", wind, "thesis")
     plan = thesis.plan
     assert plan is not None
+    # (the plan tells the user its elevon margin: in this forecast the hover work's own
+    # feedforward is at the limit, sim.delta.authority; the flare is not where)
+    assert any("elevon feedforward" in n and "blade_pass" in n for n in plan.notes)
     twin = replace(plan, native=twin_feedback(plan.native))
     af = airframes.get_airframe("delta")
     wind_input, _ = flight_wind(wind, plan.reference, plan.altitude_m, af.params,
