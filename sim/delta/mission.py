@@ -66,17 +66,19 @@ propeller-command units per metre in hover (5 cm takes the whole hover thrust aw
 ``turbine-kaimal`` the cruise props banged between 0 and 0.94 (std 0.28, 18 % of the time
 at 0, thrust 14.5 N rms at 3-8 Hz) and a 0.6 m climb overshoot at the top of a flare took
 both props to 0 for 1.5 s: no slipstream on the elevons, the wing tumbled (seed 0, 94 s;
-docs/turbine-inspection.md). Measured with :data:`PROP_FLOOR_OF_FF`, the first 200 s of
-the inspection in ``turbine-kaimal``, seeds 0-9: crashes 7 (design) -> 3 (scale 0.5 ... 0.3
-without the floor: 7, 7) -> 1 (0.3) -> 0 (0.2 and 0.15)."""
+docs/turbine-inspection.md). Measured on the first 200 s of the inspection in
+``turbine-kaimal``, seeds 0-9, with the floor :data:`PROP_FLOOR_OF_FF`: crashes 7 with the
+design's gains (all at the first flare's top), 4 at scale 0.5, 1 at 0.3, 0 at 0.2 and at
+0.15; without the floor seed 0 crashed at the flare's top at scale 0.5 and 0.3 as with the
+design's gains."""
 PROP_FLOOR_OF_FF: Final = 0.8
 """Floor under each propeller command on the hover branch of the twin's mission plans, as
 a fraction of its feedforward (times the blend weight: 0 in wing-borne flight). The
 elevons of a hover, and of a flare's top at 2-4 m/s of air, act in the propellers'
-slipstream only; the floor keeps 0.8 of the planned one (a thrust margin down of
-1 - 0.8^2 = 0.36 of the planned thrust, PX4's ``MPC_THR_MIN`` idea). Seeds 0-9 to 200 s as
-:data:`THRUST_CROSSOVER_SCALE`, at scale 0.3: floor 0.6 -> 3 crashes, 0.7 -> 3, 0.8 -> 1,
-0.9 -> 4 (two in the drift ramp at 42-44 s)."""
+slipstream only; the floor keeps 0.8 of the planned command (PX4's ``MPC_THR_MIN`` idea).
+Seeds 0-9 to 200 s as :data:`THRUST_CROSSOVER_SCALE`, at scale 0.3: floor 0.7 -> 3
+crashes, 0.8 -> 1; with an outer-loop integrator tried beside it (not kept): 0.6 -> 3,
+0.8 -> 2, 0.9 -> 4 (two of them in the drift ramp at 42-44 s)."""
 MANOEUVRE_DESIGN_STEP: Final = 25
 """Samples between the designs along a manoeuvre (50 ms at 500 Hz; 0.6 ms per design)."""
 SCHEDULE_BLEND_SAMPLES: Final = 251
