@@ -313,8 +313,9 @@ def test_recorded_flight_plays_back_and_exports_html_that_plays(
     player.goto(html.as_uri())
     blank = _blank(browser)
     # SwiftShader renders a few frames per second, slower on a loaded machine: wait (bounded)
-    # until the player has drawn the scene, then check that the playback advances
-    deadline = time.monotonic() + 45.0
+    # until the player has drawn the scene, then check that the playback advances (45 s was
+    # not always enough with both cores busy: 2026-12-25, a fresh-clone run beside a plan)
+    deadline = time.monotonic() + 90.0
     while True:
         player.wait_for_timeout(1000)
         a = np.asarray(Image.open(io.BytesIO(player.screenshot())).convert("RGB"), dtype=float)
