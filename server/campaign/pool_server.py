@@ -48,7 +48,7 @@ from server.campaign.pool_protocol import (
 )
 from server.campaign.process_clock import perf_counter_of_time
 from server.campaign.source_stamp import identity_mismatch, source_identity
-from server.cli.output import BadInputError
+from server.cli.output import EXIT_FAILED, EXIT_INTERRUPTED, BadInputError
 
 REQUEST_TIMEOUT_S = 30.0
 """Longest wait for a connected client's request after the hello, s."""
@@ -58,9 +58,6 @@ WATCH_POLL_S = 0.2
 
 STOP_WAIT_S = 60.0
 """Longest wait at the pool's stop for a cancelled campaign to end, s."""
-
-EXIT_FAILED = 1
-EXIT_INTERRUPTED = 130
 
 WARM_MODULES = ("sim.flight", "server.campaign.runner", "server.campaign.report", "scipy.stats")
 """Imported by the pool at its start: the twin, the runner, the report and its statistics."""

@@ -24,6 +24,7 @@ from server.cli.options import (
     add_wind_observer_option,
 )
 from server.cli.output import (
+    EXIT_INTERRUPTED,
     BadInputError,
     bad_input,
     finish,
@@ -36,8 +37,6 @@ if TYPE_CHECKING:
     from rich.console import Console
 
     from server.campaign.spec import CampaignSpec
-
-EXIT_INTERRUPTED = 130
 
 
 def register(sub: Any) -> argparse.ArgumentParser:

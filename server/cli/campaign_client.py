@@ -19,13 +19,17 @@ from typing import TYPE_CHECKING, Any
 
 from server.campaign.pool_protocol import TERMINAL, default_socket_path, message
 from server.campaign.process_clock import process_start_time
-from server.cli.output import bad_input, human_console, progress_bar
+from server.cli.output import (
+    EXIT_FAILED,
+    EXIT_INTERRUPTED,
+    bad_input,
+    human_console,
+    progress_bar,
+)
 
 if TYPE_CHECKING:
     from server.campaign.pool_client import PoolConnection
 
-EXIT_INTERRUPTED = 130
-EXIT_FAILED = 1
 CANCEL_WAIT_S = 60.0
 """Longest wait after Ctrl-C for the pool to stop the campaign (its running flights
 finish first), s; a second Ctrl-C exits at once."""

@@ -27,6 +27,10 @@ if TYPE_CHECKING:
 
 EXIT_BAD_INPUT = 2
 """Exit code of a command refused for its input."""
+EXIT_FAILED = 1
+"""Exit code of a command that failed after its input was accepted."""
+EXIT_INTERRUPTED = 130
+"""Exit code of a command stopped by Ctrl-C (128 + SIGINT), its finished work kept."""
 
 T = TypeVar("T")
 
