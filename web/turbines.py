@@ -112,7 +112,8 @@ class Footprint:
         imaged by a frame at time ``t_s`` from position ``p_W_m`` with attitude
         ``q_WB_wxyz``; ``None`` outside the imaging activities."""
         from sim.rotations import quat_to_rotmat
-        from sim.turbine.camera import imaged_mask, optical_axis_W
+        from sim.turbine.camera import imaged_mask
+        from sim.turbine.metrics import plan_optical_axis_W
         from sim.turbine.surface import SurfacePatches
 
         t = np.array([float(t_s)])
@@ -121,7 +122,7 @@ class Footprint:
         c = np.asarray(p_W_m, dtype=float).reshape(1, 3)
         R = quat_to_rotmat(np.asarray(q_WB_wxyz, dtype=float).reshape(1, 4))
         cam = self.camera
-        a = optical_axis_W(R, self.plan.elevation_rad(t), cam.gimbal, cam.look_B, cam.up_B)
+        a = plan_optical_axis_W(self.plan, t, R, cam)
         near = np.asarray(self._tree.query_ball_point(c[0], self.camera.range_m), dtype=int)
         if near.size == 0:
             return np.zeros((0, 3)), np.zeros((0, 3)), a[0]

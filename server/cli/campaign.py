@@ -67,7 +67,12 @@ def register(sub: Any) -> argparse.ArgumentParser:
     c.add_argument("--workers", type=int, default=None, help="local worker processes")
     c.add_argument("--backend", default="local", help="local | dask")
     c.add_argument("--scheduler", default=None, help="Dask scheduler address (tcp://host:port)")
-    c.add_argument("--out", default=None, help="output directory (default out/campaign-...)")
+    c.add_argument(
+        "--out",
+        default=None,
+        help="output directory (default out/campaign-<mission>-<wind>-<airframe>-<allocation>-"
+        "<fingerprint of mission, wind, variants and source code>: the same command resumes it)",
+    )
     c.add_argument("--json", action="store_true", help="last stdout line is the aggregate")
     c.add_argument(
         "--no-pool",
@@ -93,6 +98,7 @@ def checked_campaign(args: argparse.Namespace) -> tuple[CampaignSpec, Path, int]
     from missions.scenarios import load_scenario
     from missions.schema import load_any_mission
     from server.campaign.backends import BACKENDS, default_workers
+    from server.campaign.source_stamp import package_dirs, sources_hash
     from server.campaign.spec import CampaignSpec, Variant
     from sim import airframes
     from sim.flight import AirframeError, check_allocation, check_controller
@@ -148,13 +154,20 @@ def checked_campaign(args: argparse.Namespace) -> tuple[CampaignSpec, Path, int]
         wind=wind.model_dump(mode="json"),
         variants=tuple(variants),
         seeds=tuple(range(args.first_seed, args.first_seed + args.seeds)),
-        software_version=sim.__version__,
+        # the code flown is part of the experiment: a resumed campaign never mixes rows of
+        # an edited twin with the old ones (the version string alone does not change)
+        software_version=f"{sim.__version__}+src.{sources_hash(package_dirs())}",
     )
+    # the default directory is the experiment's own (mission, wind, variants, code): the
+    # same command resumes it, another one (or the same after an edit) gets a fresh one
     out = (
         Path(args.out)
         if args.out
         else Path("out")
-        / (f"campaign-{mission.name}-{wind.name}-{args.airframe}-{args.allocation}")
+        / (
+            f"campaign-{mission.name}-{wind.name}-{args.airframe}-{args.allocation}"
+            f"-{spec.fingerprint()[:8]}"
+        )
     )
     return spec, out, workers
 

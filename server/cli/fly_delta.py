@@ -62,7 +62,9 @@ def write_delta_recording(flight: Flight, path: Path) -> Path:
 def turbine_vehicle(airframe: DeltaParams) -> TurbineVehicle:
     """Bounding radius and camera of the delta wing for the inspection figures."""
     return TurbineVehicle(
-        0.5 * airframe.span_m, DELTA_CAMERA, "under the belly (aimed in azimuth by the heading)"
+        0.5 * airframe.span_m,
+        DELTA_CAMERA,
+        "pan-tilt gimbal at the nose (in wind it pans, the wing stays edge-on)",
     )
 
 

@@ -6,11 +6,13 @@ air-relative velocity, :func:`sim.delta.flatness.hover_feedforward`) trims the w
 pitching moment in the forecast mean wind with the elevons; what is left of the deflection
 limit is all the feedback has for turbulence and gusts. Before the flight that is the
 plan's honest statement of its authority: ``missions/turbine_inspection.json`` in
-``turbine-kaimal`` plans 28-29.9 deg of the 30 deg on the tower scans and the blade passes
-(the belly, which carries the camera, facing across the 6-8 m/s mean wind), in
-``paper-outdoor`` at most 10.5 deg (docs/turbine-inspection.md). The airframe adds the note
-to plans made for a windy forecast only (:meth:`sim.airframes.delta.DeltaAirframe.plan`): in
-calm air the manoeuvres' own designed margin (the low-speed flare's ~6 deg,
+``turbine-kaimal`` planned 28-29.9 deg of the 30 deg on the tower scans and the blade passes
+while the belly carried the camera and faced across the 6-8 m/s mean wind (at most 5.2 deg
+since the camera's gimbal pans and the wing stays edge-on, :data:`sim.delta.turbine.
+DELTA_CAMERA`), in ``paper-outdoor`` at most 10.5 deg then (docs/turbine-inspection.md).
+The airframe adds the note to plans made for a windy forecast only
+(:meth:`sim.airframes.delta.DeltaAirframe.plan`): in calm air the manoeuvres' own designed
+margin (the low-speed flare's ~6 deg,
 :data:`sim.delta.wingborne.ELEVON_MARGIN_RAD`) is the planner's decision, not the air's.
 """
 

@@ -8,9 +8,9 @@ delta:
 - **hover work** (ground, take-off, climbs, tower scan, blade passes, repositioning,
   landing): the hover flatness of Sec. 3.4 with flat outputs (x, y, z, phi), position and
   its derivatives up to snap from the planner's reference (continuous up to snap by
-  construction, the higher derivatives by differencing the 500 Hz samples), and the camera
-  aimed with the heading: the camera looks out of the belly (z_B, FRD) on a stabilised
-  gimbal, so the belly's heading takes the place of the annular wing's twist psi
+  construction, the higher derivatives by differencing the 500 Hz samples); in still air
+  the camera is aimed with the heading: its zero pan looks out of the belly (z_B, FRD),
+  so the belly's heading takes the place of the annular wing's twist psi
   (``phi = psi - pi/2``: vertical-Euler roll (3.52) is minus the NED heading of z_B);
 - **transits**: each of the planner's transit legs (station to station at the transit
   altitude) becomes a wing-borne leg of :mod:`sim.delta.wingborne` at ``transit_speed``
@@ -24,11 +24,16 @@ gusts are left to the feedback):
 
 - the hover work's inputs are solved for the air-relative velocity and its thrust axis is
   tilted against the wing's normal and side force (:func:`sim.delta.flatness.
-  hover_feedforward`); the work that does not image (:data:`FREE_KINDS`) keeps the span
-  along the air it meets (:func:`edge_on_profile`), the passes keep the camera's heading;
+  hover_feedforward`); every hover activity keeps the span along the air it meets
+  (:func:`edge_on_profile`; the hover's strong direction), the imaging ones too: the
+  camera's gimbal pans to the planner's azimuth (:data:`DELTA_CAMERA`). With the belly
+  aimed at the tower across the 7 m/s of ``turbine-kaimal`` the plan's own elevon
+  feedforward was 28-30 of the 30 deg (issue 20); edge-on it is at most 5 deg there;
 - each transit is designed in the air mass (:func:`air_course`) and flown from rest in the
-  air: a drift ramp (:func:`_drift`) from rest over the ground to rest in the air, a turn
-  to the air course, the calm-designed leg drifted with the wind (its manoeuvres' exact
+  air: a drift ramp (:func:`_drift`) from rest over the ground to rest in the air (on the
+  edge-on side the vehicle arrives with, so that it need not turn across the wind over the
+  ground, unless that puts the longer drift too near the structure: :func:`blocks_clear`),
+  a turn to the air course, the calm-designed leg drifted with the wind (its manoeuvres' exact
   feedforward sees the designed air-relative motion), a turn edge-on, a ramp back to rest
   over the ground and the descent (:func:`_transit_blocks`).
 
@@ -49,6 +54,7 @@ from numpy.typing import NDArray
 from missions.errors import MissionError
 from missions.schema import TurbineInspectionMission
 from missions.turbine_plan import plan_mission
+from sim.delta import closed_loop as cl
 from sim.delta.mission import HOVER_PITCH_CROSSOVER_SCALE, wingborne_plan
 from sim.delta.params import DeltaParams
 from sim.delta.plan import CONTROL_RATE_HZ, DeltaPlan, hover_rows
@@ -70,7 +76,8 @@ from sim.trajectory.reference import (
     straight_move,
 )
 from sim.turbine.camera import CameraModel
-from sim.turbine.planner import Activity, InspectionPlan, prove_clearance
+from sim.turbine.clearance import ClearanceField
+from sim.turbine.planner import PROOF_ALLOWANCE_M, Activity, InspectionPlan, prove_clearance
 from sim.wind.kernel import MEAN_DIR_X, MEAN_DIR_Y, MEAN_SPEED, mean_speed_at
 
 A = NDArray[np.float64]
@@ -98,16 +105,28 @@ DRIFT_MIN_S: Final = 2.0
 """Shortest drift ramp, s."""
 FREE_KINDS: Final = ("ground", "takeoff", "hover", "reposition", "transit", "landing", "landed")
 """Planner activities that do not image: in wind the delta flies them edge-on to the air it
-meets (:func:`edge_on_profile`); the others aim the camera with the heading."""
+meets (:func:`edge_on_profile`); the others too if the camera pans all round
+(:data:`DELTA_CAMERA`), else they aim the camera with the heading."""
+CLEAR_CHECK_EVERY: Final = 10
+"""Sample stride of the clearance check of a transit's blocks (:func:`blocks_clear`): 10
+samples at 500 Hz are 2 cm at the 2 m/s of hover moves, 0.4 m at the 20 m/s cruise (the
+whole plan is proved again afterwards)."""
 TURN_SKIP_RAD: Final = 1e-6
 """Heading changes below this (rad) need no hover turn between blocks."""
 EDGE_MIN_AIR_MPS: Final = 0.3
 """Below this air speed (m/s) the edge-on heading holds its last value."""
 AIR_CRUISE_MIN_S: Final = 1.0
 """Shortest cruise of a wing-borne transit in the air mass, s."""
-DELTA_CAMERA: Final = CameraModel(look_B=(0.0, 0.0, -1.0), up_B=(1.0, 0.0, 0.0))
-"""The delta's camera in the recorded body frame (FLU): out of the belly (-z), the nose
-(+x) up in hover."""
+DELTA_CAMERA: Final = CameraModel(
+    look_B=(0.0, 0.0, -1.0), up_B=(1.0, 0.0, 0.0), pan_max_rad=math.pi
+)
+"""The delta's camera in the recorded body frame (FLU): a pan-tilt gimbal on the nose,
+which is the top of the vehicle in hover (+x up), its zero pan out of the belly (-z); it
+pans all round (a slip-ring pan axis, as on the usual inspection gimbals: assumption, the
+thesis has no payload). In still air the belly faces what is imaged (pan 0, as with a
+camera fixed under the belly); in wind the wing keeps its span along the air through the
+imaging work too (:func:`plan_delta_inspection`) and the gimbal pans to the plan's
+azimuth."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -324,6 +343,7 @@ def air_leg_blocks(
     w_NED: A,
     wind_mean: A | None,
     feedback: bool,
+    phi_near: float | None = None,
 ) -> tuple[list[Block], float, float]:
     """A wing-borne leg of air course ``chi`` (rad, NED) and air length ``L`` (m) from
     ``start_NED`` (at rest) to ``end_NED`` (at rest) in the forecast mean wind ``w_NED``
@@ -331,7 +351,10 @@ def air_leg_blocks(
     and end with (rad; the hover turns before and after aim at them): edge-on to the wind
     (:func:`edge_on_phi`), in still air along the course. In wind the vehicle turns to the
     leg's course after the first ramp and back after the flare, both at rest in the air
-    mass (no air load).
+    mass (no air load). Of the two edge-on headings it begins with the one nearer
+    ``phi_near`` (the heading-roll it arrives with, rad; None: the one nearer the course),
+    so that it need not turn in place over the ground, across the wind, before the ramp;
+    it ends with the one nearer the course.
 
     0. ``move`` = (unit vector, distance m): a hover reposition (at
        :data:`DELTA_REPOSITION_MPS`, edge-on to the air it meets) to where the leg starts;
@@ -345,7 +368,9 @@ def air_leg_blocks(
     dt = 1.0 / CONTROL_RATE_HZ
     windy = float(np.hypot(w_NED[0], w_NED[1])) > 0.0
     phi_leg = -chi
-    phi = edge_on_phi(w_NED, chi) if windy else phi_leg
+    phi = edge_on_phi(w_NED, chi) if windy else phi_leg  # after the flare
+    near = chi if phi_near is None else -phi_near  # a belly heading (NED)
+    phi0 = edge_on_phi(w_NED, near) if windy else phi_leg  # before the first ramp
     blocks: list[Block] = []
 
     def hover(kind: str, label: str, P: A, Vel: A, Acc: A, ph: NDArray[np.int64],
@@ -356,9 +381,9 @@ def air_leg_blocks(
         r, aa, ph2, _x = hover_block(p, P, Vel, Acc, phis, ph, feedback, wind_NED(wind_mean, P))
         blocks.append((kind, label, r, aa, ph2))
 
-    def drifting_turn(p0: A, phi0: float, phi1: float, label: str) -> A:
+    def drifting_turn(p0: A, phi_a: float, phi_b: float, label: str) -> A:
         """Turn in place in the air mass (no air load), drifting at the wind."""
-        tp, tphi = _turn(p0, phi0, phi1, dt)
+        tp, tphi = _turn(p0, phi_a, phi_b, dt)
         t = np.arange(tp.shape[0]) * dt
         w3 = np.array([w_NED[0], w_NED[1], 0.0])
         P = tp + t[:, None] * w3
@@ -368,7 +393,7 @@ def air_leg_blocks(
 
     start = start_NED.copy()
     psi = 0.5 * math.pi - chi  # ENU azimuth of the course (only used by the segment helpers)
-    phi_in = phi
+    phi_in = phi0
     if move is not None:
         e_move, dist = move
         back = start + dist * e_move
@@ -378,19 +403,20 @@ def air_leg_blocks(
             CONTROL_RATE_HZ,
         ))  # fmt: skip
         # edge-on to the air the move itself meets (wind minus the move's top speed)
-        phi_in = edge_on_phi(w_NED - DELTA_REPOSITION_MPS * e_move, chi)
+        phi_in = edge_on_phi(w_NED - DELTA_REPOSITION_MPS * e_move, near)
         z = np.zeros(pre.P.shape[0])
         hover("reposition", "back off upwind of the transit", pre.P, pre.V, pre.Acc, pre.phase,
               np.stack([np.full(pre.P.shape[0], phi_in), z, z]))  # fmt: skip
         start = pre.P[-1].copy()
-        tp, tphi = _turn(start, phi_in, phi, dt)
+        tp, tphi = _turn(start, phi_in, phi0, dt)
         zz = np.zeros_like(tp)
         hover("aim", "turn edge-on to the wind", tp, zz, zz, _hover_phase(tp), tphi)
     if windy:
         P, Vel, Acc = _drift(start, w_NED, True, dt)
+        z = np.zeros(P.shape[0])
         hover("reposition", "drift with the wind before the transit", P, Vel, Acc,
-              _hover_phase(P))  # fmt: skip
-        start = drifting_turn(P[-1].copy(), phi, phi_leg, "turn to the course in the air mass")
+              _hover_phase(P), np.stack([np.full(P.shape[0], phi0), z, z]))  # fmt: skip
+        start = drifting_turn(P[-1].copy(), phi0, phi_leg, "turn to the course in the air mass")
     air = from_rest(start, leg_piece(leg, start, chi, L, dt))
     n = air.P.shape[0]
     t = np.arange(n, dtype=np.float64) * dt
@@ -430,6 +456,7 @@ def _transit_blocks(
     w_NED: A,
     wind_mean: A | None,
     feedback: bool,
+    phi_near: float | None = None,
 ) -> tuple[list[Block], float, float]:
     """A transit from ``start`` to ``end`` (both at rest, same altitude) in the forecast mean
     wind ``w_NED`` (zeros in still air): course and air length from :func:`air_course`
@@ -450,7 +477,17 @@ def _transit_blocks(
         move = (-np.array([math.cos(chi), math.sin(chi), 0.0]), backoff)
     moves = HoverMoves(m.descent_rate_mps, m.max_accel_mps2, m.jerk_pulse_s)
     return air_leg_blocks(p, leg, start_NED, chi, L, move, end_NED, moves, w_NED, wind_mean,
-                          feedback)  # fmt: skip
+                          feedback, phi_near)  # fmt: skip
+
+
+def blocks_clear(blocks: list[Block], clearance: ClearanceField, need_m: float) -> bool:
+    """Whether every reference position of ``blocks`` (every :data:`CLEAR_CHECK_EVERY`-th
+    sample) keeps at least ``need_m`` (m) from the structure (``clearance``'s lower bound)."""
+    for _kind, _label, r, _aa, _ph in blocks:
+        P_W = _ned(r[::CLEAR_CHECK_EVERY, cl.R_P : cl.R_P + 3])
+        if P_W.shape[0] and float(clearance.distance_m(P_W).min()) < need_m:
+            return False
+    return True
 
 
 def edge_on_profile(w_NED: A, V_NED: A, phi_near: float, dt: float) -> A:
@@ -544,7 +581,8 @@ def plan_delta_inspection(
         el = src.elevation_rad if src else 0.0
         ti = src.turbine if src else -1
         length = src.length_m if src else 0.0
-        new_acts.append(Activity(kind, label, clock, clock + dur, el, ti, length))
+        az = src.azimuth_rad if src else math.nan
+        new_acts.append(Activity(kind, label, clock, clock + dur, el, ti, length, az))
         clock += dur
 
     def turn(p_NED: A, phi0: float, phi1: float, label: str) -> float:
@@ -557,14 +595,15 @@ def plan_delta_inspection(
         act("aim", label, add(r, aa, ph))
         return phi0 + (phi1 - phi0 + math.pi) % (2 * math.pi) - math.pi
 
-    def hover_span(a: Activity, phi_in: float | None, phi_out: float | None) -> float:
-        """Fly the planner's samples of ``a``; turns from ``phi_in`` before, to ``phi_out``
-        after; returns the heading-roll at the end. In wind, the activities that do not
-        image (:data:`FREE_KINDS`) keep the span along the air the vehicle meets."""
+    def hover_span(a: Activity, phi_in: float | None) -> float:
+        """Fly the planner's samples of ``a``, turning from ``phi_in`` before; returns the
+        heading-roll at the end. In wind, the activities that do not
+        image (:data:`FREE_KINDS`) keep the span along the air the vehicle meets, and so do
+        the imaging ones when the camera pans all round (:data:`DELTA_CAMERA`)."""
         i0, i1 = idx(a.t0_s), idx(a.t1_s)
         sl = slice(i0, i1 + 1)
         w_sl = wind_NED(wind_mean, P[sl])
-        if w_sl is not None and a.kind in FREE_KINDS:
+        if w_sl is not None and (a.kind in FREE_KINDS or DELTA_CAMERA.pan_max_rad >= math.pi):
             near = float(phi_all[0, i0]) if phi_in is None else phi_in
             phi = edge_on_profile(w_sl, Vel[sl], near, dt)
         else:
@@ -580,12 +619,10 @@ def plan_delta_inspection(
         if not x0:
             x0.append(x_first)
         act(a.kind, a.label, add(r, aa, ph), a)
-        end = float(phi[0, -1])
-        if phi_out is not None:
-            end = turn(P[i1], end, phi_out, f"turn to the course after {a.label}")
-        return end
+        return float(phi[0, -1])
 
     phi_cur: float | None = None  # heading-roll at the end of the last block
+    need_m = base.settings.required_clearance_m + PROOF_ALLOWANCE_M
     n_act = len(acts)
     wingborne = V >= WINGBORNE_MIN_MPS  # else hover-mode transits (the planner's moves)
     leg = design_leg(p, V, dt) if wingborne else None  # the same transitions on every leg
@@ -593,18 +630,22 @@ def plan_delta_inspection(
         if a.kind == "transit" and wingborne:
             continue
         nxt = acts[i + 1] if i + 1 < n_act else None
-        phi_out = None
-        leg_of = None
+        phi_cur = hover_span(a, phi_cur)
         if leg is not None and nxt is not None and nxt.kind == "transit":
             s0, s1 = P[idx(nxt.t0_s)], P[idx(nxt.t1_s)]
             w = wind_NED(wind_mean, s0[None, :])
             w_NED = np.zeros(3) if w is None else w[0]
-            blocks, phi_in, phi_h = _transit_blocks(p, leg, s0, s1, m, w_NED, wind_mean, feedback)
-            leg_of = (blocks, phi_h)
-            phi_out = phi_in
-        phi_cur = hover_span(a, phi_cur, phi_out)
-        if leg_of is not None and nxt is not None:
-            blocks, phi_h = leg_of
+            # begin on the edge-on side the vehicle is on (no turn across the wind over the
+            # ground; the turn to the course is then made drifting in the air mass) unless
+            # that longer drift comes too close to the structure: then the side nearer
+            # the course, as in still air
+            for near in (phi_cur, None):
+                blocks, phi_in, phi_h = _transit_blocks(
+                    p, leg, s0, s1, m, w_NED, wind_mean, feedback, near
+                )
+                if near is None or blocks_clear(blocks, base.clearance, need_m):
+                    break
+            turn(P[idx(a.t1_s)], phi_cur, phi_in, f"turn to the course after {a.label}")
             for kind, label, r, aa, ph in blocks:
                 dur = add(r, aa, ph)
                 if kind == "transit":

@@ -10,6 +10,13 @@ elevation. Two gimbal models (:func:`optical_axis_W`):
 - ``"pitch"``: one stabilised axis about j_B only (a body roll about i_B then swings
   an upward- or downward-looking camera sideways by about ``sin(el) x roll``).
 
+A ``"pitch-roll"`` gimbal may also **pan** about the up axis by up to
+:attr:`CameraModel.pan_max_rad` from the look axis' heading: then the azimuth is the
+plan's commanded one (:attr:`sim.turbine.planner.Activity.azimuth_rad`) clipped to that
+range, and the body's heading is free for the airframe (the delta wing keeps its span
+along the wind while it images). ``pan_max_rad = 0`` (the annular wing's camera) is the
+fixed-azimuth case above; the ``"pitch"`` gimbal has no pan axis.
+
 The elevation is commanded by the plan and the gimbal is assumed ideal; ``i_B, k_B``
 come from the flown attitude. In gusty hover the annular wing tilts by 20-30 deg (the
 ring wing catches the wind), so the pitch-only gimbal loses coverage on the steep looks.
@@ -58,6 +65,9 @@ class CameraModel:
     up_B: tuple[float, float, float] = (0.0, 0.0, 1.0)
     """Body axis that points up in hover (the pitch-only gimbal turns about their cross
     product): the annular wing's k_B, the delta wing's nose x_B."""
+    pan_max_rad: float = 0.0
+    """Largest pan of a ``"pitch-roll"`` gimbal about the up axis away from the look axis'
+    heading, rad (0: no pan axis; pi: pans all round)."""
 
 
 def optical_axis_W(
@@ -66,6 +76,8 @@ def optical_axis_W(
     gimbal: str = "pitch-roll",
     look_B: tuple[float, float, float] = (1.0, 0.0, 0.0),
     up_B: tuple[float, float, float] = (0.0, 0.0, 1.0),
+    azimuth_rad: FloatArray | None = None,
+    pan_max_rad: float = 0.0,
 ) -> FloatArray:
     """Axis of the camera on a stabilised gimbal (module docstring), in W, shape (n, 3).
 
@@ -89,12 +101,23 @@ def optical_axis_W(
     look_B, up_B : tuple of float
         :attr:`CameraModel.look_B` and :attr:`CameraModel.up_B` (defaults: the annular
         wing's i_B and k_B).
+    azimuth_rad : FloatArray, optional
+        Commanded azimuth (ENU heading), rad, shape (n,); NaN where none is commanded. Used
+        by a ``"pitch-roll"`` gimbal with ``pan_max_rad > 0``: ``psi = psi_i +
+        clip(wrap(azimuth - psi_i), -pan_max, pan_max)``.
+    pan_max_rad : float
+        :attr:`CameraModel.pan_max_rad`, rad.
     """
     el = np.asarray(elevation_rad, dtype=float)
     i_B = R_WB @ np.asarray(look_B, dtype=float)  # the look axis (i_B of the annular wing)
     k_B = R_WB @ np.asarray(up_B, dtype=float)
     if gimbal == "pitch-roll":
         head = np.arctan2(i_B[:, 1], i_B[:, 0])
+        if azimuth_rad is not None and pan_max_rad > 0.0:
+            az = np.asarray(azimuth_rad, dtype=float)
+            pan = np.clip((az - head + math.pi) % (2 * math.pi) - math.pi, -pan_max_rad,
+                          pan_max_rad)  # fmt: skip
+            head = np.where(np.isfinite(az), head + pan, head)
         ce = np.cos(el)
         return np.stack([ce * np.cos(head), ce * np.sin(head), np.sin(el)], axis=1)
     if gimbal != "pitch":

@@ -25,7 +25,7 @@ from sim.rotations import quat_to_rotmat
 from sim.trajectory.phases import PHASE_CRUISE
 from sim.turbine.camera import CameraModel, area_fraction, imaged_mask, optical_axis_W
 from sim.turbine.clearance import PART_NAMES
-from sim.turbine.planner import INSPECTION_KINDS, InspectionPlan
+from sim.turbine.planner import IMAGING_KINDS, INSPECTION_KINDS, InspectionPlan
 from sim.turbine.surface import (
     PART_BLADE,
     PART_TOWER,
@@ -51,6 +51,22 @@ def _vec(c: dict[str, np.ndarray], g: str, comps: str = "xyz") -> np.ndarray:
     return np.stack([c[f"{g}_{k}"] for k in comps], axis=1)
 
 
+def plan_optical_axis_W(
+    plan: InspectionPlan,
+    t_s: np.ndarray,
+    R_WB: np.ndarray,
+    camera: CameraModel,
+    gimbal: str | None = None,
+) -> np.ndarray:
+    """Optical axes (W, shape (n, 3)) of ``camera`` at times ``t_s`` (s) with attitudes
+    ``R_WB`` (n, 3, 3), aimed by the plan's commanded elevation and azimuth
+    (:func:`~sim.turbine.camera.optical_axis_W`; ``gimbal`` overrides the camera's)."""
+    return optical_axis_W(
+        R_WB, plan.elevation_rad(t_s), gimbal or camera.gimbal, camera.look_B, camera.up_B,
+        plan.azimuth_rad(t_s), camera.pan_max_rad,
+    )  # fmt: skip
+
+
 def camera_frames(
     c: dict[str, np.ndarray],
     plan: InspectionPlan,
@@ -61,12 +77,12 @@ def camera_frames(
     """Frame times (s), camera positions (m) and optical axes of the flown inspection."""
     t = c["t_s"]
     kinds = plan.kinds(t)
-    insp = np.isin(kinds, ("tower_scan", "blade_pass", "look"))
+    insp = np.isin(kinds, IMAGING_KINDS)
     step = max(1, round(1.0 / (rate_hz * float(np.median(np.diff(t))))))
     idx = np.flatnonzero(insp)[::step]
     R = quat_to_rotmat(_vec(c, "q_WB", "wxyz")[idx])
     cam = camera or CameraModel()
-    axis = optical_axis_W(R, plan.elevation_rad(t[idx]), gimbal, cam.look_B, cam.up_B)
+    axis = plan_optical_axis_W(plan, t[idx], R, cam, gimbal)
     return t[idx], _vec(c, "p_W_m")[idx], axis
 
 

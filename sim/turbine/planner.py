@@ -32,7 +32,7 @@ import functools
 import itertools
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -84,6 +84,9 @@ on a piece that only just passed its own check."""
 
 INSPECTION_KINDS = ("tower_scan", "blade_pass", "look", "reposition", "aim")
 """Activity kinds that make up the inspection (hover-heavy) part of a flight."""
+
+IMAGING_KINDS = ("tower_scan", "blade_pass", "look")
+"""Activity kinds in which the camera takes the frames the coverage counts."""
 
 
 PACKAGE_TOWER = "tower"
@@ -159,6 +162,12 @@ class Activity:
         Index of the turbine worked on, -1 for none.
     length_m : float
         Path length, m.
+    azimuth_rad : float
+        Camera azimuth commanded during an imaging block (:data:`IMAGING_KINDS`), rad: the
+        ENU heading the planner turns the look axis to (the twist psi it holds there); NaN
+        for the other blocks. A gimbal that pans aims with it
+        (:attr:`sim.turbine.camera.CameraModel.pan_max_rad`); one that does not follows the
+        body's heading.
     """
 
     kind: str
@@ -168,6 +177,7 @@ class Activity:
     elevation_rad: float
     turbine: int
     length_m: float
+    azimuth_rad: float = math.nan
 
 
 @dataclass(frozen=True, eq=False)
@@ -215,6 +225,11 @@ class InspectionPlan:
         el = np.array([a.elevation_rad for a in self.activities])
         return np.asarray(el[self.activity_index(t_s)])
 
+    def azimuth_rad(self, t_s: FloatArray) -> FloatArray:
+        """Commanded camera azimuth at each time (ENU, rad; NaN outside imaging blocks)."""
+        az = np.array([a.azimuth_rad for a in self.activities])
+        return np.asarray(az[self.activity_index(t_s)])
+
     def kinds(self, t_s: FloatArray) -> NDArray[np.str_]:
         """Activity kind at each time."""
         k = np.array([a.kind for a in self.activities])
@@ -229,7 +244,7 @@ class _Builder:
     clear: ClearanceField
     cur: FloatArray
     psi: float
-    segs: list[tuple[Segment, str, str, float, int, float]] = field(default_factory=list)
+    segs: list[tuple[Segment, str, str, float, int, float, float]] = field(default_factory=list)
     passes: list[PassLine] = field(default_factory=list)
     elev: float = 0.0
 
@@ -246,7 +261,8 @@ class _Builder:
 
     # ---------------------------------------------------------------- blocks
     def add(self, seg: Segment, kind: str, label: str, turbine: int, length: float) -> None:
-        self.segs.append((seg, kind, label, self.elev, turbine, length))
+        az = self.psi if kind in IMAGING_KINDS else math.nan
+        self.segs.append((seg, kind, label, self.elev, turbine, length, az))
 
     def move(self, p: FloatArray, speed: float, kind: str, label: str, turbine: int) -> None:
         p = np.asarray(p, dtype=float)
@@ -717,18 +733,18 @@ def plan_sortie(
     ref = sample_segments([s[0] for s in segs], rate_hz)
     acts = []
     t0 = 0.0
-    for seg, kind, label, elev, ti, length in segs:
-        acts.append(Activity(kind, label, t0, t0 + seg.duration_s, elev, ti, length))
+    for seg, kind, label, elev, ti, length, az in segs:
+        acts.append(Activity(kind, label, t0, t0 + seg.duration_s, elev, ti, length, az))
         t0 += seg.duration_s
     # the gimbal is commanded to the next pass's elevation while repositioning / aiming
     fixed = list(acts)
     nxt = 0.0
     for i in range(len(fixed) - 1, -1, -1):
         a = fixed[i]
-        if a.kind in ("tower_scan", "blade_pass", "look"):
+        if a.kind in IMAGING_KINDS:
             nxt = a.elevation_rad
         elif a.kind in ("reposition", "aim"):
-            fixed[i] = Activity(a.kind, a.label, a.t0_s, a.t1_s, nxt, a.turbine, a.length_m)
+            fixed[i] = replace(a, elevation_rad=nxt)
     proved, t_close, part = prove_clearance(ref, b.clear, st.proof_decimation)
     if proved < st.required_clearance_m:
         raise PlanError(

@@ -2,8 +2,9 @@
 
 GIVEN missions/turbine_inspection.json, the delta wing and paper-outdoor (2 m/s at 10 m,
       power law 1/7: 2.4-2.9 m/s over 40-150 m, Dryden W20 = 4 kt, three 1-3 m/s gusts), seed 1
-WHEN it is planned in the forecast mean wind (air-relative hover work and wing-borne legs
-     drifted with the air mass, sim/delta/turbine.py) and flown
+WHEN it is planned in the forecast mean wind (air-relative hover work flown edge-on to the
+     air, the camera's gimbal panning to the target; wing-borne legs drifted with the air
+     mass, sim/delta/turbine.py) and flown
 THEN it completes without crash or clearance failure, keeps >= 3 m from the structure,
      images >= 95 % of the blade surface, transits at >= 18 m/s and the forward-flight
      transit costs far less energy per km than hover-mode transit.
@@ -20,7 +21,10 @@ import pytest
 
 from missions.scenarios.schema import load_scenario
 from missions.schema import load_mission
+from sim.delta.turbine import DELTA_CAMERA
 from sim.flight import fly
+from sim.rotations import quat_to_rotmat
+from sim.turbine.metrics import plan_optical_axis_W
 
 MISSION = load_mission("missions/turbine_inspection.json")
 
@@ -48,13 +52,15 @@ def test_delta_inspects_the_farm_in_paper_outdoor_wind(flight) -> None:
 
 
 @pytest.mark.slow
-def test_free_hover_work_meets_the_air_edge_on(flight) -> None:
-    # the hover work that does not image (take-off, repositioning, drift ramps, descent,
-    # landing) keeps the span along the air it meets: the air's component normal to the
-    # wing, (v - w) . z_B, stays below 1.5 m/s on almost all of it, while the camera's
-    # passes meet up to the full mean wind face-on (2.4-2.9 m/s)
+def test_hover_work_meets_the_air_edge_on_and_the_gimbal_pans_to_the_target(flight) -> None:
+    # every hover activity, the camera's passes included, keeps the span along the air it
+    # meets: the air's component normal to the wing, (v - w) . z_B, stays below 1.5 m/s
+    # on almost all of it (face-on it would be the full 2.4-2.9 m/s mean wind); the
+    # camera's pan gimbal (DELTA_CAMERA, pan all round) takes the plan's azimuth, so the
+    # optical axis' heading is the commanded one while the belly's is up to 90 deg off
     c = flight.result.columns
-    kinds = flight.inspection.kinds(c["t_s"])
+    t = c["t_s"]
+    kinds = flight.inspection.kinds(t)
     q = np.stack([c[f"q_WB_{k}"] for k in "wxyz"], axis=1)
     w, x, y, z = q.T
     z_B = np.stack([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)], axis=1)
@@ -63,4 +69,15 @@ def test_free_hover_work_meets_the_air_edge_on(flight) -> None:
     free = np.isin(kinds, ["reposition", "takeoff", "landing", "hover"])
     camera = np.isin(kinds, ["blade_pass", "tower_scan"])
     assert float(np.mean(normal[free] > 1.5)) < 0.05
-    assert float(np.percentile(normal[camera], 90)) > 2.0
+    assert float(np.mean(normal[camera] > 1.5)) < 0.05
+    # the gimbal: optical-axis heading vs the commanded azimuth, and the belly (-z_B)
+    sel = np.flatnonzero(camera)[::50]
+    R = quat_to_rotmat(q[sel])
+    axis = plan_optical_axis_W(flight.inspection, t[sel], R, DELTA_CAMERA)
+    az = flight.inspection.azimuth_rad(t[sel])
+    wrap = lambda a: (a + np.pi) % (2 * np.pi) - np.pi  # noqa: E731
+    assert np.all(np.isfinite(az))
+    assert np.max(np.abs(wrap(np.arctan2(axis[:, 1], axis[:, 0]) - az))) < 1e-9
+    belly = -z_B[sel]
+    off = np.abs(wrap(np.arctan2(belly[:, 1], belly[:, 0]) - az))
+    assert float(np.percentile(off, 90)) > np.radians(45.0)

@@ -87,3 +87,27 @@ def test_a_time_on_an_activity_start_is_in_that_activity(plan, n_ulps: int) -> N
             t = float(np.nextafter(t, step))
         assert int(plan.activity_index(np.array([t]))[0]) == i, (i, a.label)
         assert str(plan.kinds(np.array([t]))[0]) == a.kind
+
+
+def test_imaging_blocks_command_the_azimuth_of_their_look(plan) -> None:  # type: ignore[no-untyped-def]
+    # GIVEN the plan WHEN reading each pass's block THEN its commanded camera azimuth is
+    # the heading of the pass's look direction (the twist the planner holds there), unless
+    # the look is (nearly) vertical and the gimbal alone aims; blocks that do not image
+    # command none (NaN)
+    by_label = {p.label: p for p in plan.passes}
+    n = 0
+    for a in plan.activities:
+        if a.kind in ("tower_scan", "blade_pass"):
+            ln = by_label[a.label]
+            if math.hypot(float(ln.look_W[0]), float(ln.look_W[1])) >= 0.25:
+                gap = (a.azimuth_rad - ln.psi_rad + math.pi) % (2 * math.pi) - math.pi
+                assert abs(gap) < 1e-9, a.label
+                n += 1
+        elif a.kind in ("transit", "reposition", "aim", "hover", "takeoff", "landing"):
+            assert math.isnan(a.azimuth_rad), a.label
+    assert n >= 2 * 4  # the tower passes of both turbines at least
+    # sampled on the clock: mid-scan the first tower scan's azimuth, mid-transit none
+    scan = next(a for a in plan.activities if a.kind == "tower_scan")
+    hop = next(a for a in plan.activities if a.kind == "transit")
+    got = plan.azimuth_rad(np.array([0.5 * (scan.t0_s + scan.t1_s), 0.5 * (hop.t0_s + hop.t1_s)]))
+    assert got[0] == scan.azimuth_rad and math.isnan(got[1])
