@@ -13,7 +13,11 @@ Controller (per control step k, reading row k of the precomputed reference ``ref
 4. actuator limits: elevon deflection and rate, propeller command range, and a floor
    under each propeller command at ``R_TFLOOR`` times its feedforward (the twin's mission
    plans on the hover branch, :func:`sim.delta.mission.twin_feedback`: the feedback may not
-   take away the slipstream the elevons need, PX4's ``MPC_THR_MIN`` idea; 0 elsewhere);
+   take away the slipstream the elevons need, PX4's ``MPC_THR_MIN`` idea; 0 elsewhere),
+   raised to :data:`PROP_FLOOR_SATURATED_OF_FF` times the feedforward in a step whose
+   elevon demand reaches the deflection limit (attitude first, as PX4's mixer gives the
+   attitude priority over the collective: a wing too high after a flare keeps the
+   slipstream its saturated elevons act in);
 5. weathervane on the measured air (rows with ``R_WV > 0``, the hover-mode line of
    :mod:`sim.delta.line_hover`): the reference attitude is turned about its nose axis x_B
    by ``d`` (controller memory), ``R_ref <- R_ref R_x(d)``; the thrust axis and so the
@@ -73,6 +77,14 @@ R_PHASE = 59
 R_WV = 60
 R_TFLOOR = 61
 N_REF = 62
+
+PROP_FLOOR_SATURATED_OF_FF = 1.0
+"""Propeller floor (times the feedforward) in a control step whose elevon demand reaches the
+deflection limit, on rows with a floor (``R_TFLOOR > 0``; item 4). Measured on
+``missions/turbine_inspection.json`` in ``turbine-kaimal`` (10 seeds, the twin's plan): the
+two crashes left with the 0.8 floor alone (seeds 5, 6: the flare's top 3.5 m too high, the
+thrust loop at the floor, the elevons saturated, then the turn edge-on) both land
+(docs/turbine-inspection.md)."""
 
 # record row layout
 C_T = 0
@@ -312,12 +324,18 @@ def control_step(M: Model, x, r, dt: float, cs, u, e, Rc, v0, wind_N) -> None:
             for j in range(4):
                 acc += r[R_KRAW + 4 * i + j] * v0[j]
         u[i] = acc
+    sat = False
     for i in range(2):
+        if abs(u[i]) >= M.de_max:
+            sat = True
         lo = cs[M_UP + i] - M.de_rate * dt
         hi = cs[M_UP + i] + M.de_rate * dt
         u[i] = max(-M.de_max, min(M.de_max, max(lo, min(hi, u[i]))))
+    ffl = r[R_TFLOOR]
+    if sat and ffl > 0.0:
+        ffl = max(ffl, PROP_FLOOR_SATURATED_OF_FF)
     for i in range(2, 4):  # the propeller floor (item 4) holds back the feedback only
-        floor = r[R_TFLOOR] * r[R_UFF + i]
+        floor = ffl * r[R_UFF + i]
         u[i] = max(M.w_min, min(M.w_max, max(u[i], floor)))
     for i in range(4):
         cs[M_UP + i] = u[i]

@@ -89,3 +89,35 @@ def test_twin_feedback_retunes_the_thrust_channel_and_floors_the_hover_branch() 
     changed = np.zeros(cl.N_REF, dtype=bool)
     changed[[cl.R_KP, cl.R_KI, cl.R_KD, cl.R_TFLOOR]] = True
     assert np.array_equal(r[:, ~changed], before[:, ~changed])
+
+
+def test_the_floor_rises_to_the_feedforward_while_an_elevon_saturates() -> None:
+    # GIVEN the same hover row and the wing 2 m above it (the thrust loop wants less than
+    # the 0.8 floor), and now also pitched 25 deg about its span axis y_B away from the
+    # reference attitude (the pitch loop's demand far beyond the 30 deg of elevon)
+    p = DeltaParams()
+    row = twin_feedback(_hold(p)).ref[2500].copy()
+    ff = row[cl.R_UFF + 2 : cl.R_UFF + 4]
+    M = pack(p)
+    x = np.zeros(12)
+    x[0:3] = row[cl.R_P : cl.R_P + 3]
+    x[2] -= 2.0
+    R_bo = row[cl.R_RBO : cl.R_RBO + 9].reshape(3, 3)
+    a = np.radians(25.0)
+    R_y = np.array([[np.cos(a), 0.0, np.sin(a)], [0.0, 1.0, 0.0], [-np.sin(a), 0.0, np.cos(a)]])
+    x[6:9] = mrp_from_dcm((R_bo @ R_y).T)
+    cs = np.zeros(cl.N_MEM)
+    u, e, Rc, v0 = np.zeros(4), np.zeros(4), np.zeros(9), np.zeros(4)
+    # WHEN one control step (the elevon rate limit is measured from the feedforward, so the
+    # first step's deflection is rate-limited; the demand is what saturates)
+    cl.control_step(M, x, row, 1.0 / CONTROL_RATE_HZ, cs, u, e, Rc, v0, np.zeros(3))
+    # THEN the attitude error is the 25 deg, and each propeller is held at its full
+    # feedforward (PROP_FLOOR_SATURATED_OF_FF = 1), not at 0.8 of it
+    assert np.degrees(np.linalg.norm(e[1:4])) == pytest.approx(25.0, abs=0.5)
+    assert cl.PROP_FLOOR_SATURATED_OF_FF == 1.0
+    assert u[2:4] == pytest.approx(ff, rel=1e-12)
+    # AND without the twin's floor (R_TFLOOR = 0, the thesis's rows) nothing is raised
+    row[cl.R_TFLOOR] = 0.0
+    cs[:] = 0.0
+    cl.control_step(M, x, row, 1.0 / CONTROL_RATE_HZ, cs, u, e, Rc, v0, np.zeros(3))
+    assert u[2:4] == pytest.approx([p.prop_cmd_min] * 2)
