@@ -20,9 +20,10 @@ from __future__ import annotations
 
 import math
 
-import numba as nb
 import numpy as np
 from numpy.typing import NDArray
+
+from sim.jit import kernel
 
 Vec3 = tuple[float, float, float]
 Quat = tuple[float, float, float, float]
@@ -32,37 +33,37 @@ _EPS = 1e-12
 # --------------------------------------------------------------------------- tuple kernels
 
 
-@nb.njit(cache=True, inline="always")
+@kernel(inline="always")
 def dot_t(a: Vec3, b: Vec3) -> float:
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
-@nb.njit(cache=True, inline="always")
+@kernel(inline="always")
 def cross_t(a: Vec3, b: Vec3) -> Vec3:
     return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
 
 
-@nb.njit(cache=True, inline="always")
+@kernel(inline="always")
 def add_t(a: Vec3, b: Vec3) -> Vec3:
     return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
 
 
-@nb.njit(cache=True, inline="always")
+@kernel(inline="always")
 def sub_t(a: Vec3, b: Vec3) -> Vec3:
     return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
 
 
-@nb.njit(cache=True, inline="always")
+@kernel(inline="always")
 def scale_t(s: float, a: Vec3) -> Vec3:
     return (s * a[0], s * a[1], s * a[2])
 
 
-@nb.njit(cache=True, inline="always")
+@kernel(inline="always")
 def norm_t(a: Vec3) -> float:
     return math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
 
 
-@nb.njit(cache=True)
+@kernel
 def quat_mul_t(a: Quat, b: Quat) -> Quat:
     """Hamilton product ``a ⊗ b``."""
     return (
@@ -73,12 +74,12 @@ def quat_mul_t(a: Quat, b: Quat) -> Quat:
     )
 
 
-@nb.njit(cache=True, inline="always")
+@kernel(inline="always")
 def quat_conj_t(q: Quat) -> Quat:
     return (q[0], -q[1], -q[2], -q[3])
 
 
-@nb.njit(cache=True)
+@kernel
 def quat_normalize_t(q: Quat) -> Quat:
     n = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
     if n < _EPS:
@@ -86,7 +87,7 @@ def quat_normalize_t(q: Quat) -> Quat:
     return (q[0] / n, q[1] / n, q[2] / n, q[3] / n)
 
 
-@nb.njit(cache=True)
+@kernel
 def quat_rotate_t(q: Quat, v: Vec3) -> Vec3:
     """``R(q) v``: rotate vector ``v`` by unit quaternion ``q`` (B-coords -> W-coords for q_WB)."""
     w, x, y, z = q
@@ -101,13 +102,13 @@ def quat_rotate_t(q: Quat, v: Vec3) -> Vec3:
     )
 
 
-@nb.njit(cache=True)
+@kernel
 def quat_rotate_inv_t(q: Quat, v: Vec3) -> Vec3:
     """``R(q)^T v`` (W-coords -> B-coords for q_WB)."""
     return quat_rotate_t((q[0], -q[1], -q[2], -q[3]), v)
 
 
-@nb.njit(cache=True)
+@kernel
 def quat_from_rotvec_t(r: Vec3) -> Quat:
     """``exp`` map: rotation vector (rad) to unit quaternion."""
     th = norm_t(r)
@@ -117,7 +118,7 @@ def quat_from_rotvec_t(r: Vec3) -> Quat:
     return (math.cos(0.5 * th), s * r[0], s * r[1], s * r[2])
 
 
-@nb.njit(cache=True)
+@kernel
 def quat_to_rotvec_t(q: Quat) -> Vec3:
     """``log`` map: unit quaternion to rotation vector (rad), shortest rotation."""
     w, x, y, z = q
@@ -131,7 +132,7 @@ def quat_to_rotvec_t(q: Quat) -> Vec3:
     return (k * x, k * y, k * z)
 
 
-@nb.njit(cache=True)
+@kernel
 def quat_from_two_unit_vectors_t(a: Vec3, b: Vec3) -> Quat:
     """Minimal rotation taking unit vector ``a`` to unit vector ``b``.
 
@@ -151,7 +152,7 @@ def quat_from_two_unit_vectors_t(a: Vec3, b: Vec3) -> Quat:
     return quat_normalize_t((1.0 + c, ax[0], ax[1], ax[2]))
 
 
-@nb.njit(cache=True)
+@kernel
 def tilt_of_error_t(q: Quat) -> Quat:
     """Tilt part ``p`` of ``q = p ⊗ q_z`` (eq. A12): ``R(q) k = R(p) k``, ``p_3 = 0``.
 
@@ -166,7 +167,7 @@ def tilt_of_error_t(q: Quat) -> Quat:
     return (n2 / n, (q0 * q1 - q2 * q3) / n, (q0 * q2 + q1 * q3) / n, 0.0)
 
 
-@nb.njit(cache=True)
+@kernel
 def attitude_from_k_and_twist_t(k_W: Vec3, psi_rad: float) -> Quat:
     """Attitude ``q_WB`` whose body k axis is ``k_W`` with twist ``psi`` about it.
 

@@ -29,16 +29,15 @@ from __future__ import annotations
 
 import math
 
-import numba as nb
-
 from sim.annular.wing import wing_loads_B
+from sim.jit import kernel
 from sim.rotations import Quat, Vec3, quat_rotate_inv_t
 
 ALLOC_ALGORITHM1 = 0
 ALLOC_HOVER = 1
 
 
-@nb.njit(cache=True)
+@kernel
 def inflow_coefficients(M, speed_mps: float, alpha_rad: float):
     """(55)-(60): k_T0, k_Tlc, k_Tlc2 + k_Tmu2, k_tau0, k_taulc."""
     R = M.R
@@ -53,7 +52,7 @@ def inflow_coefficients(M, speed_mps: float, alpha_rad: float):
     return kT0, kTlc, kTconst, kt0, ktlc
 
 
-@nb.njit(cache=True)
+@kernel
 def desaturate(arg, lo: float, hi: float) -> None:
     """Shift squared speeds ``arg`` by one common amount into [lo, hi] if their spread
     allows (torque kept, thrust given up), then clamp. In place."""
@@ -76,14 +75,14 @@ def desaturate(arg, lo: float, hi: float) -> None:
         arg[i] = min(max(arg[i] + shift, lo), hi)
 
 
-@nb.njit(cache=True)
+@kernel
 def _apply_ginv(M, b0: float, b1: float, b2: float, b3: float, out) -> None:
     n = M.G_inv.shape[0]
     for i in range(n):
         out[i] = M.G_inv[i, 0] * b0 + M.G_inv[i, 1] * b1 + M.G_inv[i, 2] * b2 + M.G_inv[i, 3] * b3
 
 
-@nb.njit(cache=True)
+@kernel
 def inner_allocation(
     M,
     tau_cmd: Vec3,

@@ -22,10 +22,10 @@ from __future__ import annotations
 
 import math
 
-import numba as nb
 import numpy as np
 
 from sim.annular.wing import drag_coeff, drag_slope, lift_coeff, lift_slope
+from sim.jit import kernel
 from sim.rotations import Vec3, cross_t, dot_t, norm_t
 
 _MAX_DALPHA = 0.3
@@ -35,7 +35,7 @@ _N_SCAN = 90  # grid of the restart scan: 2 deg steps over [-pi, 0]
 _SCAN_SLACK = 0.05  # restart candidates: residual within 5 % of |f| of the scan's best
 
 
-@nb.njit(cache=True)
+@kernel
 def air_frame(v_ref_W: Vec3, f_W: Vec3):
     """Frame A^cmd of (38)-(40): returns (i_A, j_A, k_A, speed)."""
     V = norm_t(v_ref_W)
@@ -61,7 +61,7 @@ def air_frame(v_ref_W: Vec3, f_W: Vec3):
     return i_A, j_A, k_A, V
 
 
-@nb.njit(cache=True)
+@kernel
 def planar_force(M, T: float, alpha: float, qS: float):
     """Map (41): (f_x, f_z) of thrust T at angle alpha with dynamic pressure x area qS."""
     ca = math.cos(alpha)
@@ -71,7 +71,7 @@ def planar_force(M, T: float, alpha: float, qS: float):
     return fx, fz
 
 
-@nb.njit(cache=True)
+@kernel
 def solve_planar(
     M, fx_t: float, fz_t: float, qS: float, T0: float, a0: float, iters: int, tol: float
 ):
@@ -129,7 +129,7 @@ def solve_planar(
     return T, a, res, it
 
 
-@nb.njit(cache=True)
+@kernel
 def _best_thrust(M, fx_t: float, fz_t: float, qS: float, a: float):
     """For fixed alpha the map (41) is linear in T: the T >= 0 nearest the target, and the
     residual left (N)."""
@@ -143,7 +143,7 @@ def _best_thrust(M, fx_t: float, fz_t: float, qS: float, a: float):
     return T, math.hypot(ex - T * ca, ez - T * sa)
 
 
-@nb.njit(cache=True)
+@kernel
 def scan_planar(M, fx_t: float, fz_t: float, qS: float, a0: float):
     """Global start for (42): alpha on a grid of [-pi, 0], each with its best ``T >= 0``
     (the map (41) is linear in T).
@@ -170,7 +170,7 @@ def scan_planar(M, fx_t: float, fz_t: float, qS: float, a0: float):
     return best_T, best_a
 
 
-@nb.njit(cache=True)
+@kernel
 def outer_allocation(M, a_W: Vec3, v_ref_W: Vec3, T0: float, a0: float, iters: int, tol: float):
     """Eqs. (37)-(43): thrust and body k axis that realise acceleration ``a_W``.
 

@@ -11,10 +11,9 @@ The twin's default controller bounds the vector part of ``q_tilt``
 
 from __future__ import annotations
 
-import numba as nb
-
 from sim.annular.gust import bounded_tilt_error
 from sim.annular.model import CONTROLLER_TWIN
+from sim.jit import kernel
 from sim.rotations import (
     Quat,
     Vec3,
@@ -27,7 +26,7 @@ from sim.rotations import (
 )
 
 
-@nb.njit(cache=True)
+@kernel
 def attitude_error(q_cmd: Quat, q_hat: Quat) -> Quat:
     """q_{B^/Bcmd} = conj(q_cmd) ⊗ q_hat (44), in the hemisphere w >= 0."""
     e = quat_mul_t(quat_conj_t(q_cmd), q_hat)
@@ -36,7 +35,7 @@ def attitude_error(q_cmd: Quat, q_hat: Quat) -> Quat:
     return e
 
 
-@nb.njit(cache=True)
+@kernel
 def attitude_law(
     G, M, q_hat: Quat, w_hat_B: Vec3, q_cmd: Quat, q_ref: Quat, w_ref_R: Vec3, dw_ref_R: Vec3
 ) -> Vec3:

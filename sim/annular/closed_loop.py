@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import math
 
-import numba as nb
 import numpy as np
 
 from sim.annular.contact import contact_loads
@@ -24,6 +23,7 @@ from sim.annular.model import CONTROLLER_TWIN
 from sim.annular.wing import eta_step
 from sim.effects.kernel import advance_states
 from sim.estimation.loop import estimator_step, record_estimate
+from sim.jit import kernel
 from sim.wind.kernel import wind_at
 
 # flags layout
@@ -69,13 +69,13 @@ def record_layout(n_rotors: int) -> list[tuple[str, int]]:
     ]  # fmt: skip
 
 
-@nb.njit(cache=True)
+@kernel
 def noise_ticks_per_control_step(M, G) -> int:
     """Ticks of the aeroelastic noise sequence (period ``T_s``, (23)) per control period."""
     return max(1, round(G.dt / M.eta_Ts))
 
 
-@nb.njit(cache=True, nogil=True)
+@kernel(nogil=True)
 def run_segment(
     M,
     G,

@@ -12,12 +12,11 @@ from __future__ import annotations
 
 import math
 
-import numba as nb
-
+from sim.jit import kernel
 from sim.rotations import Quat, Vec3, cross_t, quat_rotate_inv_t, quat_rotate_t
 
 
-@nb.njit(cache=True)
+@kernel
 def contact_loads(M, p_W: Vec3, v_W: Vec3, q_WB: Quat, w_B: Vec3):
     """Total ground force in W (N), moment in B (N m), and the count of touching points."""
     Fx = 0.0

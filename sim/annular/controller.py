@@ -15,8 +15,6 @@ from __future__ import annotations
 
 import math
 
-import numba as nb
-
 from sim.annular.allocation_inner import inner_allocation
 from sim.annular.allocation_outer import outer_allocation
 from sim.annular.attitude import attitude_law
@@ -34,6 +32,7 @@ from sim.annular.gust import (
 from sim.annular.model import CONTROLLER_TWIN
 from sim.annular.motor import motor_control
 from sim.annular.wind_observer import wind_observer_step
+from sim.jit import kernel
 from sim.rotations import (
     attitude_from_k_and_twist_t,
     quat_conj_t,
@@ -78,7 +77,7 @@ def controller_log_size(n_rotors: int) -> int:
     return N_CL_BASE + n_rotors
 
 
-@nb.njit(cache=True)
+@kernel
 def reset_memory(cs, n: int) -> None:
     for j in range(cs.shape[0]):
         cs[j] = 0.0
@@ -87,7 +86,7 @@ def reset_memory(cs, n: int) -> None:
     cs[CS_TREF] = -1.0
 
 
-@nb.njit(cache=True)
+@kernel
 def _pid_axis(G, cs, k: int, e: float, e_dot: float, dt: float) -> float:
     """One axis of the position PID (36), the integral clamped at ``G.int_lim``."""
     e_int = cs[CS_INT + k] + e * dt
@@ -99,7 +98,7 @@ def _pid_axis(G, cs, k: int, e: float, e_dot: float, dt: float) -> float:
     return G.k_pp * e + G.k_pi * e_int + G.k_pd * e_dot
 
 
-@nb.njit(cache=True)
+@kernel
 def control_step(
     M, G, xhat, ref_p, ref_v, ref_a, psi_ref: float, phase: int, mode: int, cs, u_out, clog, scratch
 ) -> None:

@@ -20,7 +20,6 @@ after each step.
 
 from __future__ import annotations
 
-import numba as nb
 import numpy as np
 
 from sim.annular.contact import contact_loads
@@ -35,12 +34,13 @@ from sim.effects.kernel import (
     wing_effect,
 )
 from sim.effects.layout import FX_INERTIA, FX_MASS
+from sim.jit import kernel
 from sim.rotations import cross_t, quat_mul_t, quat_normalize_t, quat_rotate_inv_t, quat_rotate_t
 
 N_BASE = 13  # p, v, q, w
 
 
-@nb.njit(cache=True)
+@kernel
 def derivative(M, x, u_V, wind_W, wrot_W, eta, dx) -> None:
     """Write dx/dt of the state ``x`` into ``dx`` (see module docstring).
 
@@ -142,7 +142,7 @@ def derivative(M, x, u_V, wind_W, wrot_W, eta, dx) -> None:
     dx[12] = (Mz - gz) / Jz
 
 
-@nb.njit(cache=True)
+@kernel
 def rk4_step(M, x, u_V, wind_W, wrot_W, eta, h, work) -> None:
     """Advance ``x`` in place by one classical RK4 step of ``h`` seconds.
 
@@ -173,7 +173,7 @@ def rk4_step(M, x, u_V, wind_W, wrot_W, eta, h, work) -> None:
     x[9] = qn[3]
 
 
-@nb.njit(cache=True)
+@kernel
 def outputs(M, x, u_V, wind_W, wrot_W, eta, aux) -> None:
     """Quantities a recording carries beside the state, written into ``aux``:
 

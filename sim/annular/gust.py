@@ -36,10 +36,10 @@ from __future__ import annotations
 
 import math
 
-import numba as nb
 import numpy as np
 
 from sim.annular.allocation_outer import outer_allocation
+from sim.jit import kernel
 
 HOVER_TILT_STEP_MPS = 0.5
 """Wind step of the steady-hover tilt table (m/s)."""
@@ -65,7 +65,7 @@ def hover_trim_tilt_table(M) -> np.ndarray:
     return out
 
 
-@nb.njit(cache=True)
+@kernel
 def hover_trim_tilt_rad(M, wind_h_mps: float) -> float:
     """Steady-hover tilt (rad) in a horizontal wind (m/s), from ``M.hov_tilt_tab``."""
     tab = M.hov_tilt_tab
@@ -77,7 +77,7 @@ def hover_trim_tilt_rad(M, wind_h_mps: float) -> float:
     return (1.0 - f) * tab[i] + f * tab[i + 1]
 
 
-@nb.njit(cache=True)
+@kernel
 def bounded_tilt_error(p, p_max: float):
     """The tilt error quaternion ``p`` of (A12) with its vector part at most ``p_max`` long.
 
@@ -93,7 +93,7 @@ def bounded_tilt_error(p, p_max: float):
     return (p[0], p[1] * s, p[2] * s, p[3] * s)
 
 
-@nb.njit(cache=True)
+@kernel
 def landing_vertical_reference(
     M, G, z_m: float, ref_z_m: float, ref_vz_mps: float, wind_h_mps: float
 ) -> tuple[float, float]:
@@ -121,7 +121,7 @@ PID (36) sees is at most this (m), so the vehicle closes a large error at about
 ``k_p / k_d`` times it (0.6 m/s) instead of chasing it at touch-down."""
 
 
-@nb.njit(cache=True)
+@kernel
 def landing_horizontal_reference(
     G, x_m: float, y_m: float, z_m: float, ref_x_m: float, ref_y_m: float
 ) -> tuple[float, float]:
@@ -143,7 +143,7 @@ def landing_horizontal_reference(
     return ref_x_m, ref_y_m
 
 
-@nb.njit(cache=True)
+@kernel
 def landing_descent_floor(G, az: float, vz_mps: float) -> float:
     """Landing: the commanded vertical acceleration (m/s^2) raised so the descent stays
     below ``G.land_v_max`` (m/s); the position integral of a vehicle that lagged above its
@@ -152,7 +152,7 @@ def landing_descent_floor(G, az: float, vz_mps: float) -> float:
     return max(az, floor) if vz_mps < -G.land_v_max else az
 
 
-@nb.njit(cache=True)
+@kernel
 def hover_accel_limits(
     M, G, ax: float, ay: float, az: float, speed_ref_mps: float, wind_h_mps: float
 ) -> tuple[float, float, float]:
@@ -187,7 +187,7 @@ def hover_accel_limits(
     return ax, ay, az
 
 
-@nb.njit(cache=True)
+@kernel
 def vertical_first_clamp(
     ax: float, ay: float, az: float, a_max: float
 ) -> tuple[float, float, float]:
@@ -253,7 +253,7 @@ def ground_clearance_low_table(contact_pts_B_m: np.ndarray) -> np.ndarray:
     return out
 
 
-@nb.njit(cache=True)
+@kernel
 def ground_clearance_tilt_rad(M, z_m: float) -> float:
     """Largest tilt (rad) at which every wing contact point of ``M.contact_pts`` stays
     ``TAKEOFF_GROUND_MARGIN_M`` above flat ground with the c.o.m. at height ``z_m`` (m).
@@ -282,7 +282,7 @@ at most ``k_tilt sin(10 deg) / K_D`` = 3.8 rad/s (``bounded_tilt_error``), so an
 command takes about 0.4 s to come back to level."""
 
 
-@nb.njit(cache=True)
+@kernel
 def tilt_bounded_axis(k_W, th_max_rad: float):
     """The thrust axis ``k_W`` (unit, W) tilted at most ``th_max_rad`` from vertical, its
     azimuth kept (unchanged when it is within the bound)."""
@@ -296,7 +296,7 @@ def tilt_bounded_axis(k_W, th_max_rad: float):
     return (k_W[0] * s, k_W[1] * s, math.cos(th_max_rad))
 
 
-@nb.njit(cache=True)
+@kernel
 def ground_clearance_attitude(M, z_m: float, vz_mps: float, k_W):
     """Take-off: the commanded thrust axis ``k_W`` (unit, W) tilted at most the
     ground-clearance bound (:func:`ground_clearance_tilt_rad`) at the height
@@ -309,7 +309,7 @@ def ground_clearance_attitude(M, z_m: float, vz_mps: float, k_W):
     return tilt_bounded_axis(k_W, th_max)
 
 
-@nb.njit(cache=True)
+@kernel
 def landing_tilt_bound(M, G, z_m: float, wind_h_mps: float, k_W):
     """Landing, below ``G.land_hold_h + 0.3`` m: the commanded thrust axis ``k_W`` (unit,
     W) tilted at most the hover bound of :func:`hover_accel_limits` in the estimated wind
@@ -324,7 +324,7 @@ def landing_tilt_bound(M, G, z_m: float, wind_h_mps: float, k_W):
     return tilt_bounded_axis(k_W, min(th, 1.48))
 
 
-@nb.njit(cache=True)
+@kernel
 def ground_layer_height_m(M) -> float:
     """Height (m) of the c.o.m. above which no tilt brings a wing contact point of
     ``M.contact_pts`` within ``TAKEOFF_GROUND_MARGIN_M`` of flat ground: the margin minus
@@ -333,7 +333,7 @@ def ground_layer_height_m(M) -> float:
     return TAKEOFF_GROUND_MARGIN_M - float(np.min(M.clear_low_tab))
 
 
-@nb.njit(cache=True)
+@kernel
 def takeoff_vertical_reference(
     M, z_m: float, ref_z_m: float, ref_vz_mps: float
 ) -> tuple[float, float]:
@@ -356,7 +356,7 @@ def takeoff_vertical_reference(
     return ref_z_m, ref_vz_mps
 
 
-@nb.njit(cache=True)
+@kernel
 def takeoff_tilt_limit(
     M, G, z_m: float, vz_mps: float, ax: float, ay: float, az: float
 ) -> tuple[float, float, float]:

@@ -17,13 +17,12 @@ is no wind-up.
 
 from __future__ import annotations
 
-import numba as nb
-
 from sim.annular.rotor import rotor_loads_B
+from sim.jit import kernel
 from sim.rotations import Vec3
 
 
-@nb.njit(cache=True)
+@kernel
 def motor_control(M, G, omega_cmd, omega_hat, v_air_B: Vec3, integ, u_out, dt: float) -> int:
     """Write voltages into ``u_out``; update integrators ``integ``. Returns #saturated."""
     n = omega_cmd.shape[0]

@@ -9,12 +9,11 @@ from __future__ import annotations
 
 import math
 
-import numba as nb
-
+from sim.jit import kernel
 from sim.rotations import Vec3
 
 
-@nb.njit(cache=True)
+@kernel
 def rotor_loads_B(M, v_AP_B: Vec3, omega_radps: float, spin: float):
     """Loads of one rotor, in body frame B.
 
@@ -51,7 +50,7 @@ def rotor_loads_B(M, v_AP_B: Vec3, omega_radps: float, spin: float):
     return F, Mm, T, Q
 
 
-@nb.njit(cache=True)
+@kernel
 def axial_thrust(M, omega_radps: float, climb_speed_mps: float) -> float:
     """Thrust (28) of one rotor in purely axial inflow ``v_z = -climb_speed`` (N)."""
     _F, _Mm, T, _Q = rotor_loads_B(M, (0.0, 0.0, -climb_speed_mps), omega_radps, 1.0)

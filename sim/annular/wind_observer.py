@@ -34,16 +34,15 @@ from __future__ import annotations
 
 import math
 
-import numba as nb
-
 from sim.annular.rotor import rotor_loads_B
 from sim.annular.wing import wing_loads_B
+from sim.jit import kernel
 from sim.rotations import Quat, Vec3, cross_t, quat_rotate_inv_t, quat_rotate_t
 
 _FD_STEP_MPS = 0.05  # forward-difference step of J (m/s); the maps are piecewise linear
 
 
-@nb.njit(cache=True)
+@kernel
 def aero_force_W(M, q_WB: Quat, v_WB_W: Vec3, w_WB_B: Vec3, omega, wind_W: Vec3) -> Vec3:
     """Aerodynamic force (wing (11) + rotors (26)) in W for a wind ``wind_W`` (N).
 
@@ -64,12 +63,12 @@ def aero_force_W(M, q_WB: Quat, v_WB_W: Vec3, w_WB_B: Vec3, omega, wind_W: Vec3)
     return quat_rotate_t(q_WB, (fx, fy, fz))
 
 
-@nb.njit(cache=True)
+@kernel
 def _dot3(a: Vec3, b: Vec3) -> float:
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
-@nb.njit(cache=True)
+@kernel
 def _solve3(A, b):
     """Solve the 3x3 system ``A x = b`` by Cramer's rule (A symmetric positive definite)."""
     a, bb, c = A[0][0], A[0][1], A[0][2]
@@ -82,7 +81,7 @@ def _solve3(A, b):
     return x0, x1, x2
 
 
-@nb.njit(cache=True)
+@kernel
 def wind_observer_step(M, G, xhat, st, frozen: bool, dt: float) -> None:
     """Advance the observer one control period, in place.
 

@@ -16,14 +16,13 @@ from __future__ import annotations
 
 import math
 
-import numba as nb
-
+from sim.jit import kernel
 from sim.rotations import Vec3, cross_t
 
 PI = math.pi
 
 
-@nb.njit(cache=True)
+@kernel
 def lift_coeff(M, alpha: float) -> float:
     """Eq. (19) extended as an odd function to alpha in [-pi, pi] (rad)."""
     sgn = 1.0
@@ -46,7 +45,7 @@ def lift_coeff(M, alpha: float) -> float:
     return sgn * c
 
 
-@nb.njit(cache=True)
+@kernel
 def lift_slope(M, alpha: float) -> float:
     """d C_WL / d alpha of (19) (1/rad); at a knot the slope of the segment above it."""
     a = abs(alpha)
@@ -63,7 +62,7 @@ def lift_slope(M, alpha: float) -> float:
     return s  # odd function: the slope is even
 
 
-@nb.njit(cache=True)
+@kernel
 def drag_coeff(M, alpha: float) -> float:
     """Eq. (20) extended as an even function to alpha in [-pi, pi] (rad)."""
     a = abs(alpha)
@@ -78,7 +77,7 @@ def drag_coeff(M, alpha: float) -> float:
     return M.cd_a0 * (PI - a) + M.cd_0
 
 
-@nb.njit(cache=True)
+@kernel
 def drag_slope(M, alpha: float) -> float:
     """d C_WD / d alpha of (20) (1/rad); odd because the map is even."""
     a = abs(alpha)
@@ -93,13 +92,13 @@ def drag_slope(M, alpha: float) -> float:
     return s if alpha >= 0.0 else -s
 
 
-@nb.njit(cache=True)
+@kernel
 def moment_coeff(M, alpha: float) -> float:
     """Eq. (22): C_WP = c_p,alpha sin(alpha)."""
     return M.cp_a * math.sin(alpha)
 
 
-@nb.njit(cache=True)
+@kernel
 def air_axes(v_AB_B: Vec3, V: float):
     """Angle of attack (16) and the air frame of (2), (11)-(12) for an air velocity
     ``v_AB_B`` (in B) of norm ``V > 0``: returns (alpha (rad), i_A, j_A, k_A) in B.
@@ -121,7 +120,7 @@ def air_axes(v_AB_B: Vec3, V: float):
     return alpha, i_A, j_A, cross_t(i_A, j_A)
 
 
-@nb.njit(cache=True)
+@kernel
 def wing_loads_B(M, v_AB_B: Vec3, eta_L: float, eta_D: float, eta_P: float):
     """Wing force and moment in B, eqs. (11)-(17).
 
@@ -148,7 +147,7 @@ def wing_loads_B(M, v_AB_B: Vec3, eta_L: float, eta_D: float, eta_P: float):
     return F, Mw, alpha, V
 
 
-@nb.njit(cache=True)
+@kernel
 def eta_step(M, eta: float, eta_u: float, Ts: float) -> float:
     """One Euler step of the AR(1) aeroelastic noise, corrected (18)/(23) (see module doc).
 

@@ -15,16 +15,17 @@ from __future__ import annotations
 
 import math
 
-import numba as nb
 import numpy as np
 
+from sim.jit import kernel
 
-@nb.njit(cache=True)
+
+@kernel
 def transpose9(R):
     return (R[0], R[3], R[6], R[1], R[4], R[7], R[2], R[5], R[8])
 
 
-@nb.njit(cache=True)
+@kernel
 def matmul9(A, B):
     return (
         A[0] * B[0] + A[1] * B[3] + A[2] * B[6],
@@ -39,7 +40,7 @@ def matmul9(A, B):
     )
 
 
-@nb.njit(cache=True)
+@kernel
 def expm9(rx: float, ry: float, rz: float):
     """Rotation matrix of a rotation vector (Rodrigues)."""
     th = math.sqrt(rx * rx + ry * ry + rz * rz)
@@ -55,7 +56,7 @@ def expm9(rx: float, ry: float, rz: float):
     )  # fmt: skip
 
 
-@nb.njit(cache=True)
+@kernel
 def log9(E):
     """Rotation vector of a rotation matrix."""
     tr = E[0] + E[4] + E[8]
@@ -78,20 +79,20 @@ def log9(E):
     return f * vx, f * vy, f * vz
 
 
-@nb.njit(cache=True)
+@kernel
 def rot_log_body(R_bo, R_cmd_bo):
     """Rotation vector (body axes) taking the current attitude to the commanded one."""
     return log9(matmul9(transpose9(R_bo), R_cmd_bo))
 
 
-@nb.njit(cache=True)
+@kernel
 def euler_zyx(R):
     """(phi, theta, psi) with R = R_z(psi) R_y(theta) R_x(phi) (2.6)-(2.7)."""
     th = -math.asin(max(-1.0, min(1.0, R[6])))
     return math.atan2(R[7], R[8]), th, math.atan2(R[3], R[0])
 
 
-@nb.njit(cache=True)
+@kernel
 def vertical_euler(R):
     """(phi, theta, psi) with R = R_y(pi/2) R_z(psi) R_y(theta) R_x(phi) (3.52)."""
     # R_y(pi/2)^T R = rows (-R[6..8], R[3..5], R[0..2])

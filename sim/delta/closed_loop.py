@@ -46,12 +46,12 @@ from __future__ import annotations
 
 import math
 
-import numba as nb
 import numpy as np
 
 from sim.delta.attitude import expm9, matmul9, rot_log_body
 from sim.delta.model import Model, derivative, loads, mrp_dcm
 from sim.delta.mrp import switch_if_needed
+from sim.jit import kernel
 from sim.wind.kernel import wind_at
 
 # reference row layout
@@ -147,7 +147,7 @@ the gain falls with the dynamic pressure, ``(|a| / WV_FULL_AIR_MPS)^2`` (the fac
 avoids grows with it, and the direction of slow air is mostly turbulence)."""
 
 
-@nb.njit(cache=True)
+@kernel
 def contact_loads(M: Model, x, feet):
     """Ground springs (NED ground at D = 0) at the feet (body FRD points, m).
 
@@ -190,7 +190,7 @@ def contact_loads(M: Model, x, feet):
     return (FI0, FI1, FI2), (tx, ty, tz), n
 
 
-@nb.njit(cache=True)
+@kernel
 def rk4_step(M: Model, x, u, wind_I, feet, h: float, work) -> None:
     """One RK4 step of the model with ground contact; MRP shadow switch afterwards."""
     nx = x.shape[0]
@@ -214,7 +214,7 @@ def rk4_step(M: Model, x, u, wind_I, feet, h: float, work) -> None:
     switch_if_needed(x)
 
 
-@nb.njit(cache=True)
+@kernel
 def weathervane(Rr, gain: float, cs, v_N, wind_N, dt: float):
     """Item 5 of the module docstring: update the wind estimate, the roll about the nose
     ``d`` and its rate in ``cs``; returns the reference attitude turned by the ``d`` before
@@ -254,7 +254,7 @@ def weathervane(Rr, gain: float, cs, v_N, wind_N, dt: float):
     return Rt
 
 
-@nb.njit(cache=True)
+@kernel
 def control_step(M: Model, x, r, dt: float, cs, u, e, Rc, v0, wind_N) -> None:
     """Controller of the module docstring; writes u (4), errors e (4), R_cmd (9) and the
     four PID outputs v0 (4, scratch). ``wind_N``: the wind at the vehicle (NED, m/s), read
@@ -341,7 +341,7 @@ def control_step(M: Model, x, r, dt: float, cs, u, e, Rc, v0, wind_N) -> None:
         cs[M_UP + i] = u[i]
 
 
-@nb.njit(cache=True)
+@kernel
 def run_segment(M: Model, x, cs, ref, feet, k0: int, k1: int, substeps: int, dt: float,
                 wind_mean, wind_seq, u, rec, rec_every: int, flags,
                 ref_k0: int = 0) -> int:  # fmt: skip

@@ -30,12 +30,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
 from sim.delta import jet as jt
 from sim.delta.model import Model, loads, mrp_dcm
+from sim.jit import kernel
 
 A = NDArray[np.float64]
 
@@ -93,7 +93,7 @@ def forward_attitude(M: Model, d: A, alpha: jt.Jet) -> tuple[jt.MatJet, A]:
     return R, np.stack([mu.v, gamma.v, chi.v], 1)
 
 
-@nb.njit(cache=True)
+@kernel
 def _residual(M: Model, x, u, tgt, mode: int, out) -> None:
     R = mrp_dcm(x[6], x[7], x[8])
     F, tau, aux = loads(M, R, (x[3], x[4], x[5]), (x[9], x[10], x[11]),
@@ -116,7 +116,7 @@ def _residual(M: Model, x, u, tgt, mode: int, out) -> None:
     out[3] = tau[2] - tgt[3]
 
 
-@nb.njit(cache=True)
+@kernel
 def solve_inputs(M: Model, X, T, mode: int, u0, U, res) -> None:
     """Newton solve of the input map per sample (warm-started from the previous one).
 
@@ -143,14 +143,14 @@ def solve_inputs(M: Model, X, T, mode: int, u0, U, res) -> None:
             U[k, j] = u[j]
 
 
-@nb.njit(cache=True)
+@kernel
 def _in_range(M: Model, u) -> bool:
     """Inputs within the actuator ranges (the feedforward must leave the feedback room)."""
     return (abs(u[0]) <= M.de_max and abs(u[1]) <= M.de_max and M.w_min <= u[2] <= M.w_max
             and M.w_min <= u[3] <= M.w_max)  # fmt: skip
 
 
-@nb.njit(cache=True)
+@kernel
 def _newton(M: Model, x, t, mode: int, u, r) -> None:
     """Newton iterations on the input map of one sample, from (and into) ``u``."""
     r2 = np.empty(4)
@@ -298,7 +298,7 @@ HOVER_WIND_PASSES = 3
 """Fixed-point passes of the wind-force tilt in :func:`hover_feedforward`."""
 
 
-@nb.njit(cache=True)
+@kernel
 def _body_forces(M: Model, X, U, out) -> None:
     """Non-gravity force in B (thrust + aerodynamics, listing A.2) per sample."""
     mg = M.m * M.g

@@ -33,7 +33,6 @@ import math
 from dataclasses import dataclass
 from typing import Final
 
-import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import fsolve, minimize
@@ -41,6 +40,7 @@ from scipy.optimize import fsolve, minimize
 from sim.delta.minsnap import min_snap
 from sim.delta.model import Model, loads
 from sim.delta.transition import R_ob_course_pitch
+from sim.jit import kernel
 
 A = NDArray[np.float64]
 
@@ -52,7 +52,7 @@ SHOOT_TOL: Final = 1e-8
 """Accepted end-condition residual of the shooting solve (m/s)."""
 
 
-@nb.njit(cache=True)
+@kernel
 def _accel(M: Model, th: float, q: float, qd: float, w: float, vx: float, vz: float):
     """(a_N, a_D, delta): symmetric elevon from M^B = I_yy q' (linear in delta), then the
     acceleration in I (heading north) from the total force (2.58) incl. gravity."""
@@ -68,7 +68,7 @@ def _accel(M: Model, th: float, q: float, qd: float, w: float, vx: float, vz: fl
     return ax, az, de
 
 
-@nb.njit(cache=True)
+@kernel
 def integrate(M: Model, dt: float, th, q, qd, w, s0, X, Acc, DE) -> None:
     """Heun integration of the vertical-plane point (x_N, x_D, v_N, v_D) under the given
     attitude and propeller profiles; writes states X (n, 4), accelerations Acc (n, 2) and

@@ -64,10 +64,10 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
-import numba as nb
 import numpy as np
 
 from sim.delta.params import DeltaParams
+from sim.jit import kernel
 
 
 class Model(NamedTuple):
@@ -152,7 +152,7 @@ def pack(p: DeltaParams) -> Model:
     )  # fmt: skip
 
 
-@nb.njit(cache=True)
+@kernel
 def mrp_dcm(s1: float, s2: float, s3: float):
     """R_o^b of eq. (2.76) (listing A.2 l.33), row-major 9-tuple: maps I (NED) to B."""
     n2 = s1 * s1 + s2 * s2 + s3 * s3
@@ -177,7 +177,7 @@ module docstring); of the order of the turbulence (sigma_u ~ 0.3-0.4 m/s in pape
 far below the cruise."""
 
 
-@nb.njit(cache=True)
+@kernel
 def lift_coefficient(M: Model, alpha: float, va: float) -> float:
     """C_L(alpha, Re) of (2.26)-(2.30): sigmoid blend with alpha_0 Reynolds-scaled (2.29).
 
@@ -195,7 +195,7 @@ def lift_coefficient(M: Model, alpha: float, va: float) -> float:
     return cl if alpha >= 0.0 else -cl
 
 
-@nb.njit(cache=True)
+@kernel
 def moment_angle(alpha: float) -> float:
     """Angle used by the C_m and C_D terms: alpha for |alpha| <= pi/2 (listing A.2), then a
     C^1 cubic ``L + s - 4 s^2 / L + 2 s^3 / L^2`` (``L = pi/2``, ``s = |alpha| - L``) that falls
@@ -208,14 +208,14 @@ def moment_angle(alpha: float) -> float:
     return math.copysign(L + s - 4.0 * s * s / L + 2.0 * s * s * s / (L * L), alpha)
 
 
-@nb.njit(cache=True)
+@kernel
 def air_data(vx: float, vy: float, vz: float):
     """(v_a, alpha, beta) from the air-relative body velocity (2.15), (2.16), listing l.19."""
     va = math.sqrt(vx * vx + vy * vy + vz * vz)
     return va, math.atan2(vz, vx), math.atan2(vy, va)
 
 
-@nb.njit(cache=True)
+@kernel
 def loads(M: Model, R, va_b, w_b, u):
     """Total force (incl. gravity) and torque in B, listing A.2 (see module docstring).
 
@@ -309,7 +309,7 @@ def loads(M: Model, R, va_b, w_b, u):
     return (Fx, Fy, Fz), (L, Mm, N), (va, alpha, beta, vi, T_l, T_r)
 
 
-@nb.njit(cache=True)
+@kernel
 def rigid_body(M: Model, R, v, w, F, tau):
     """v' and w' of (2.64), (2.66) for a total body force F and torque tau."""
     p, q, r = w[0], w[1], w[2]
@@ -330,7 +330,7 @@ def rigid_body(M: Model, R, v, w, F, tau):
     return (ax, ay, az), (pd, qd, rd)
 
 
-@nb.njit(cache=True)
+@kernel
 def mrp_rate(s1: float, s2: float, s3: float, p: float, q: float, r: float):
     """sigma' = B(sigma) w / 4 (Schaub & Junkins)."""
     n2 = s1 * s1 + s2 * s2 + s3 * s3
@@ -342,7 +342,7 @@ def mrp_rate(s1: float, s2: float, s3: float, p: float, q: float, r: float):
     return d1, d2, d3
 
 
-@nb.njit(cache=True)
+@kernel
 def derivative(M: Model, x, u, wind_I, F_ext_I, tau_ext_B, out) -> None:
     """xdot = f(x, u) of (2.63)-(2.66) into ``out`` (12,).
 

@@ -19,22 +19,22 @@ from __future__ import annotations
 
 import math
 
-import numba as nb
 import numpy as np
 
+from sim.jit import kernel
 from sim.rotations import quat_mul_t
 
 _H = 1.0 / math.sqrt(2.0)
 
 
-@nb.njit(cache=True)
+@kernel
 def shadow(s1: float, s2: float, s3: float):
     """Shadow MRP set (2.73): -sigma / |sigma|^2."""
     n2 = s1 * s1 + s2 * s2 + s3 * s3
     return -s1 / n2, -s2 / n2, -s3 / n2
 
 
-@nb.njit(cache=True)
+@kernel
 def switch_if_needed(x) -> bool:
     """Replace x[6:9] by its shadow set when |sigma| > 1 (in place). True if switched."""
     n2 = x[6] * x[6] + x[7] * x[7] + x[8] * x[8]
@@ -45,7 +45,7 @@ def switch_if_needed(x) -> bool:
     return False
 
 
-@nb.njit(cache=True)
+@kernel
 def quat_from_mrp(s1: float, s2: float, s3: float):
     """Euler parameters (2.74) of an MRP set (scalar first)."""
     n2 = s1 * s1 + s2 * s2 + s3 * s3
@@ -53,7 +53,7 @@ def quat_from_mrp(s1: float, s2: float, s3: float):
     return ((1.0 - n2) / d, 2.0 * s1 / d, 2.0 * s2 / d, 2.0 * s3 / d)
 
 
-@nb.njit(cache=True)
+@kernel
 def mrp_from_quat(b0: float, b1: float, b2: float, b3: float):
     """MRP (2.72) of the shortest rotation (beta_0 >= 0 chosen, so |sigma| <= 1)."""
     if b0 < 0.0:
@@ -62,7 +62,7 @@ def mrp_from_quat(b0: float, b1: float, b2: float, b3: float):
     return b1 / d, b2 / d, b3 / d
 
 
-@nb.njit(cache=True)
+@kernel
 def q_WB_from_mrp(s1: float, s2: float, s3: float):
     """Recorded attitude q_WB' (ENU world, FLU body) of the thesis MRP sigma."""
     b = quat_from_mrp(s1, s2, s3)
@@ -73,7 +73,7 @@ def q_WB_from_mrp(s1: float, s2: float, s3: float):
     return q
 
 
-@nb.njit(cache=True)
+@kernel
 def mrp_from_q_WB(w: float, x: float, y: float, z: float):
     """Inverse of :func:`q_WB_from_mrp`."""
     q = quat_mul_t((0.0, -_H, -_H, 0.0), (w, x, y, z))

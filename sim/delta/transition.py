@@ -24,16 +24,16 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
 from sim.delta.model import Model, loads
+from sim.jit import kernel
 
 A = NDArray[np.float64]
 
 
-@nb.njit(cache=True)
+@kernel
 def R_ob_course_pitch(chi: float, theta: float):
     """R_o^b of R_b^o = R_z(chi) R_y(theta) (row-major)."""
     cc, sc, ct, st = math.cos(chi), math.sin(chi), math.cos(theta), math.sin(theta)
@@ -41,7 +41,7 @@ def R_ob_course_pitch(chi: float, theta: float):
     return (cc * ct, sc * ct, -st, -sc, cc, 0.0, cc * st, sc * st, ct)
 
 
-@nb.njit(cache=True)
+@kernel
 def _res(M: Model, z, v_I, a_I, chi: float, q: float, qd: float, out) -> None:
     R = R_ob_course_pitch(chi, z[0])
     vb0 = R[0] * v_I[0] + R[1] * v_I[1] + R[2] * v_I[2]
@@ -55,14 +55,14 @@ def _res(M: Model, z, v_I, a_I, chi: float, q: float, qd: float, out) -> None:
     out[2] = (tau[1] - M.Iyy * qd) / (M.m * M.g * M.c)
 
 
-@nb.njit(cache=True)
+@kernel
 def solve_longitudinal(M: Model, V, Aacc, chi, q, qd, z0, Z, res) -> None:
     """Per-sample Newton (warm start) for (theta, delta, w); see module docstring."""
     solve_longitudinal_fixed(M, V, Aacc, chi, q, qd, z0, Z, res, np.zeros(V.shape[0], np.bool_),
                              Z)  # fmt: skip
 
 
-@nb.njit(cache=True)
+@kernel
 def solve_longitudinal_fixed(M: Model, V, Aacc, chi, q, qd, z0, Z, res, fixed, Zfix) -> None:
     """As :func:`solve_longitudinal`, but samples with ``fixed[k]`` take ``Zfix[k]`` (a
     manoeuvre solved in another parametrisation, :mod:`sim.delta.maneuver`) and the warm
@@ -241,7 +241,7 @@ def trim_family(M: Model, speeds_mps: A) -> LongitudinalFF:
     return LongitudinalFF(th, np.zeros(s.size), Zs[:, 1], Zs[:, 2], rs, R_bo, x, u)
 
 
-@nb.njit(cache=True)
+@kernel
 def normal_sensitivity_R(M: Model, R_ob, V_air, u, out) -> None:
     """n_theta (see :func:`normal_sensitivity`) for any attitude (the hover flatness's 3-D
     references): the pitch is perturbed about the body y axis, ``R_b^o R_y(+-h)``.
@@ -273,7 +273,7 @@ def normal_sensitivity_R(M: Model, R_ob, V_air, u, out) -> None:
         out[k] = -acc / (2.0 * h * M.m)
 
 
-@nb.njit(cache=True)
+@kernel
 def normal_sensitivity(M: Model, V, chi, theta, u, out) -> None:
     """n_theta per sample: -d(F . z_b,ref)/d(theta) / m, the acceleration along the reference
     body z axis per radian of pitch (thrust tilt in hover: ~g; lift slope in forward flight:

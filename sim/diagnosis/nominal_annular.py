@@ -12,17 +12,17 @@ from __future__ import annotations
 
 import math
 
-import numba as nb
 import numpy as np
 
 from sim.annular.rotor import rotor_loads_B
 from sim.annular.wing import air_axes, drag_coeff, lift_coeff, lift_slope
 from sim.diagnosis.components import NC
 from sim.effects.kernel import SLIP_BLEND_MPS, ground_gain
+from sim.jit import kernel
 from sim.rotations import cross_t, quat_rotate_inv_t
 
 
-@nb.njit(cache=True)
+@kernel
 def annular_components(M, v_W, q_WB, w_B, omega, wind_W, height_m, out) -> None:
     """Fill ``out`` (N, NC, 6) with the load components (N, N m, body frame B)."""
     N = v_W.shape[0]

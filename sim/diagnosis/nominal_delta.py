@@ -26,7 +26,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
@@ -34,6 +33,7 @@ from sim.delta.model import loads, pack
 from sim.delta.params import DeltaParams
 from sim.diagnosis import components as cm
 from sim.diagnosis.signals import derivative
+from sim.jit import kernel
 from sim.rotations import quat_to_rotmat
 
 _P = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])  # ENU <-> NED
@@ -41,7 +41,7 @@ _D = np.array([1.0, -1.0, -1.0])  # FLU <-> FRD
 EPS_THRUST = 1e-4
 
 
-@nb.njit(cache=True)
+@kernel
 def _loads_series(M, R_ob, va_b, w_b, u, out) -> None:
     """Aerodynamic + propulsive loads (gravity removed), FRD, per sample: out (N, 6)."""
     for k in range(R_ob.shape[0]):

@@ -21,27 +21,28 @@ from __future__ import annotations
 
 import math
 
-import numba as nb
 import numpy as np
 from numpy.typing import NDArray
+
+from sim.jit import kernel
 
 MOTOR_STEP_S = 1e-3
 CONTROL_STEP_S = 2e-3  # the 500 Hz controller of seed 000 Sec. 4
 
 
-@nb.njit(cache=True)
+@kernel
 def _q(M, om: float, vz: float, vh: float) -> float:
     W = abs(om) * M.R
     lc = -vz
     return M.k_rot * (M.cQ0 * W * W + M.cQlc * lc * W + M.cQlc2 * lc * lc + M.cQmu2 * vh * vh) * M.R
 
 
-@nb.njit(cache=True)
+@kernel
 def _om_dot(M, om: float, u: float, vz: float, vh: float) -> float:
     return (M.K_m * (u - M.K_m * om) / M.R_m - _q(M, om, vz, vh)) / M.J_P
 
 
-@nb.njit(cache=True)
+@kernel
 def _steady_speed(M, u: float, vz: float, vh: float) -> float:
     """Speed at which voltage ``u`` holds the rotor (Newton on (9) with Omega' = 0)."""
     om = max(u / M.K_m, 0.0)
@@ -58,7 +59,7 @@ def _steady_speed(M, u: float, vz: float, vh: float) -> float:
     return max(om, 0.0)
 
 
-@nb.njit(cache=True)
+@kernel
 def speed_from_duty(M, duty, v_air_B, dt_s: float, out) -> None:
     """Nominal rotor speeds (rad/s) for duties ``duty`` (N, n), see module docstring."""
     N, n = duty.shape
@@ -83,7 +84,7 @@ def speed_from_duty(M, duty, v_air_B, dt_s: float, out) -> None:
             out[k + 1, i] = om
 
 
-@nb.njit(cache=True)
+@kernel
 def speed_from_command(M, k_p: float, k_i: float, cmd, v_air_B, dt_s: float, out) -> None:
     """Nominal rotor speeds (rad/s) for speed commands ``cmd`` (N, n) through the speed
     loop (69) and the motor (9), see module docstring."""

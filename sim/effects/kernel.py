@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import math
 
-import numba as nb
 import numpy as np
 
 from sim.annular.wing import air_axes, drag_coeff, lift_coeff
@@ -40,6 +39,7 @@ from sim.effects.layout import (
     N_ETA_NOISE,
     state_size,
 )
+from sim.jit import kernel
 from sim.rotations import Vec3, cross_t, quat_rotate_inv_t
 
 SLIP_BLEND_MPS = 2.0
@@ -55,13 +55,13 @@ def initial_eta(x: np.ndarray, n_rotors: int) -> np.ndarray:
     return eta
 
 
-@nb.njit(cache=True)
+@kernel
 def has_states(M, eta) -> bool:
     """True when ``eta`` carries the effect states (older callers pass 3 entries)."""
     return eta.shape[0] >= N_ETA_NOISE + M.rotor_pos.shape[0] + 1
 
 
-@nb.njit(cache=True)
+@kernel
 def air_angle(v_AB_B: Vec3) -> tuple[float, float]:
     """(alpha (16), |v_A/B|) of the air velocity in B."""
     vx, vy, vz = v_AB_B
@@ -71,7 +71,7 @@ def air_angle(v_AB_B: Vec3) -> tuple[float, float]:
     return math.acos(min(1.0, max(-1.0, -vz / V))), V
 
 
-@nb.njit(cache=True)
+@kernel
 def advance_states(M, x, wind_W, eta, h: float) -> None:
     """One physics step of ``Omega_a`` and ``alpha_e`` (``y += (1 - e^{-h/tau}) (u - y)``)."""
     if not has_states(M, eta):
@@ -97,7 +97,7 @@ def advance_states(M, x, wind_W, eta, h: float) -> None:
             eta[j] += (1.0 - math.exp(-h / fx[FX_HYST])) * (alpha - eta[j])
 
 
-@nb.njit(cache=True)
+@kernel
 def aero_rotor_speed(M, x, eta, i: int) -> float:
     """The rotor speed thrust and torque see: ``Omega_a`` with ``motor_lag``, else Omega."""
     if M.fx[FX_MOTOR_LAG] > 0.0 and has_states(M, eta):
@@ -105,7 +105,7 @@ def aero_rotor_speed(M, x, eta, i: int) -> float:
     return x[13 + i]
 
 
-@nb.njit(cache=True)
+@kernel
 def terminal_voltage(M, u_V, omega) -> float:
     """Battery terminal voltage with the ``battery_sag`` internal resistance (V).
 
@@ -124,7 +124,7 @@ def terminal_voltage(M, u_V, omega) -> float:
     return num / den
 
 
-@nb.njit(cache=True)
+@kernel
 def slipstream_force(M, v_AB_B: Vec3, T_sum: float) -> Vec3:
     """``k T / (n pi R^2) b(V) S (C_WD i_A + C_WL k_A)`` (N, in B), with the blend
     ``b = V^2 / (V^2 + V_b^2)`` (``V_b`` = :data:`SLIP_BLEND_MPS`): the force directions of
@@ -142,7 +142,7 @@ def slipstream_force(M, v_AB_B: Vec3, T_sum: float) -> Vec3:
     return (cd * i_A[0] + cl * k_A[0], cd * i_A[1] + cl * k_A[1], cd * i_A[2] + cl * k_A[2])
 
 
-@nb.njit(cache=True)
+@kernel
 def ground_gain(M, height_m: float) -> float:
     """Cheeseman-Bennett thrust ratio minus one, ``(R / 4 h)^2`` with ``h >= R`` (-)."""
     h = height_m if height_m > M.R else M.R
@@ -150,7 +150,7 @@ def ground_gain(M, height_m: float) -> float:
     return a * a
 
 
-@nb.njit(cache=True)
+@kernel
 def rotor_effect(
     M, i: int, v_AP_B: Vec3, om: float, s: float, F: Vec3, Mi: Vec3, Q: float, p_z: float
 ):
@@ -187,7 +187,7 @@ def rotor_effect(
     return Fo, Mo, Q * (1.0 + fx[FX_TORQUE])
 
 
-@nb.njit(cache=True)
+@kernel
 def wing_effect(M, v_AB_B: Vec3, Fw: Vec3, Mw: Vec3, eta):
     """Wing loads with lift/drag scaled, the pitching-moment slope shifted, (13)-(22), and
     lift at the lagged angle ``alpha_e`` (``aero_hysteresis``)."""
@@ -212,7 +212,7 @@ def wing_effect(M, v_AB_B: Vec3, Fw: Vec3, Mw: Vec3, eta):
     return F, Mo
 
 
-@nb.njit(cache=True)
+@kernel
 def body_effect(M, v_AB_B: Vec3, F_aero_B: Vec3):
     """Body drag force and the moment of the aerodynamic force about an offset c.o.m."""
     fx = M.fx

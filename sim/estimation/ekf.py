@@ -27,9 +27,9 @@ from __future__ import annotations
 
 import math
 
-import numba as nb
 import numpy as np
 
+from sim.jit import kernel
 from sim.rotations import quat_from_rotvec_t, quat_mul_t, quat_normalize_t, quat_rotate_t
 
 NE = 16  # error-state dimension
@@ -55,7 +55,7 @@ N_E = 14
 HIST_E = 128  # ring buffer of past estimates (p, v) for the GPS latency
 
 
-@nb.njit(cache=True)
+@kernel
 def _rotmat(q):
     w, x, y, z = q
     R = np.empty((3, 3))
@@ -71,7 +71,7 @@ def _rotmat(q):
     return R
 
 
-@nb.njit(cache=True)
+@kernel
 def ekf_predict(E, xe, P, gyro, acc, dt: float, F, tmp) -> None:
     """Propagate nominal state and covariance over ``dt`` with the IMU sample."""
     q = (xe[XE_Q], xe[XE_Q + 1], xe[XE_Q + 2], xe[XE_Q + 3])
@@ -122,7 +122,7 @@ def ekf_predict(E, xe, P, gyro, acc, dt: float, F, tmp) -> None:
     P[D_BBARO, D_BBARO] += E[E_Q_BBARO]
 
 
-@nb.njit(cache=True)
+@kernel
 def scalar_update(P, dx, H, y: float, r: float, gate: float, Ph) -> float:
     """One scalar Kalman update of the error state ``dx`` with row ``H``; returns the
     normalised innovation squared (or -1 if the gate rejected it)."""
@@ -150,7 +150,7 @@ def scalar_update(P, dx, H, y: float, r: float, gate: float, Ph) -> float:
     return nis
 
 
-@nb.njit(cache=True)
+@kernel
 def inject_and_reset(xe, P, dx) -> None:
     """Move the error state into the nominal state and reset it (ref. [74])."""
     for c in range(3):
@@ -194,7 +194,7 @@ def inject_and_reset(xe, P, dx) -> None:
         dx[i] = 0.0
 
 
-@nb.njit(cache=True)
+@kernel
 def ekf_update(E, xe, P, meas, hist, k: int, dx, H, Ph, nis_out) -> None:
     """All measurement updates available at control step ``k`` (see module docstring).
 
@@ -276,7 +276,7 @@ def ekf_update(E, xe, P, meas, hist, k: int, dx, H, Ph, nis_out) -> None:
         hist[h, 3 + c] = xe[XE_V + c]
 
 
-@nb.njit(cache=True)
+@kernel
 def nav_nees(xe, P, x_true) -> float:
     """NEES of the 9 navigation error states (p, v, attitude) against the truth."""
     e = np.empty(9)

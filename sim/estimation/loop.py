@@ -13,7 +13,6 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
-import numba as nb
 import numpy as np
 
 from sim.estimation.ekf import (
@@ -31,6 +30,7 @@ from sim.estimation.ekf import (
     nav_nees,
 )
 from sim.estimation.setup import ekf_tuning, initial_covariance, initial_estimate
+from sim.jit import kernel
 from sim.sensors.kernels import (
     HIST,
     MEAS_ACC,
@@ -130,7 +130,7 @@ def make_estimator(
     )  # fmt: skip
 
 
-@nb.njit(cache=True)
+@kernel
 def estimator_step(est, x, k: int, t: float, dt: float) -> None:
     """Sample the sensors over the last control period, run the EKF, build ``est.xhat``."""
     sample_sensors(
@@ -155,7 +155,7 @@ def estimator_step(est, x, k: int, t: float, dt: float) -> None:
     _ = m[MEAS_IMU_OK]
 
 
-@nb.njit(cache=True)
+@kernel
 def record_estimate(est, x, row: int) -> None:
     if row >= est.rec.shape[0]:
         return

@@ -12,9 +12,8 @@ Measurement vector layout (``MEAS_*``) is shared with the estimator and the reco
 
 from __future__ import annotations
 
-import numba as nb
-
 from sim.grid import TIME_TOL_S
+from sim.jit import kernel
 from sim.rotations import quat_conj_t, quat_mul_t, quat_rotate_inv_t, quat_to_rotvec_t
 from sim.sensors.params import (
     S_ACC_BRW,
@@ -69,7 +68,7 @@ def meas_size(n_rotors: int) -> int:
     return N_MEAS_BASE + n_rotors
 
 
-@nb.njit(cache=True)
+@kernel
 def active_fault(faults, sensor: int, t: float):
     """(kind, magnitude) of the active fault of ``sensor`` at ``t``; kind -1 if none.
 
@@ -87,12 +86,12 @@ def active_fault(faults, sensor: int, t: float):
     return -1, 0.0
 
 
-@nb.njit(cache=True)
+@kernel
 def _clip(v: float, lim: float) -> float:
     return max(-lim, min(lim, v))
 
 
-@nb.njit(cache=True)
+@kernel
 def sample_sensors(S, faults, ss, hist, x0, x1, k: int, t: float, dt: float, z, meas) -> None:
     """Write the sensor outputs of control step ``k`` into ``meas``.
 

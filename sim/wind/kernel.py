@@ -18,8 +18,9 @@ from __future__ import annotations
 
 import math
 
-import numba as nb
 import numpy as np
+
+from sim.jit import kernel
 
 MEAN_SPEED = 0  # U_ref, m/s
 MEAN_DIR_X = 1  # unit vector the air moves toward (ENU x)
@@ -59,7 +60,7 @@ def constant_wind(v_W_mps: tuple[float, float, float]) -> tuple[np.ndarray, np.n
     return m, seq
 
 
-@nb.njit(cache=True)
+@kernel
 def mean_speed_at(mean, z: float) -> float:
     """U(z) of the profile, m/s."""
     prof = int(mean[MEAN_PROFILE])
@@ -72,7 +73,7 @@ def mean_speed_at(mean, z: float) -> float:
     return mean[MEAN_SPEED] * math.log(zz / z0) / math.log(mean[MEAN_Z_REF] / z0)
 
 
-@nb.njit(cache=True)
+@kernel
 def wind_at(mean, seq, j: int, z: float):
     """Wind velocity (m/s) and rotation (rad/s) in W at physics step ``j``, altitude ``z``."""
     n = seq.shape[0]

@@ -7,11 +7,12 @@ Zero entries of the (block-diagonal) matrices are skipped.
 
 from __future__ import annotations
 
-import numba as nb
 import numpy as np
 
+from sim.jit import kernel
 
-@nb.njit(cache=True)
+
+@kernel
 def propagate(Ad, L, C, x, z, y) -> None:
     """Fill ``y`` (N, k) from state ``x`` (n,) and normals ``z`` (N, n); ``x`` is advanced
     in place to the state after the last sample."""
