@@ -138,9 +138,11 @@ def run_segment(
             xhat = est.xhat
         else:
             xhat = x
-        control_step(
-            M, G, xhat, ref_p[k], ref_v[k], ref_a[k], ref_psi[k], phase, mode, cs, u, clog, scratch
-        )
+        # the reference as tuples: a row view would be reference-counted (sim.annular.model)
+        p_ref = (ref_p[k, 0], ref_p[k, 1], ref_p[k, 2])
+        v_ref = (ref_v[k, 0], ref_v[k, 1], ref_v[k, 2])
+        a_ref = (ref_a[k, 0], ref_a[k, 1], ref_a[k, 2])
+        control_step(M, G, xhat, p_ref, v_ref, a_ref, ref_psi[k], phase, mode, cs, u, clog, scratch)
         if est.on:
             for j in range(nx):
                 est.x_prev[j] = x[j]

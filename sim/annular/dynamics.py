@@ -40,7 +40,7 @@ from sim.rotations import cross_t, quat_mul_t, quat_normalize_t, quat_rotate_inv
 N_BASE = 13  # p, v, q, w
 
 
-@kernel
+@kernel(inline="always")
 def derivative(M, x, u_V, wind_W, wrot_W, eta, dx) -> None:
     """Write dx/dt of the state ``x`` into ``dx`` (see module docstring).
 

@@ -47,6 +47,11 @@ HOVER_TILT_MAX_WIND_MPS = 30.0
 """Last wind of the table (m/s); stronger winds read its last entry."""
 
 
+def hover_tilt_table_size() -> int:
+    """Entries of :func:`hover_trim_tilt_table` (winds 0 .. ``HOVER_TILT_MAX_WIND_MPS``)."""
+    return round(HOVER_TILT_MAX_WIND_MPS / HOVER_TILT_STEP_MPS) + 1
+
+
 def hover_trim_tilt_table(M) -> np.ndarray:
     """Tilt (rad) of the steady hover in a horizontal wind ``w`` = 0, 0.5, ... 30 m/s.
 
@@ -54,7 +59,7 @@ def hover_trim_tilt_table(M) -> np.ndarray:
     ``v_A = -w``: the thrust and wing force that hold the vehicle still. The ring flies in
     the wind as a wing: white, 4 m/s: 17 deg; 6 m/s: 44 deg; 8 m/s: 64 deg; 10 m/s: 83 deg.
     """
-    n = round(HOVER_TILT_MAX_WIND_MPS / HOVER_TILT_STEP_MPS) + 1
+    n = hover_tilt_table_size()
     out = np.zeros(n)
     T0, a0 = -1.0, 0.0
     for i in range(n):

@@ -1,15 +1,23 @@
 """Packing of :class:`~sim.annular.params.AnnularParams` for the compiled kernels.
 
-numba cannot take a frozen dataclass, so the kernels receive a ``NamedTuple`` of plain
-floats and small arrays built once per flight by :func:`pack`. Field names mirror the
+numba cannot take a frozen dataclass, so the kernels receive the plain floats and small
+arrays of :class:`Model`, built once per flight by :func:`pack`. Field names mirror the
 parameter dataclass; nothing here is a new parameter value, only derived products
 (e.g. ``k_rot = rho (pi R)^2 / 2``, the common factor of (28)-(33)).
+
+:func:`pack` returns the model as one numpy record (a structured scalar, the arrays as
+fixed-shape fields), not as the ``NamedTuple``: numba passes a record to every kernel
+as one pointer, while a tuple is passed as its ~120 flattened members and each of its
+seven arrays is reference-counted (an atomic increment and decrement) at every call
+between kernels. That traffic was ~45 % of a control period (docs/performance.md,
+"Reference counting"). The kernels read ``M.field`` either way; the record is read-only
+by convention, like the tuple.
 """
 
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -133,10 +141,31 @@ def allocation_geometry(p: AnnularParams) -> np.ndarray:
     return np.vstack([pos[:, 1], -pos[:, 0], -spin, np.ones(len(spin))])
 
 
-def pack(p: AnnularParams, effects: np.ndarray | None = None) -> Model:
-    """Pack ``p`` for the kernels. ``effects``: optional (NFX,) plant-effect vector
+def as_record(model: Model | Gains) -> np.record:
+    """``model`` (or the gains) as one aligned numpy record: floats as float64, flags as
+    bool, integers as int64, arrays as float64 fields of their shape (module docstring)."""
+    fields: list[tuple[str, Any] | tuple[str, Any, tuple[int, ...]]] = []
+    for name, value in model._asdict().items():
+        if isinstance(value, np.ndarray):
+            fields.append((name, np.float64, value.shape))
+        elif isinstance(value, bool | np.bool_):
+            fields.append((name, np.bool_))
+        elif isinstance(value, int | np.integer):
+            fields.append((name, np.int64))
+        else:
+            fields.append((name, np.float64))
+    rec = np.zeros(1, dtype=np.dtype(fields, align=True)).view(np.recarray)[0]
+    for name, value in model._asdict().items():
+        rec[name] = value
+    return rec
+
+
+def pack(p: AnnularParams, effects: np.ndarray | None = None) -> np.record:
+    """Pack ``p`` for the kernels (a record of :class:`Model`'s fields, see
+    :func:`as_record`). ``effects``: optional (NFX,) plant-effect vector
     (:mod:`sim.effects.layout`) that only the plant dynamics read; the controller flies
     the nominal model. None or all zeros: the nominal plant."""
+    from sim.annular.gust import GROUND_CLEARANCE_GRID_DEG, hover_tilt_table_size
     from sim.effects.layout import NFX
 
     fx = np.zeros(NFX) if effects is None else np.asarray(effects, dtype=np.float64).copy()
@@ -167,9 +196,14 @@ def pack(p: AnnularParams, effects: np.ndarray | None = None) -> Model:
         v_slip=p.contact_slip_mps,
         G_inv=np.ascontiguousarray(np.linalg.inv(G)),
         fx_on=bool(np.any(fx != 0.0)), fx=fx,
+        hov_tilt_tab=np.zeros(hover_tilt_table_size()),
+        clear_low_tab=np.zeros(GROUND_CLEARANCE_GRID_DEG),
     )  # fmt: skip
-    hov_tilt_tab, clear_low_tab = parameter_tables(p, model)
-    return model._replace(hov_tilt_tab=hov_tilt_tab, clear_low_tab=clear_low_tab)
+    rec = as_record(model)
+    hov_tilt_tab, clear_low_tab = parameter_tables(p, rec)
+    rec["hov_tilt_tab"] = hov_tilt_tab
+    rec["clear_low_tab"] = clear_low_tab
+    return rec
 
 
 _TABLES: dict[int, tuple[AnnularParams, np.ndarray, np.ndarray]] = {}
@@ -180,14 +214,13 @@ N_TABLES_KEPT = 8
 """Parameter objects whose tables :func:`parameter_tables` keeps (oldest dropped first)."""
 
 
-def parameter_tables(p: AnnularParams, model: Model) -> tuple[np.ndarray, np.ndarray]:
+def parameter_tables(p: AnnularParams, model: np.record) -> tuple[np.ndarray, np.ndarray]:
     """The steady-hover tilt table and the ground-clearance table of ``p`` (rad, m),
     computed once per (frozen) parameter object: they depend only on the parameters, not on
     the plant effects or the flight (``model`` is the packed ``p``, used on a miss).
 
-    The two arrays are shared by every :class:`Model` packed from ``p``; the kernels only
-    read them. A campaign worker used to rebuild them for each flight (~2 ms of its ~10 ms
-    set-up)."""
+    The two arrays are kept per parameter object (each record holds a copy). A campaign
+    worker used to rebuild them for each flight (~2 ms of its ~10 ms set-up)."""
     hit = _TABLES.get(id(p))
     if hit is not None and hit[0] is p:
         return hit[1], hit[2]
@@ -210,8 +243,9 @@ CONTROLLERS = {"paper": CONTROLLER_PAPER, "twin": CONTROLLER_TWIN}
 """``--controller`` names of the annular wing: the seed's cascade, or the twin's default."""
 
 
-def pack_gains(g: AnnularGains, wind_observer: bool = True, controller: str = "twin") -> Gains:
-    """Pack ``g``; ``wind_observer`` False flies the paper's still-air allocation (Sec. 3.3).
+def pack_gains(g: AnnularGains, wind_observer: bool = True, controller: str = "twin") -> np.record:
+    """Pack ``g`` as a record of :class:`Gains`' fields (:func:`as_record`, one pointer per
+    kernel call); ``wind_observer`` False flies the paper's still-air allocation (Sec. 3.3).
 
     ``controller``: "paper" flies seed 000's cascade as published (with the robustness
     additions of docs/annular-model.md); "twin" adds the disturbance rejection of
@@ -219,7 +253,7 @@ def pack_gains(g: AnnularGains, wind_observer: bool = True, controller: str = "t
     if controller not in CONTROLLERS:
         known = sorted(CONTROLLERS)
         raise ValueError(f"field 'controller': value {controller!r} is not known (known: {known})")
-    return Gains(
+    gains = Gains(
         dt=1.0 / g.control_rate_hz, k_pp=g.k_pp, k_pi=g.k_pi, k_pd=g.k_pd,
         int_lim=g.pos_int_limit_m_s,
         a_fb_max=g.max_feedback_accel_mps2,
@@ -241,3 +275,4 @@ def pack_gains(g: AnnularGains, wind_observer: bool = True, controller: str = "t
         land_hold_h=g.landing_hold_height_m, land_tilt=math.radians(g.landing_max_wind_tilt_deg),
         land_ez_min=g.landing_max_height_error_m, land_v_max=g.landing_max_descent_mps,
     )  # fmt: skip
+    return as_record(gains)

@@ -27,7 +27,7 @@ import numpy as np
 from scipy.optimize import least_squares, linprog
 
 from sim.annular.dynamics import N_BASE, derivative
-from sim.annular.model import Model, pack
+from sim.annular.model import pack
 from sim.annular.params import AnnularParams
 from sim.annular.power import solve_trim
 from sim.annular.rotor import rotor_loads_B
@@ -57,7 +57,7 @@ def _state(p: AnnularParams, z: np.ndarray) -> np.ndarray:
     return x
 
 
-def _electrics(M: Model, x: np.ndarray, wind_W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _electrics(M: np.record, x: np.ndarray, wind_W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Holding voltages (V) and winding currents (A) of each rotor (steady (9))."""
     q = (x[6], x[7], x[8], x[9])
     v_air_B = quat_rotate_inv_t(q, (wind_W[0] - x[3], wind_W[1] - x[4], wind_W[2] - x[5]))
@@ -71,7 +71,7 @@ def _electrics(M: Model, x: np.ndarray, wind_W: np.ndarray) -> tuple[np.ndarray,
     return u, cur
 
 
-def _accels(M: Model, x: np.ndarray, wind_W: np.ndarray) -> np.ndarray:
+def _accels(M: np.record, x: np.ndarray, wind_W: np.ndarray) -> np.ndarray:
     """(a_W (m/s^2), w'_B (rad/s^2)) of the plant at ``x`` with holding voltages."""
     u, _ = _electrics(M, x, wind_W)
     dx = np.zeros_like(x)

@@ -372,12 +372,19 @@ def test_parameter_tables_are_made_once_per_parameter_object_and_match_the_geome
     # GIVEN the white airframe's parameters, packed twice (two flights) and with effects on
     from dataclasses import replace
 
+    from sim.annular.model import parameter_tables
     from sim.effects.layout import NFX
 
     p = white()
     a, b = pack(p), pack(p, np.full(NFX, 0.01))
-    # THEN both flights share the tables (one computation), which depend on the geometry only
-    assert a.clear_low_tab is b.clear_low_tab and a.hov_tilt_tab is b.hov_tilt_tab
+    # THEN both flights carry the same tables, computed once for the parameter object (the
+    # second pack gets the kept arrays back), which depend on the geometry only
+    kept = parameter_tables(p, a)
+    assert parameter_tables(p, b)[0] is kept[0] and parameter_tables(p, b)[1] is kept[1]
+    np.testing.assert_array_equal(a.hov_tilt_tab, kept[0])
+    np.testing.assert_array_equal(b.hov_tilt_tab, kept[0])
+    np.testing.assert_array_equal(a.clear_low_tab, kept[1])
+    np.testing.assert_array_equal(b.clear_low_tab, kept[1])
 
     # AND the clearance table is min_j (r_z cos th - rho sin th) at 0, 1, ... 85 deg,
     # computed here for every point and tilt at once
@@ -389,6 +396,6 @@ def test_parameter_tables_are_made_once_per_parameter_object_and_match_the_geome
     # AND a different parameter object (a wider ring) gets its own tables
     q = replace(p, wing_diameter_m=1.0)
     c = pack(q)
-    assert c.clear_low_tab is not a.clear_low_tab
+    assert parameter_tables(q, c)[1] is not kept[1]
     np.testing.assert_allclose(c.clear_low_tab, lowest(q.contact_points_B_m), rtol=0, atol=1e-15)
     assert c.clear_low_tab[45] < a.clear_low_tab[45]  # the wider ring reaches lower when tilted
