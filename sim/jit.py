@@ -7,11 +7,11 @@ Every compiled function of ``sim`` is declared with :func:`kernel` instead of
 - ``error_model="numpy"``: a float division by zero gives inf or NaN, as in numpy, instead
   of raising ``ZeroDivisionError``. numba's default ("python") tests every divisor and
   turns every call between kernels into a possible raise: in the closed loop that was
-  ~25 % of a control period (docs/performance.md, "Division checks"). No result of a
-  flight changes, because no flight divides by zero (the test suite and the flown
-  recordings are bit-identical under both models); a division by zero that ever happened
-  would make the state non-finite, which ``run_segment`` reports as a crash
-  (``CRASH_NONFINITE``) instead of an exception.
+  ~25 % of a control period (docs/performance.md, "Reference counting and division
+  checks"). No result of a flight changes, because no flight divides by zero (the test
+  suite and the flown recordings are bit-identical under both models); a division by zero
+  that ever happened would make the state non-finite, which ``run_segment`` reports as a
+  crash (``CRASH_NONFINITE``) instead of an exception.
 """
 
 from __future__ import annotations

@@ -10,8 +10,8 @@ fixed-shape fields), not as the ``NamedTuple``: numba passes a record to every k
 as one pointer, while a tuple is passed as its ~120 flattened members and each of its
 seven arrays is reference-counted (an atomic increment and decrement) at every call
 between kernels. That traffic was ~45 % of a control period (docs/performance.md,
-"Reference counting"). The kernels read ``M.field`` either way; the record is read-only
-by convention, like the tuple.
+"Reference counting and division checks"). The kernels read ``M.field`` either way; the
+record is read-only by convention, like the tuple.
 """
 
 from __future__ import annotations
