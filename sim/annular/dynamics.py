@@ -46,6 +46,10 @@ def derivative(M, x, u_V, wind_W, wrot_W, eta, dx) -> None:
 
     ``wind_W``: air velocity (m/s); ``wrot_W``: rotation rate of the air (rad/s,
     rotational turbulence), both in W at the vehicle.
+
+    Inlined into its callers (``inline="always"``): the four evaluations of
+    :func:`rk4_step` are one function, without a call boundary each (2-4 % of a control
+    period, docs/performance.md, "Reference counting and division checks").
     """
     n = M.rotor_pos.shape[0]
     p = (x[0], x[1], x[2])
