@@ -41,21 +41,23 @@ N_BASE = 13  # p, v, q, w
 
 
 @kernel(inline="always")
-def derivative(M, x, u_V, wind_W, wrot_W, eta, dx) -> None:
-    """Write dx/dt of the state ``x`` into ``dx`` (see module docstring).
+def derivative_row(M, W, src: int, dst: int, u_V, wind_W, wrot_W, eta) -> None:
+    """Write dx/dt of the state in row ``src`` of ``W`` into row ``dst`` (see module
+    docstring); :func:`derivative` on two rows of one array.
 
     ``wind_W``: air velocity (m/s); ``wrot_W``: rotation rate of the air (rad/s,
     rotational turbulence), both in W at the vehicle.
 
-    Inlined into its callers (``inline="always"``): the four evaluations of
-    :func:`rk4_step` are one function, without a call boundary each (2-4 % of a control
-    period, docs/performance.md, "Reference counting and division checks").
+    This is the form :func:`rk4_step` calls: one array for the four stages and the stage
+    state instead of five views of it, each of which numba would reference-count at each
+    of the four calls; and inlined (``inline="always"``), so the four evaluations are one
+    function (docs/performance.md, "Reference counting and division checks").
     """
     n = M.rotor_pos.shape[0]
-    p = (x[0], x[1], x[2])
-    v = (x[3], x[4], x[5])
-    q = (x[6], x[7], x[8], x[9])
-    w = (x[10], x[11], x[12])
+    p = (W[src, 0], W[src, 1], W[src, 2])
+    v = (W[src, 3], W[src, 4], W[src, 5])
+    q = (W[src, 6], W[src, 7], W[src, 8], W[src, 9])
+    w = (W[src, 10], W[src, 11], W[src, 12])
     # (1): air velocity relative to the body, in B
     v_AB_W = (wind_W[0] - v[0], wind_W[1] - v[1], wind_W[2] - v[2])
     v_AB_B = quat_rotate_inv_t(q, v_AB_W)
@@ -65,7 +67,7 @@ def derivative(M, x, u_V, wind_W, wrot_W, eta, dx) -> None:
     v_scale = 1.0  # battery_sag: ESC output = asked voltage x terminal / nominal voltage
     if M.fx_on:  # concealable plant effects (sim.effects); skipped for the nominal model
         Fw, Mw = wing_effect(M, v_AB_B, Fw, Mw, eta)
-        v_scale = terminal_voltage(M, u_V, x[N_BASE : N_BASE + n]) / M.V_batt
+        v_scale = terminal_voltage(M, u_V, W[src, N_BASE : N_BASE + n]) / M.V_batt
     Fx, Fy, Fz = Fw
     Mx, My, Mz = Mw
     hx = 0.0
@@ -76,10 +78,10 @@ def derivative(M, x, u_V, wind_W, wrot_W, eta, dx) -> None:
         r = (M.rotor_pos[i, 0], M.rotor_pos[i, 1], M.rotor_pos[i, 2])
         wxr = cross_t(w_rel, r)
         v_AP = (v_AB_B[0] - wxr[0], v_AB_B[1] - wxr[1], v_AB_B[2] - wxr[2])
-        om = x[N_BASE + i]
+        om = W[src, N_BASE + i]
         s = M.spin[i]
         if M.fx_on:
-            om_a = aero_rotor_speed(M, x, eta, i)  # motor_lag: the lagged speed
+            om_a = aero_rotor_speed(M, W[src], eta, i)  # motor_lag: the lagged speed
             F, Mi, _T, Q = rotor_loads_B(M, v_AP, om_a, s)
             F, Mi, Q = rotor_effect(M, i, v_AP, om_a, s, F, Mi, Q, p[2])
             T_sum += F[2]
@@ -89,7 +91,7 @@ def derivative(M, x, u_V, wind_W, wrot_W, eta, dx) -> None:
         i_mot = (u_V[i] * v_scale - M.K_m * om) / M.R_m
         tau_mot = M.K_m * i_mot
         dom = (tau_mot - sgn * Q) / M.J_P  # (9)
-        dx[N_BASE + i] = dom
+        W[dst, N_BASE + i] = dom
         rxF = cross_t(r, F)
         Fx += F[0]
         Fy += F[1]
@@ -125,25 +127,42 @@ def derivative(M, x, u_V, wind_W, wrot_W, eta, dx) -> None:
     My += Mc_B[1]
     Mz += Mc_B[2]
     F_W = quat_rotate_t(q, (Fx, Fy, Fz))
-    dx[0] = v[0]
-    dx[1] = v[1]
-    dx[2] = v[2]
-    dx[3] = (F_W[0] + Fc_W[0]) * inv_m
-    dx[4] = (F_W[1] + Fc_W[1]) * inv_m
-    dx[5] = (F_W[2] + Fc_W[2]) * inv_m - M.g
+    W[dst, 0] = v[0]
+    W[dst, 1] = v[1]
+    W[dst, 2] = v[2]
+    W[dst, 3] = (F_W[0] + Fc_W[0]) * inv_m
+    W[dst, 4] = (F_W[1] + Fc_W[1]) * inv_m
+    W[dst, 5] = (F_W[2] + Fc_W[2]) * inv_m - M.g
     dq = quat_mul_t(q, (0.0, w[0], w[1], w[2]))
-    dx[6] = 0.5 * dq[0]
-    dx[7] = 0.5 * dq[1]
-    dx[8] = 0.5 * dq[2]
-    dx[9] = 0.5 * dq[3]
+    W[dst, 6] = 0.5 * dq[0]
+    W[dst, 7] = 0.5 * dq[1]
+    W[dst, 8] = 0.5 * dq[2]
+    W[dst, 9] = 0.5 * dq[3]
     # (8): J w' = M - w x (J w + h_P)
     Lx = Jx * w[0] + hx
     Ly = Jy * w[1] + hy
     Lz = Jz * w[2] + hz
     gx, gy, gz = cross_t(w, (Lx, Ly, Lz))
-    dx[10] = (Mx - gx) / Jx
-    dx[11] = (My - gy) / Jy
-    dx[12] = (Mz - gz) / Jz
+    W[dst, 10] = (Mx - gx) / Jx
+    W[dst, 11] = (My - gy) / Jy
+    W[dst, 12] = (Mz - gz) / Jz
+
+
+@kernel
+def derivative(M, x, u_V, wind_W, wrot_W, eta, dx) -> None:
+    """Write dx/dt of the state ``x`` into ``dx`` (see module docstring and
+    :func:`derivative_row`, which this copies in and out of).
+
+    ``wind_W``: air velocity (m/s); ``wrot_W``: rotation rate of the air (rad/s,
+    rotational turbulence), both in W at the vehicle.
+    """
+    nx = x.shape[0]
+    W = np.empty((2, nx))
+    for j in range(nx):
+        W[0, j] = x[j]
+    derivative_row(M, W, 0, 1, u_V, wind_W, wrot_W, eta)
+    for j in range(nx):
+        dx[j] = W[1, j]
 
 
 @kernel
@@ -153,23 +172,20 @@ def rk4_step(M, x, u_V, wind_W, wrot_W, eta, h, work) -> None:
     ``work`` is a (5, len(x)) scratch array (k1..k4 and the stage state).
     """
     nx = x.shape[0]
-    k1 = work[0]
-    k2 = work[1]
-    k3 = work[2]
-    k4 = work[3]
-    xs = work[4]
-    derivative(M, x, u_V, wind_W, wrot_W, eta, k1)
+    for j in range(nx):  # rows 0-3: k1..k4; row 4: the stage state
+        work[4, j] = x[j]
+    derivative_row(M, work, 4, 0, u_V, wind_W, wrot_W, eta)
     for j in range(nx):
-        xs[j] = x[j] + 0.5 * h * k1[j]
-    derivative(M, xs, u_V, wind_W, wrot_W, eta, k2)
+        work[4, j] = x[j] + 0.5 * h * work[0, j]
+    derivative_row(M, work, 4, 1, u_V, wind_W, wrot_W, eta)
     for j in range(nx):
-        xs[j] = x[j] + 0.5 * h * k2[j]
-    derivative(M, xs, u_V, wind_W, wrot_W, eta, k3)
+        work[4, j] = x[j] + 0.5 * h * work[1, j]
+    derivative_row(M, work, 4, 2, u_V, wind_W, wrot_W, eta)
     for j in range(nx):
-        xs[j] = x[j] + h * k3[j]
-    derivative(M, xs, u_V, wind_W, wrot_W, eta, k4)
+        work[4, j] = x[j] + h * work[2, j]
+    derivative_row(M, work, 4, 3, u_V, wind_W, wrot_W, eta)
     for j in range(nx):
-        x[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+        x[j] += h / 6.0 * (work[0, j] + 2.0 * work[1, j] + 2.0 * work[2, j] + work[3, j])
     qn = quat_normalize_t((x[6], x[7], x[8], x[9]))
     x[6] = qn[0]
     x[7] = qn[1]
