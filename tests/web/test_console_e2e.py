@@ -314,8 +314,10 @@ def test_recorded_flight_plays_back_and_exports_html_that_plays(
     blank = _blank(browser)
     # SwiftShader renders a few frames per second, slower on a loaded machine: wait (bounded)
     # until the player has drawn the scene, then check that the playback advances (45 s was
-    # not always enough with both cores busy: 2026-12-25, a fresh-clone run beside a plan)
-    deadline = time.monotonic() + 90.0
+    # not always enough with both cores busy: 2026-12-25, a fresh-clone run beside a plan;
+    # nor was 90 s in a fresh-clone run of the whole suite that afternoon, where the scene
+    # was still under the player's veil with the playback at 14 s; alone it passes in 51 s)
+    deadline = time.monotonic() + 180.0
     while True:
         player.wait_for_timeout(1000)
         a = np.asarray(Image.open(io.BytesIO(player.screenshot())).convert("RGB"), dtype=float)
