@@ -202,10 +202,12 @@ def outputs(M, x, u_V, wind_W, wrot_W, eta, aux) -> None:
     contact points touching, 7..7+n motor currents (A).
     """
     n = M.rotor_pos.shape[0]
-    dx = np.empty(x.shape[0])
-    derivative(M, x, u_V, wind_W, wrot_W, eta, dx)
+    W = np.empty((2, x.shape[0]))  # row 0: the state, row 1: its derivative
+    for j in range(x.shape[0]):
+        W[0, j] = x[j]
+    derivative_row(M, W, 0, 1, u_V, wind_W, wrot_W, eta)
     q = (x[6], x[7], x[8], x[9])
-    a_W = (dx[3], dx[4], dx[5] + M.g)
+    a_W = (W[1, 3], W[1, 4], W[1, 5] + M.g)
     f_B = quat_rotate_inv_t(q, a_W)
     aux[0] = f_B[0]
     aux[1] = f_B[1]
