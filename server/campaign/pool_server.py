@@ -434,7 +434,7 @@ class PoolServer:
                 args = build_parser().parse_args(argv)
                 if args.command != "campaign":
                     raise BadInputError(f"field 'argv': {argv[:1]} is not a campaign")
-                spec, out, _workers = checked_campaign(args)
+                spec, out, _workers = checked_campaign(args, self.identity.get("sources"))
             except SystemExit:  # argparse (the client parsed the same line: not expected)
                 link.send(
                     message(

@@ -82,9 +82,15 @@ def register(sub: Any) -> argparse.ArgumentParser:
     return c
 
 
-def checked_campaign(args: argparse.Namespace) -> tuple[CampaignSpec, Path, int]:
+def checked_campaign(
+    args: argparse.Namespace, sources: str | None = None
+) -> tuple[CampaignSpec, Path, int]:
     """The campaign ``args`` ask for: its spec, output directory and local worker count,
     after checking every input (relative paths against the current directory).
+
+    ``sources``: the :func:`~server.campaign.source_stamp.sources_hash` of the code that
+    will fly, when the caller already has it (a ``twin pool`` flies the code it hashed at
+    its start); None hashes the sources on disk.
 
     Raises
     ------
@@ -156,7 +162,7 @@ def checked_campaign(args: argparse.Namespace) -> tuple[CampaignSpec, Path, int]
         seeds=tuple(range(args.first_seed, args.first_seed + args.seeds)),
         # the code flown is part of the experiment: a resumed campaign never mixes rows of
         # an edited twin with the old ones (the version string alone does not change)
-        software_version=f"{sim.__version__}+src.{sources_hash(package_dirs())}",
+        software_version=f"{sim.__version__}+src.{sources or sources_hash(package_dirs())}",
     )
     # the default directory is the experiment's own (mission, wind, variants, code): the
     # same command resumes it, another one (or the same after an edit) gets a fresh one
